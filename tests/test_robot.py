@@ -1,0 +1,279 @@
+"""tsmc.load_robot: every kind of source, the facts a Robot reports, and every bad input."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+import warnings
+from pathlib import Path
+
+import numpy as np
+import pinocchio as pin
+import pytest
+
+import tsmc
+from tsmc import (
+    FloatingBaseError,
+    InvalidModelError,
+    RobotNotFoundError,
+    TsmcError,
+    URDFError,
+    URDFFileNotFoundError,
+    URDFWarning,
+    load_robot,
+)
+
+ROOT = Path(__file__).resolve().parents[1]
+
+TWO_LINK = """<?xml version="1.0"?>
+<robot name="two_link">
+  <link name="base"/>
+  <link name="l1">
+    <inertial><origin xyz="0.5 0 0"/><mass value="2"/>
+      <inertia ixx="0.01" ixy="0" ixz="0" iyy="0.2" iyz="0" izz="0.2"/></inertial>
+  </link>
+  <link name="l2">
+    <inertial><origin xyz="0.25 0 0"/><mass value="1"/>
+      <inertia ixx="0.01" ixy="0" ixz="0" iyy="0.1" iyz="0" izz="0.1"/></inertial>
+  </link>
+  <joint name="j1" type="revolute">
+    <parent link="base"/><child link="l1"/><axis xyz="0 0 1"/>
+    <limit lower="-2" upper="2" effort="30" velocity="3"/>
+    <dynamics damping="0.7" friction="1.5"/>
+  </joint>
+  <joint name="j2" type="continuous">
+    <parent link="l1"/><child link="l2"/><origin xyz="1 0 0"/><axis xyz="0 0 1"/>
+    <limit effort="10" velocity="4"/>
+    <dynamics damping="0.2"/>
+  </joint>
+</robot>
+"""
+
+ARMS = ["ur5", "ur10", "panda", "kinova", "talos_arm", "z1", "xarm7"]
+
+
+def test_urdf_string_gives_model_with_declared_friction_and_limits():
+    robot = load_robot(TWO_LINK)
+    assert robot.name == "two_link"
+    assert robot.source == "<URDF string>"
+    assert (robot.nq, robot.nv) == (3, 2)  # the continuous joint has (cos, sin)
+    assert robot.joint_names == ("j1", "j2")
+    np.testing.assert_array_equal(robot.damping, [0.7, 0.2])
+    np.testing.assert_array_equal(robot.friction, [1.5, 0.0])
+    np.testing.assert_array_equal(robot.effort_limit, [30.0, 10.0])
+    np.testing.assert_array_equal(robot.velocity_limit, [3.0, 4.0])
+    np.testing.assert_array_equal(robot.armature, [0.0, 0.0])
+    assert robot.lower_limits[0] == -2.0 and robot.upper_limits[0] == 2.0
+
+
+def test_urdf_file_and_string_give_the_same_dynamics(tmp_path):
+    path = tmp_path / "two_link.urdf"
+    path.write_text(TWO_LINK)
+    from_file = load_robot(path)
+    from_text = load_robot(TWO_LINK)
+    from_str_path = load_robot(str(path))
+    assert from_file.source == str(path) == from_str_path.source
+    assert from_file.package_dirs[0] == str(tmp_path.resolve())
+    q = from_file.random_configuration(np.random.default_rng(0))
+    m_file = pin.crba(from_file.model, from_file.data(), q)
+    m_text = pin.crba(from_text.model, from_text.data(), q)
+    np.testing.assert_array_equal(m_file, m_text)
+
+
+def test_inertia_of_two_link_matches_hand_computation():
+    """M11 at q2 = 0: I1 + m1 0.5² + I2 + m2 (1 + 0.25)² about the first axis."""
+    robot = load_robot(TWO_LINK)
+    q = robot.neutral()
+    M = pin.crba(robot.model, robot.data(), q)
+    expected_m11 = 0.2 + 2 * 0.25 + 0.1 + 1 * 1.25**2
+    assert M[0, 0] == pytest.approx(expected_m11, abs=1e-12)
+    assert M[1, 1] == pytest.approx(0.1 + 1 * 0.25**2, abs=1e-12)
+
+
+def test_pin_model_is_accepted_and_copied():
+    model = pin.buildModelFromXML(TWO_LINK)
+    robot = load_robot(model)
+    assert robot.source == "<pin.Model>"
+    assert robot.nv == 2
+    assert robot.model is not model
+    assert load_robot(robot) is robot
+
+
+def test_armature_is_written_into_the_model_whatever_the_source():
+    base = load_robot(TWO_LINK)
+    robot = load_robot(TWO_LINK, armature=[0.3, 0.1])
+    np.testing.assert_array_equal(robot.armature, [0.3, 0.1])
+    q = robot.neutral()
+    diff = pin.crba(robot.model, robot.data(), q) - pin.crba(base.model, base.data(), q)
+    np.testing.assert_allclose(np.diag(diff), [0.3, 0.1], atol=1e-12)
+    np.testing.assert_array_equal(base.armature, [0.0, 0.0])  # the original is untouched
+    with pytest.raises(ValueError, match="armature"):
+        load_robot(TWO_LINK, armature=-1.0)
+
+
+@pytest.mark.parametrize("name", ["mobayen2021_3dof", "mobayen2021_pendulum"])
+def test_reference_robots_load_by_name(name):
+    robot = load_robot(name)
+    assert robot.name == name
+    assert robot.source == f"tsmc:{name}"
+    assert robot.urdf is not None and f'name="{name}"' in robot.urdf
+    assert robot.nq == robot.nv == (3 if name.endswith("3dof") else 2)
+
+
+@pytest.mark.parametrize("name", ARMS)
+def test_example_robot_data_arms_load_by_name(name):
+    robot = load_robot(name)
+    assert robot.name == name
+    assert robot.source == f"example-robot-data:{name}"
+    assert robot.nv >= 6
+    assert any(Path(d, "example-robot-data").is_dir() for d in robot.package_dirs)
+    q = robot.random_configuration(np.random.default_rng(1))
+    assert np.all(q >= robot.lower_limits - 1e-12) or robot.nq != robot.nv
+    tau = pin.rnea(robot.model, robot.data(), q, np.zeros(robot.nv), np.zeros(robot.nv))
+    assert np.all(np.isfinite(tau)) and np.linalg.norm(tau) > 0  # gravity acts on the arm
+
+
+def test_kinova_continuous_joints_make_nq_differ_from_nv():
+    robot = load_robot("kinova")
+    assert (robot.nq, robot.nv) == (9, 6)
+    assert "(continuous)" in str(robot)
+
+
+def test_panda_mimic_finger_is_reported_and_loaded_independent():
+    robot = load_robot("panda")
+    assert robot.mimic_joints == {"panda_finger_joint2": ("panda_finger_joint1", 1.0, 0.0)}
+    assert robot.nv == 9
+    q, v = robot.neutral(), np.zeros(robot.nv)
+    ddq = pin.aba(robot.model, robot.data(), q, v, np.zeros(robot.nv))  # aba works
+    assert np.all(np.isfinite(ddq))
+
+
+def test_ur3_is_the_ur3_not_the_ur5():
+    """example-robot-data's own "ur3" loader loads ur5_robot.urdf; tsmc loads the UR3."""
+    ur3, ur5 = load_robot("ur3"), load_robot("ur5")
+    mass = [sum(i.mass for i in r.model.inertias) for r in (ur3, ur5)]
+    assert mass[0] < mass[1] - 5.0  # UR3 ~ 11 kg of links, UR5 ~ 18 kg
+
+
+def test_summary_is_one_line_with_name_dimensions_and_limits():
+    text = str(load_robot("panda"))
+    assert "\n" not in text
+    assert text.startswith("Robot 'panda': nq=9, nv=9, joints: panda_joint1 [-2.9, 2.9]")
+
+
+def test_available_robots_lists_reference_and_fixed_base_arms_only():
+    names = tsmc.available_robots()
+    assert list(names)[:2] == ["mobayen2021_3dof", "mobayen2021_pendulum"]
+    for arm in [*ARMS, "ur3", "so100"]:
+        assert arm in names
+    for floating in ["talos", "anymal", "solo12", "go1"]:
+        assert floating not in names
+
+
+def test_random_configuration_is_inside_the_limits_and_seeded():
+    robot = load_robot("panda")
+    a = robot.random_configuration(np.random.default_rng(7))
+    b = robot.random_configuration(np.random.default_rng(7))
+    np.testing.assert_array_equal(a, b)
+    assert np.all(a >= robot.lower_limits) and np.all(a <= robot.upper_limits)
+
+
+def test_readme_one_liner_prints_a_summary():
+    out = subprocess.run(
+        [sys.executable, "-c", "import tsmc; r = tsmc.load_robot('panda'); print(r)"],
+        capture_output=True,
+        text=True,
+        check=True,
+    )
+    assert out.stdout.startswith("Robot 'panda': nq=9, nv=9")
+    assert out.stderr == ""
+
+
+# --- bad input --------------------------------------------------------------------------------
+
+MISSING_PARENT = TWO_LINK.replace('<parent link="l1"/>', "")
+NEGATIVE_MASS = TWO_LINK.replace('<mass value="1"/>', '<mass value="-1"/>')
+NEGATIVE_INERTIA = TWO_LINK.replace('iyy="0.1"', 'iyy="-0.1"')
+BAD_MASS = TWO_LINK.replace('<mass value="1"/>', '<mass value="heavy"/>')
+FLOATING = TWO_LINK.replace('type="revolute"', 'type="floating"')
+NO_JOINTS = '<robot name="rock"><link name="rock"/></robot>'
+NO_LIMIT_RANGE = TWO_LINK.replace('lower="-2" upper="2" ', "")
+
+
+@pytest.mark.parametrize(
+    ("source", "error", "fragment"),
+    [
+        (MISSING_PARENT, URDFError, "Joint [j2] is missing a parent"),
+        (TWO_LINK[: len(TWO_LINK) // 2], URDFError, "not well-formed XML"),
+        ("<config><a/></config>", URDFError, "root element is <config>, expected <robot>"),
+        ("   ", URDFError, "empty string"),
+        (NEGATIVE_MASS, URDFError, "link 'l2' has mass -1 kg"),
+        (NEGATIVE_INERTIA, URDFError, "link 'l2' has iyy = -0.1"),
+        (BAD_MASS, URDFError, "<mass value> is 'heavy', not a number"),
+        (FLOATING, FloatingBaseError, "joint 'j1' is of type 'floating'"),
+        (NO_JOINTS, InvalidModelError, "no movable joint"),
+        ("not_a_robot", RobotNotFoundError, "unknown robot 'not_a_robot'; available robots:"),
+        ("talos", FloatingBaseError, "'talos' is a floating-base robot"),
+        ("/nonexistent/arm.urdf", URDFFileNotFoundError, "URDF file not found"),
+        ("arm.urdf", URDFFileNotFoundError, "URDF file not found: arm.urdf"),
+    ],
+)
+def test_bad_source_raises_a_tsmc_error_that_says_what_and_where(source, error, fragment):
+    with pytest.raises(error) as info:
+        load_robot(source)
+    assert fragment in str(info.value)
+    assert isinstance(info.value, TsmcError)
+
+
+def test_unknown_robot_error_lists_the_valid_names():
+    with pytest.raises(RobotNotFoundError) as info:
+        load_robot("pandaa")
+    assert "panda" in info.value.available
+    assert "mobayen2021_3dof" in str(info.value)
+
+
+def test_malformed_urdf_file_names_the_file(tmp_path):
+    path = tmp_path / "broken.urdf"
+    path.write_text(MISSING_PARENT)
+    with pytest.raises(URDFError, match=r"broken\.urdf.*missing a parent"):
+        load_robot(path)
+
+
+def test_binary_and_directory_sources_are_refused(tmp_path):
+    binary = tmp_path / "arm.urdf"
+    binary.write_bytes(b"\x89PNG\r\n\x1a\n\xff\xfe")
+    with pytest.raises(URDFError, match="not a text file"):
+        load_robot(binary)
+    with pytest.raises(URDFError, match="directory"):
+        load_robot(tmp_path)
+
+
+def test_floating_base_pin_model_is_refused():
+    model = pin.buildModelFromXML(TWO_LINK, pin.JointModelFreeFlyer())
+    with pytest.raises(FloatingBaseError, match="JointModelFreeFlyer"):
+        load_robot(model)
+
+
+def test_negative_mass_pin_model_is_refused():
+    model = pin.buildModelFromXML(TWO_LINK)
+    model.inertias[2].mass = -3.0
+    with pytest.raises(InvalidModelError, match=r"mass -3\.0"):
+        load_robot(model)
+
+
+def test_wrong_source_type_is_a_type_error():
+    with pytest.raises(TypeError, match="source: expected a URDF path"):
+        load_robot(42)  # type: ignore[arg-type]
+
+
+def test_limit_without_range_warns_and_keeps_urdf_default():
+    with pytest.warns(URDFWarning, match="joint 'j1' has a <limit> without lower and upper"):
+        robot = load_robot(NO_LIMIT_RANGE)
+    assert robot.lower_limits[0] == 0.0 and robot.upper_limits[0] == 0.0
+
+
+def test_valid_urdf_loads_without_any_warning():
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        load_robot(TWO_LINK)
+        load_robot("mobayen2021_3dof")

@@ -1,0 +1,83 @@
+"""Exceptions and warnings raised by tsmc.
+
+Every error tsmc raises derives from :class:`TsmcError`, so a caller can catch the
+library's failures without depending on Pinocchio's or numpy's exceptions. Each subclass
+also derives from the builtin exception a Python user would expect (``ValueError``,
+``LookupError``, ``FileNotFoundError``), so existing ``except ValueError`` code keeps working.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable
+
+
+class TsmcError(Exception):
+    """Root of every exception raised by tsmc."""
+
+
+class TsmcWarning(UserWarning):
+    """Root of every warning issued by tsmc."""
+
+
+class InvalidModelError(TsmcError, ValueError):
+    """A robot model tsmc cannot use: physically invalid (negative mass) or without joints."""
+
+
+class URDFError(InvalidModelError):
+    """A URDF that cannot be turned into a model: malformed, not a URDF, or physically invalid.
+
+    Attributes:
+        source: Where the URDF came from (a path, or ``"<URDF string>"``).
+        reason: The specific problem, e.g. the message of Pinocchio's URDF parser.
+    """
+
+    def __init__(self, source: str, reason: str) -> None:
+        super().__init__(f"invalid URDF ({source}): {reason}")
+        self.source = source
+        self.reason = reason
+
+
+class URDFWarning(TsmcWarning):
+    """A URDF that loads but declares something that is probably not what its author meant."""
+
+
+class RobotNotFoundError(TsmcError, LookupError):
+    """A robot name that is neither a shipped reference robot nor an example-robot-data arm.
+
+    Attributes:
+        name: The name that was asked for.
+        available: The names that would have been valid.
+    """
+
+    def __init__(self, name: str, available: Iterable[str], hint: str = "") -> None:
+        self.name = name
+        self.available = tuple(available)
+        message = f"unknown robot {name!r}"
+        if hint:
+            message += f" ({hint})"
+        message += "; available robots: " + ", ".join(self.available)
+        super().__init__(message)
+
+
+class URDFFileNotFoundError(TsmcError, FileNotFoundError):
+    """A path given as a URDF source that does not exist."""
+
+
+class FloatingBaseError(TsmcError, ValueError):
+    """A robot whose base is floating (free-flyer or planar root joint).
+
+    tsmc controls fixed-base, fully actuated arms (and underactuated chains through an
+    explicit actuation map); a floating base is refused rather than half supported.
+    """
+
+
+__all__ = [
+    "FloatingBaseError",
+    "InvalidModelError",
+    "RobotNotFoundError",
+    "TsmcError",
+    "TsmcWarning",
+    "URDFError",
+    "URDFFileNotFoundError",
+    "URDFWarning",
+]

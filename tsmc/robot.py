@@ -1,0 +1,501 @@
+"""Loading a robot: one entry point for URDF files, URDF strings, robot names and models.
+
+:func:`load_robot` turns any of the sources a user has at hand into a :class:`Robot`: a thin,
+immutable holder of the Pinocchio ``model`` plus the per-joint facts that a controller and a
+simulator need (viscous and Coulomb friction, effort limits, armature) and the URDF it came
+from (for drawing it later).
+
+Every URDF goes through the same checks before Pinocchio sees it, so that a bad file gets a
+:class:`~tsmc.exceptions.URDFError` saying what is wrong and where, instead of Pinocchio's
+bare ``ValueError: ... does not contain a valid URDF model`` (whose reason Pinocchio prints
+on the C-level stderr; tsmc captures it and puts it in the exception).
+"""
+
+from __future__ import annotations
+
+import contextlib
+import math
+import os
+import sys
+import tempfile
+import warnings
+import xml.etree.ElementTree as ET
+from collections.abc import Iterator
+from dataclasses import dataclass, field
+from importlib import resources
+from pathlib import Path
+
+import numpy as np
+import pinocchio as pin
+
+from .exceptions import (
+    FloatingBaseError,
+    InvalidModelError,
+    RobotNotFoundError,
+    URDFError,
+    URDFFileNotFoundError,
+    URDFWarning,
+)
+
+__all__ = ["REFERENCE_ROBOTS", "Robot", "available_robots", "load_robot"]
+
+REFERENCE_ROBOTS: dict[str, str] = {
+    "mobayen2021_3dof": "Example 1 of the paper: planar 3-link arm with motors, vertical plane",
+    "mobayen2021_pendulum": "Example 2 of the paper: rotary (Furuta) inverted pendulum, eq. 42",
+}
+"""The paper's robots shipped in ``urdf/`` (installed as ``tsmc.urdf``), with a description."""
+
+# example-robot-data loaders that add a free-flyer although the robot is a fixed-base arm.
+_ERD_ARMS_DESPITE_FREE_FLYER = frozenset({"so100", "so101"})
+# example-robot-data's "ur3" loader points at the UR5 file; the UR3 file is next to it.
+_ERD_URDF_OVERRIDES = {"ur3": "ur3_robot.urdf"}
+_FLOATING_JOINT_TYPES = {"floating", "planar"}
+_FLOATING_PIN_JOINTS = {"JointModelFreeFlyer", "JointModelPlanar"}
+_LIMITED_JOINT_TYPES = {"revolute", "prismatic"}
+
+
+@dataclass(frozen=True, eq=False)
+class Robot:
+    """A fixed-base robot model, as :func:`load_robot` returns it.
+
+    The Pinocchio ``model`` is shared, not copied: treat it as read-only. Each user of the
+    model (a controller, a simulator) makes its own ``data`` with :meth:`data`.
+
+    Attributes:
+        name: The robot's name (the URDF's ``<robot name>``, or the name it was loaded by).
+        model: The Pinocchio model.
+        source: Where it came from: a file path, ``"<URDF string>"``,
+            ``"tsmc:<name>"``, ``"example-robot-data:<name>"`` or ``"<pin.Model>"``.
+        urdf: The URDF text, if the robot came from a URDF (used to load its geometry).
+        package_dirs: Directories against which ``package://`` mesh paths resolve.
+        mimic_joints: Joints the URDF declares as ``<mimic>``, mapped to
+            ``(mimicked joint, multiplier, offset)``. They are loaded as independent joints
+            (Pinocchio's default), so that forward dynamics (``pin.aba``) works on the model.
+    """
+
+    name: str
+    model: pin.Model
+    source: str
+    urdf: str | None = field(default=None, repr=False)
+    package_dirs: tuple[str, ...] = ()
+    mimic_joints: dict[str, tuple[str, float, float]] = field(default_factory=dict)
+
+    @property
+    def nq(self) -> int:
+        """Dimension of the configuration vector q."""
+        return self.model.nq
+
+    @property
+    def nv(self) -> int:
+        """Dimension of the velocity vector q̇ (differs from nq with continuous joints)."""
+        return self.model.nv
+
+    @property
+    def joint_names(self) -> tuple[str, ...]:
+        """Names of the model's joints, in configuration order (the universe excluded)."""
+        return tuple(self.model.names[1:])
+
+    @property
+    def damping(self) -> np.ndarray:
+        """Viscous friction per degree of freedom, from URDF ``<dynamics damping>`` [N m s/rad]."""
+        return np.array(self.model.damping, dtype=float)
+
+    @property
+    def friction(self) -> np.ndarray:
+        """Coulomb friction per degree of freedom, from URDF ``<dynamics friction>`` [N m]."""
+        return np.array(self.model.friction, dtype=float)
+
+    @property
+    def effort_limit(self) -> np.ndarray:
+        """Effort limit per degree of freedom, from URDF ``<limit effort>`` [N m] or [N]."""
+        return np.array(self.model.effortLimit, dtype=float)
+
+    @property
+    def velocity_limit(self) -> np.ndarray:
+        """Velocity limit per degree of freedom, from URDF ``<limit velocity>`` [rad/s]."""
+        return np.array(self.model.velocityLimit, dtype=float)
+
+    @property
+    def armature(self) -> np.ndarray:
+        """Armature (reflected rotor inertia) per degree of freedom [kg m²].
+
+        URDF has no armature tag: this is zero unless ``load_robot(..., armature=...)`` set it.
+        """
+        return np.array(self.model.armature, dtype=float)
+
+    @property
+    def lower_limits(self) -> np.ndarray:
+        """Lower position limits, per configuration coordinate (nq,) [rad] or [m]."""
+        return np.array(self.model.lowerPositionLimit, dtype=float)
+
+    @property
+    def upper_limits(self) -> np.ndarray:
+        """Upper position limits, per configuration coordinate (nq,) [rad] or [m]."""
+        return np.array(self.model.upperPositionLimit, dtype=float)
+
+    def data(self) -> pin.Data:
+        """A new Pinocchio ``data`` for this model."""
+        return self.model.createData()
+
+    def neutral(self) -> np.ndarray:
+        """The neutral configuration (zero angles; (1, 0) for continuous joints)."""
+        return pin.neutral(self.model)
+
+    def random_configuration(self, rng: np.random.Generator | None = None) -> np.ndarray:
+        """A configuration drawn uniformly inside the joint limits.
+
+        Unbounded or very wide ranges are drawn from [-π, π] (or the part of it inside the
+        limits), since a uniform draw over an infinite range is not defined.
+
+        Args:
+            rng: The random generator (seed it for reproducible tests). Default: a fresh one.
+        """
+        rng = np.random.default_rng() if rng is None else rng
+        q = self.neutral()
+        for j in range(1, self.model.njoints):
+            joint = self.model.joints[j]
+            i, n = joint.idx_q, joint.nq
+            if joint.nq == 2 and joint.nv == 1:  # continuous joint: (cos θ, sin θ)
+                theta = rng.uniform(-math.pi, math.pi)
+                q[i : i + 2] = (math.cos(theta), math.sin(theta))
+                continue
+            lo = np.maximum(self.model.lowerPositionLimit[i : i + n], -math.pi)
+            hi = np.minimum(self.model.upperPositionLimit[i : i + n], math.pi)
+            hi = np.maximum(hi, lo)
+            q[i : i + n] = rng.uniform(lo, hi)
+        return q
+
+    def __str__(self) -> str:
+        """One line: name, dimensions, and each joint with its range."""
+        joints = []
+        for j in range(1, self.model.njoints):
+            joint = self.model.joints[j]
+            name = self.model.names[j]
+            if joint.nq == 2 and joint.nv == 1:
+                joints.append(f"{name} (continuous)")
+            elif joint.nq == 1:
+                lo = self.model.lowerPositionLimit[joint.idx_q]
+                hi = self.model.upperPositionLimit[joint.idx_q]
+                joints.append(f"{name} [{lo:.3g}, {hi:.3g}]")
+            else:
+                joints.append(f"{name} ({joint.shortname()})")
+        mimic = f", mimic loaded as independent: {', '.join(self.mimic_joints)}"
+        return f"Robot {self.name!r}: nq={self.nq}, nv={self.nv}, joints: {', '.join(joints)}" + (
+            mimic if self.mimic_joints else ""
+        )
+
+
+def available_robots() -> dict[str, str]:
+    """Every robot name :func:`load_robot` accepts, mapped to where it comes from.
+
+    The shipped reference robots first, then example-robot-data's fixed-base robots (the
+    entries whose loader adds no free-flyer, plus the so100/so101 arms).
+    """
+    names = {name: f"tsmc: {text}" for name, text in REFERENCE_ROBOTS.items()}
+    for name in sorted(_erd_loaders()):
+        loader = _erd_loaders()[name]
+        if _erd_is_fixed_base(name, loader) and getattr(loader, "urdf_filename", ""):
+            names[name] = f"example-robot-data: {_erd_urdf_filename(name, loader)}"
+    return names
+
+
+def load_robot(
+    source: str | os.PathLike | pin.Model | Robot,
+    *,
+    package_dirs: list[str | os.PathLike] | None = None,
+    armature: float | np.ndarray | None = None,
+    mimic: bool = False,
+) -> Robot:
+    """Load a fixed-base robot from whatever describes it.
+
+    Args:
+        source: One of: a path to a URDF file; a URDF XML string; the name of a shipped
+            reference robot (``"mobayen2021_3dof"``, ``"mobayen2021_pendulum"``); the name of
+            an example-robot-data robot (``"ur5"``, ``"panda"``, ... — see
+            :func:`available_robots`); an existing ``pin.Model``; or a :class:`Robot`
+            (returned as is, unless ``armature`` is given).
+        package_dirs: Where ``package://`` mesh paths resolve (default: the URDF's folder and
+            its parent; example-robot-data's share folder for its robots).
+        armature: Reflected rotor inertia per degree of freedom [kg m²] (scalar or (nv,)),
+            written into the model (URDF cannot declare it). Default: leave the model's.
+        mimic: Load ``<mimic>`` joints as Pinocchio mimic joints. Off by default, because
+            Pinocchio's forward dynamics (``pin.aba``) does not accept mimic joints; they are
+            then independent joints, listed in :attr:`Robot.mimic_joints`.
+
+    Returns:
+        The robot.
+
+    Raises:
+        URDFFileNotFoundError: ``source`` looks like a file path that does not exist.
+        URDFError: the URDF is not well-formed XML, not a URDF, rejected by Pinocchio (with
+            Pinocchio's reason), or physically invalid (negative mass or inertia).
+        FloatingBaseError: the robot has a floating (free-flyer or planar) base.
+        RobotNotFoundError: ``source`` is a name that no shipped or example-robot-data robot
+            has (the message lists the valid names).
+        InvalidModelError: the model has no movable joint, or a negative mass.
+        TypeError: ``source`` is of another type.
+    """
+    robot = _load(source, package_dirs, mimic)
+    if armature is not None:
+        robot = _with_armature(robot, armature)
+    return robot
+
+
+def _load(source, package_dirs, mimic: bool) -> Robot:
+    dirs = tuple(str(d) for d in package_dirs) if package_dirs is not None else None
+    if isinstance(source, Robot):
+        return source
+    if isinstance(source, pin.Model):
+        return _from_model(source.copy() if hasattr(source, "copy") else pin.Model(source))
+    if isinstance(source, os.PathLike):
+        return _from_file(Path(source), dirs, mimic)
+    if not isinstance(source, str):
+        raise TypeError(
+            "source: expected a URDF path, a URDF string, a robot name, a pin.Model or a "
+            f"tsmc.Robot, got {type(source).__name__}"
+        )
+    text = source.strip()
+    if text.startswith("<"):
+        return _from_xml(source, "<URDF string>", dirs, mimic)
+    if not text:
+        raise URDFError("<URDF string>", "the source is an empty string")
+    if text in REFERENCE_ROBOTS:
+        path = Path(str(resources.files("tsmc.urdf").joinpath(f"{text}.urdf")))
+        robot = _from_file(path, dirs, mimic)
+        return _renamed(robot, text, f"tsmc:{text}")
+    if text in _erd_loaders():
+        return _from_erd(text, dirs, mimic)
+    looks_like_path = any(sep in text for sep in ("/", os.sep)) or text.lower().endswith(
+        (".urdf", ".xml")
+    )
+    if looks_like_path:
+        return _from_file(Path(text), dirs, mimic)
+    raise RobotNotFoundError(text, available_robots())
+
+
+def _from_file(path: Path, package_dirs, mimic: bool) -> Robot:
+    if not path.exists():
+        raise URDFFileNotFoundError(f"URDF file not found: {path}")
+    if path.is_dir():
+        raise URDFError(str(path), "this is a directory, not a URDF file")
+    try:
+        text = path.read_text(encoding="utf-8")
+    except UnicodeDecodeError as exc:
+        raise URDFError(str(path), f"not a text file ({exc.reason} at byte {exc.start})") from None
+    if package_dirs is None:
+        package_dirs = (str(path.parent.resolve()), str(path.parent.parent.resolve()))
+    return _from_xml(text, str(path), package_dirs, mimic)
+
+
+def _from_xml(text: str, source: str, package_dirs, mimic: bool) -> Robot:
+    root = _parse_urdf(text, source)
+    with _captured_c_stderr() as stderr:
+        try:
+            model = pin.buildModelFromXML(text, mimic=mimic)
+        except ValueError:
+            model = None
+    message = _pinocchio_message(stderr.text)
+    if model is None:
+        raise URDFError(source, message or "Pinocchio's URDF parser rejected it")
+    if message:
+        warnings.warn(f"{source}: Pinocchio says: {message}", URDFWarning, stacklevel=4)
+    mimic_joints = {}
+    for joint in root.iter("joint"):
+        tag = joint.find("mimic")
+        if tag is not None:
+            mimic_joints[joint.get("name", "")] = (
+                tag.get("joint", ""),
+                float(tag.get("multiplier", "1")),
+                float(tag.get("offset", "0")),
+            )
+    robot = _from_model(model, name=root.get("name") or model.name, source=source)
+    return Robot(
+        name=robot.name,
+        model=robot.model,
+        source=source,
+        urdf=text,
+        package_dirs=tuple(package_dirs or ()),
+        mimic_joints=mimic_joints,
+    )
+
+
+def _from_model(model: pin.Model, name: str | None = None, source: str = "<pin.Model>") -> Robot:
+    for j in range(1, model.njoints):
+        shortname = model.joints[j].shortname()
+        if shortname in _FLOATING_PIN_JOINTS:
+            raise FloatingBaseError(
+                f"{source}: joint {model.names[j]!r} is a {shortname}, a floating base; tsmc "
+                "controls fixed-base robots (load the URDF without a free-flyer root joint)"
+            )
+    if model.nv == 0:
+        raise InvalidModelError(f"{source}: the model has no movable joint, nothing to control")
+    for j in range(1, model.njoints):
+        mass = model.inertias[j].mass
+        if not math.isfinite(mass) or mass < 0:
+            raise InvalidModelError(
+                f"{source}: the body of joint {model.names[j]!r} has mass {mass} kg; masses "
+                "must be finite and non-negative"
+            )
+    return Robot(name=name or model.name, model=model, source=source)
+
+
+def _parse_urdf(text: str, source: str) -> ET.Element:
+    """Check what Pinocchio accepts silently or reports badly, before it sees the URDF."""
+    if not text.strip():
+        raise URDFError(source, "the URDF is empty")
+    try:
+        root = ET.fromstring(text)
+    except ET.ParseError as exc:
+        raise URDFError(source, f"not well-formed XML: {exc}") from None
+    if root.tag != "robot":
+        raise URDFError(source, f"not a URDF: the root element is <{root.tag}>, expected <robot>")
+    for link in root.iter("link"):
+        _check_inertial(link, source)
+    for joint in root.iter("joint"):
+        name = joint.get("name", "?")
+        kind = joint.get("type", "")
+        if kind in _FLOATING_JOINT_TYPES:
+            raise FloatingBaseError(
+                f"{source}: joint {name!r} is of type {kind!r}, a floating base; tsmc controls "
+                "fixed-base robots"
+            )
+        limit = joint.find("limit")
+        if kind in _LIMITED_JOINT_TYPES and limit is not None:
+            missing = [key for key in ("lower", "upper") if limit.get(key) is None]
+            if missing:
+                warnings.warn(
+                    f"{source}: joint {name!r} has a <limit> without {' and '.join(missing)}; "
+                    "URDF defaults them to 0, so Pinocchio gives it the range [0, 0]",
+                    URDFWarning,
+                    stacklevel=5,
+                )
+    return root
+
+
+def _check_inertial(link: ET.Element, source: str) -> None:
+    name = link.get("name", "?")
+    inertial = link.find("inertial")
+    if inertial is None:
+        return
+    mass_tag = inertial.find("mass")
+    if mass_tag is not None:
+        mass = _number(mass_tag.get("value"), source, f"link {name!r}: <mass value>")
+        if not mass >= 0:  # also catches NaN
+            raise URDFError(
+                source, f"link {name!r} has mass {mass:g} kg; a mass must be non-negative"
+            )
+    inertia = inertial.find("inertia")
+    if inertia is not None:
+        for key in ("ixx", "iyy", "izz"):
+            value = _number(inertia.get(key, "0"), source, f"link {name!r}: <inertia {key}>")
+            if not value >= 0:
+                raise URDFError(
+                    source,
+                    f"link {name!r} has {key} = {value:g} kg m²; principal moments must be "
+                    "non-negative",
+                )
+
+
+def _number(text: str | None, source: str, what: str) -> float:
+    try:
+        return float(text)  # type: ignore[arg-type]
+    except (TypeError, ValueError):
+        raise URDFError(source, f"{what} is {text!r}, not a number") from None
+
+
+class _Captured:
+    text = ""
+
+
+@contextlib.contextmanager
+def _captured_c_stderr() -> Iterator[_Captured]:
+    """Capture what C++ code writes to file descriptor 2 (Python's sys.stderr is not enough)."""
+    captured = _Captured()
+    sys.stderr.flush()
+    with tempfile.TemporaryFile() as sink:
+        saved = os.dup(2)
+        try:
+            os.dup2(sink.fileno(), 2)
+            yield captured
+        finally:
+            os.dup2(saved, 2)
+            os.close(saved)
+            sink.seek(0)
+            captured.text = sink.read().decode("utf-8", errors="replace")
+
+
+def _pinocchio_message(text: str) -> str:
+    """The useful part of urdfdom's report: drop the 'at line N in model.cpp' location."""
+    lines = []
+    for raw in text.splitlines():
+        line = raw.strip()
+        if not line or line.startswith("at line "):
+            continue
+        lines.append(line.removeprefix("Error:").strip())
+    return "; ".join(lines)
+
+
+def _renamed(robot: Robot, name: str, source: str) -> Robot:
+    return Robot(
+        name=name,
+        model=robot.model,
+        source=source,
+        urdf=robot.urdf,
+        package_dirs=robot.package_dirs,
+        mimic_joints=robot.mimic_joints,
+    )
+
+
+def _with_armature(robot: Robot, armature) -> Robot:
+    values = np.broadcast_to(np.asarray(armature, dtype=float), (robot.nv,)).copy()
+    if not np.all(np.isfinite(values)) or np.any(values < 0):
+        raise ValueError(f"armature: expected finite values >= 0 [kg m²], got {values}")
+    model = robot.model.copy()
+    model.armature = values
+    return Robot(
+        name=robot.name,
+        model=model,
+        source=robot.source,
+        urdf=robot.urdf,
+        package_dirs=robot.package_dirs,
+        mimic_joints=robot.mimic_joints,
+    )
+
+
+def _erd_loaders() -> dict:
+    from example_robot_data.robots_loader import ROBOTS
+
+    return ROBOTS
+
+
+def _erd_is_fixed_base(name: str, loader) -> bool:
+    return not loader.free_flyer or name in _ERD_ARMS_DESPITE_FREE_FLYER
+
+
+def _erd_urdf_filename(name: str, loader) -> str:
+    return _ERD_URDF_OVERRIDES.get(name, loader.urdf_filename)
+
+
+def _from_erd(name: str, package_dirs, mimic: bool) -> Robot:
+    from example_robot_data.robots_loader import getModelPath
+
+    loader = _erd_loaders()[name]
+    if not _erd_is_fixed_base(name, loader) or not getattr(loader, "urdf_filename", ""):
+        raise FloatingBaseError(
+            f"example-robot-data's {name!r} is a floating-base robot (its loader adds a "
+            "free-flyer); tsmc controls fixed-base arms: "
+            + ", ".join(n for n, s in available_robots().items() if "example-robot-data" in s)
+        )
+    subpath = os.path.join(loader.path, loader.urdf_subpath, _erd_urdf_filename(name, loader))
+    try:
+        model_dir = getModelPath(subpath)
+    except OSError:
+        raise RobotNotFoundError(
+            name, available_robots(), hint=f"example-robot-data has no file {subpath}"
+        ) from None
+    path = Path(model_dir) / subpath
+    if package_dirs is None:
+        # Mesh paths are package://example-robot-data/robots/...: resolve against share/.
+        package_dirs = (str((Path(model_dir) / ".." / "..").resolve()),)
+    robot = _from_file(path, package_dirs, mimic)
+    return _renamed(robot, name, f"example-robot-data:{name}")

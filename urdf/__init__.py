@@ -1,0 +1,1 @@
+"""The shipped reference robots (installed as ``tsmc.urdf``); see ``tsmc/reference.py``."""
