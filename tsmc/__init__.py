@@ -5,31 +5,68 @@ Mode Control Technique for Disturbed Robotic Manipulator", IEEE TCAS-I 68(10), 2
 Pinocchio's rigid-body dynamics.
 """
 
+from .controller import ControllerState, TSMCController
 from .exceptions import (
+    ActuationError,
     FloatingBaseError,
+    InvalidGainError,
+    InvalidInputError,
     InvalidModelError,
     RobotNotFoundError,
     TsmcError,
     TsmcWarning,
+    UnknownJointError,
+    UnknownLawError,
     URDFError,
     URDFFileNotFoundError,
     URDFWarning,
+)
+from .laws import (
+    BASELINES,
+    LAWS,
+    PAPER_LAWS,
+    BarrierGains,
+    BoundaryLayerGains,
+    ComputedTorqueGains,
+    ContinuousGains,
+    SignGains,
+    SuperTwistingGains,
+    Theorem1Gains,
+    Theorem2Gains,
 )
 from .robot import REFERENCE_ROBOTS, Robot, available_robots, load_robot
 
 __version__ = "0.1.0.dev0"
 
 __all__ = [
+    "BASELINES",
+    "LAWS",
+    "PAPER_LAWS",
     "REFERENCE_ROBOTS",
+    "ActuationError",
+    "BarrierGains",
+    "BoundaryLayerGains",
+    "ComputedTorqueGains",
+    "ContinuousGains",
+    "ControllerState",
     "FloatingBaseError",
+    "InvalidGainError",
+    "InvalidInputError",
     "InvalidModelError",
     "Robot",
     "RobotNotFoundError",
+    "SignGains",
+    "SuperTwistingGains",
+    "TSMCController",
+    "Theorem1Gains",
+    "Theorem2Gains",
     "TsmcError",
     "TsmcWarning",
     "URDFError",
     "URDFFileNotFoundError",
     "URDFWarning",
+    "UnknownJointError",
+    "UnknownLawError",
     "__version__",
     "available_robots",
     "load_robot",

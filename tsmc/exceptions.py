@@ -71,8 +71,59 @@ class FloatingBaseError(TsmcError, ValueError):
     """
 
 
+class InvalidGainError(TsmcError, ValueError):
+    """A controller gain outside its allowed range (the message names the gain and the range).
+
+    Attributes:
+        gain: The gain's name (``"m"``, ``"lam"``, ...).
+    """
+
+    def __init__(self, gain: str, message: str) -> None:
+        super().__init__(f"gain {gain!r}: {message}")
+        self.gain = gain
+
+
+class InvalidInputError(TsmcError, ValueError):
+    """An input to a control step with the wrong shape, type, or a NaN/inf value.
+
+    Attributes:
+        argument: The argument's name (``"q"``, ``"dt"``, ...).
+    """
+
+    def __init__(self, argument: str, message: str) -> None:
+        super().__init__(f"{argument}: {message}")
+        self.argument = argument
+
+
+class UnknownLawError(TsmcError, LookupError):
+    """A control-law name that is not one of :data:`tsmc.LAWS`."""
+
+    def __init__(self, name: str, available: Iterable[str]) -> None:
+        self.name = name
+        self.available = tuple(available)
+        super().__init__(f"unknown law {name!r}; available laws: {', '.join(self.available)}")
+
+
+class UnknownJointError(TsmcError, LookupError):
+    """A joint name that the robot does not have (the message lists the ones it has)."""
+
+    def __init__(self, argument: str, name: str, available: Iterable[str]) -> None:
+        self.name = name
+        self.available = tuple(available)
+        super().__init__(
+            f"{argument}: the robot has no joint {name!r}; its joints: {', '.join(self.available)}"
+        )
+
+
+class ActuationError(TsmcError, ValueError):
+    """An actuation setup that cannot work (outputs and actuated joints of different sizes)."""
+
+
 __all__ = [
+    "ActuationError",
     "FloatingBaseError",
+    "InvalidGainError",
+    "InvalidInputError",
     "InvalidModelError",
     "RobotNotFoundError",
     "TsmcError",
@@ -80,4 +131,6 @@ __all__ = [
     "URDFError",
     "URDFFileNotFoundError",
     "URDFWarning",
+    "UnknownJointError",
+    "UnknownLawError",
 ]

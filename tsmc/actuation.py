@@ -1,0 +1,171 @@
+r"""Actuation maps: from a commanded acceleration v to the inputs of the robot.
+
+The paper writes each joint as :math:`\ddot x = g + h u + d` (eq. 2) and every law as
+:math:`u = h^{-1}(v - g)`. For a robot :math:`M(q)\ddot q + n(q, \dot q) = S^\top u`, with the
+part :math:`n_k` of the nonlinear effects that the controller knows (Coriolis, gravity, friction:
+a choice, see ``known``), and the rest left to the disturbance:
+
+* **Fully actuated** (:class:`FullyActuated`): :math:`S = I`, so
+  :math:`u = M(q) v + n_k(q, \dot q)` — exactly one ``pin.rnea`` call (Remark 2 of the paper,
+  for n joints): no CRBA, no inverse.
+* **Underactuated** (:class:`PartialFeedbackLinearization`): the controlled outputs are
+  :math:`y = C q` (a selection of joints), so :math:`\ddot y = g + H u + d` with
+  :math:`g = -C M^{-1} n_k` and :math:`H = C M^{-1} S^\top`, and :math:`u = H^{-1}(v - g)`. That
+  is partial feedback linearisation (Spong 1994). It is singular where H loses rank; for the
+  rotary pendulum :math:`H \propto \cos\alpha`, zero with the pendulum horizontal.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable
+
+import numpy as np
+import pinocchio as pin
+
+from .exceptions import InvalidInputError
+
+__all__ = ["KNOWN_TERMS", "FullyActuated", "PartialFeedbackLinearization", "known_terms"]
+
+KNOWN_TERMS = frozenset({"coriolis", "gravity", "friction"})
+"""What a controller may compensate besides the inertia M(q), which it always uses."""
+
+
+def known_terms(known: Iterable[str] | None) -> frozenset[str]:
+    """Validate ``known``: a subset of :data:`KNOWN_TERMS` (None means all of them)."""
+    if known is None:
+        return KNOWN_TERMS
+    if isinstance(known, str):
+        known = {known}
+    try:
+        terms = frozenset(known)
+    except TypeError:
+        raise InvalidInputError(
+            "known", f"expected a set drawn from {sorted(KNOWN_TERMS)}, got {known!r}"
+        ) from None
+    unknown = terms - KNOWN_TERMS
+    if unknown:
+        raise InvalidInputError(
+            "known", f"unknown term(s) {sorted(unknown)}; choose from {sorted(KNOWN_TERMS)}"
+        )
+    return terms
+
+
+class _KnownDynamics:
+    r"""The controller's nominal model and the part of :math:`n(q, \dot q)` it compensates."""
+
+    def __init__(self, model: pin.Model, damping, coulomb, known: frozenset[str]) -> None:
+        self.model = model.copy()
+        if "gravity" not in known:
+            # Gravity is left to the disturbance (the paper's Example 1): the nominal model
+            # has none, so that RNEA still computes M v + C q̇ in one call.
+            self.model.gravity = pin.Motion.Zero()
+        self.data = self.model.createData()
+        self.coriolis = "coriolis" in known
+        self.friction = "friction" in known and (np.any(damping) or np.any(coulomb))
+        self.damping = np.array(damping, dtype=float)
+        self.coulomb = np.array(coulomb, dtype=float)
+        self._zero = np.zeros(model.nv)
+        self._sign = np.zeros(model.nv)
+
+    def add_friction(self, dq: np.ndarray, tau: np.ndarray) -> None:
+        """Add the known viscous and Coulomb friction to ``tau`` (sgn(0) = 0)."""
+        if self.friction:
+            tau += self.damping * dq
+            np.sign(dq, out=self._sign)
+            self._sign *= self.coulomb
+            tau += self._sign
+
+
+class FullyActuated(_KnownDynamics):
+    r""":math:`\tau = M(q) v + n_k(q, \dot q)` by one RNEA call.
+
+    Args:
+        model: the controller's nominal model (copied).
+        damping: viscous friction per DoF, compensated if "friction" is known.
+        coulomb: Coulomb friction per DoF, compensated if "friction" is known.
+        known: the compensated terms, a subset of :data:`KNOWN_TERMS`.
+    """
+
+    def __init__(self, model: pin.Model, damping, coulomb, known: frozenset[str]) -> None:
+        super().__init__(model, damping, coulomb, known)
+        self.actuated = np.arange(model.nv)
+        self.outputs = np.arange(model.nv)
+        self.singular = False
+        self.singular_events = 0
+
+    def __call__(self, q: np.ndarray, dq: np.ndarray, v: np.ndarray) -> np.ndarray:
+        """The joint torques (nv,) that realise the acceleration ``v`` on the nominal model."""
+        tau = pin.rnea(self.model, self.data, q, dq if self.coriolis else self._zero, v)
+        self.add_friction(dq, tau)
+        return tau
+
+    def reset(self) -> None:
+        """Nothing to reset (kept for symmetry with the underactuated map)."""
+
+
+class PartialFeedbackLinearization(_KnownDynamics):
+    r""":math:`u = H^{-1}(v - g)`, :math:`H = C M^{-1} S^\top`, :math:`g = -C M^{-1} n_k`.
+
+    Near a singularity (smallest singular value :math:`\sigma` of H below ``tol``), H is
+    inverted by damped least squares with the damping
+    :math:`\rho^2 = (1 - (\sigma/\mathrm{tol})^2)\,\mathrm{tol}^2` (Nakamura and Hanafusa 1986):
+    exact inversion above ``tol``, continuous across it, and bounded by
+    :math:`\|v - g\| / (2\,\mathrm{tol})` below — never inf or NaN. Each such sample sets
+    :attr:`singular` and counts in :attr:`singular_events`; the commanded output acceleration
+    is then not realised exactly.
+
+    Args:
+        model: the controller's nominal model (copied).
+        damping, coulomb, known: as in :class:`FullyActuated`.
+        actuated: velocity indices of the actuated DoFs (the rows of S).
+        outputs: velocity indices of the output DoFs (the rows of C), as many as actuated.
+        tol: the singular-value threshold of H; None: 1 % of the smallest singular value of
+            H at the neutral configuration.
+    """
+
+    def __init__(
+        self,
+        model: pin.Model,
+        damping,
+        coulomb,
+        known: frozenset[str],
+        actuated: np.ndarray,
+        outputs: np.ndarray,
+        tol: float | None = None,
+    ) -> None:
+        super().__init__(model, damping, coulomb, known)
+        self.actuated = np.asarray(actuated)
+        self.outputs = np.asarray(outputs)
+        self._rows_cols = np.ix_(self.outputs, self.actuated)
+        if tol is None:
+            H0 = self._H(pin.neutral(model))
+            tol = 0.01 * float(np.linalg.svd(H0, compute_uv=False)[-1])
+        self.tol = tol
+        self.singular = False
+        self.singular_events = 0
+
+    def _H(self, q: np.ndarray) -> np.ndarray:
+        Minv = pin.computeMinverse(self.model, self.data, q)
+        return Minv[self._rows_cols]
+
+    def __call__(self, q: np.ndarray, dq: np.ndarray, v: np.ndarray) -> np.ndarray:
+        """The actuated inputs (len(actuated),) that realise ``v`` on the outputs."""
+        zero = self._zero
+        n_k = pin.rnea(self.model, self.data, q, dq if self.coriolis else zero, zero)
+        self.add_friction(dq, n_k)
+        Minv = pin.computeMinverse(self.model, self.data, q)
+        rhs = v + Minv[self.outputs] @ n_k  # v - g, with g = -C M^-1 n_k
+        H = Minv[self._rows_cols]
+        U, sigma, Vt = np.linalg.svd(H)
+        if sigma[-1] >= self.tol:
+            self.singular = False
+            return np.linalg.solve(H, rhs)
+        self.singular = True
+        self.singular_events += 1
+        rho2 = (1.0 - (sigma[-1] / self.tol) ** 2) * self.tol**2
+        return Vt.T @ ((sigma / (sigma**2 + rho2)) * (U.T @ rhs))
+
+    def reset(self) -> None:
+        """Clear the singularity flag and count."""
+        self.singular = False
+        self.singular_events = 0
