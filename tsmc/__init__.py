@@ -35,6 +35,9 @@ from .laws import (
     Theorem2Gains,
 )
 from .robot import REFERENCE_ROBOTS, Robot, available_robots, load_robot
+from .scenarios import SCENARIOS, UnknownScenarioError, scenario
+from .simulation import Payload, Scenario, SimulationResult, simulate
+from .trajectories import JointSinusoid
 
 __version__ = "0.1.0.dev0"
 
@@ -43,6 +46,7 @@ __all__ = [
     "LAWS",
     "PAPER_LAWS",
     "REFERENCE_ROBOTS",
+    "SCENARIOS",
     "ActuationError",
     "BarrierGains",
     "BoundaryLayerGains",
@@ -53,9 +57,13 @@ __all__ = [
     "InvalidGainError",
     "InvalidInputError",
     "InvalidModelError",
+    "JointSinusoid",
+    "Payload",
     "Robot",
     "RobotNotFoundError",
+    "Scenario",
     "SignGains",
+    "SimulationResult",
     "SuperTwistingGains",
     "TSMCController",
     "Theorem1Gains",
@@ -67,7 +75,10 @@ __all__ = [
     "URDFWarning",
     "UnknownJointError",
     "UnknownLawError",
+    "UnknownScenarioError",
     "__version__",
     "available_robots",
     "load_robot",
+    "scenario",
+    "simulate",
 ]

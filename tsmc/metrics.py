@@ -1,0 +1,127 @@
+r"""Measures of a closed-loop run, as the sliding-mode literature uses them.
+
+Pure functions of sampled signals: ``t`` (N,) in seconds and a signal (N, k), one column per
+joint or input. Window-based measures use the samples with ``t >= window_start`` (default in
+:class:`tsmc.SimulationResult`: 2 s, after the transient), so that the reaching phase does not
+dominate a comparison of steady-state behaviour.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+__all__ = [
+    "control_effort",
+    "final_time_below",
+    "hf_fraction",
+    "max_abs",
+    "rms",
+    "total_variation_per_second",
+]
+
+
+def _window(t: np.ndarray, x: np.ndarray, window_start: float) -> tuple[np.ndarray, np.ndarray]:
+    mask = t >= window_start
+    return t[mask], x[mask]
+
+
+def rms(t: np.ndarray, x: np.ndarray, window_start: float = 0.0) -> np.ndarray:
+    r"""Root mean square per column over the window: :math:`\sqrt{\overline{x^2}}`.
+
+    Samples are equally spaced, so the mean over samples is the time average.
+    """
+    _, xw = _window(t, x, window_start)
+    if len(xw) == 0:
+        return np.full(x.shape[1:], np.nan)
+    return np.sqrt(np.mean(xw**2, axis=0))
+
+
+def max_abs(t: np.ndarray, x: np.ndarray, window_start: float = 0.0) -> np.ndarray:
+    """Largest :math:`|x|` per column over the window."""
+    _, xw = _window(t, x, window_start)
+    if len(xw) == 0:
+        return np.full(x.shape[1:], np.nan)
+    return np.max(np.abs(xw), axis=0)
+
+
+def final_time_below(t: np.ndarray, x: np.ndarray, tol: float, *, all_columns: bool = True):
+    r"""The time after which :math:`|x| < \mathrm{tol}` holds until the end of the run.
+
+    It is the first sample time :math:`t_k` such that every later sample (and :math:`t_k`
+    itself) is below ``tol``: a settling time when ``x`` is the tracking error, a reaching
+    time when ``x`` is the sliding variable.
+
+    Args:
+        t: sample times (N,) [s].
+        x: signal (N, k).
+        tol: the threshold, > 0.
+        all_columns: True: one time for all columns together (all below tol); False: one
+            time per column.
+
+    Returns:
+        A float (or an array of k floats); NaN where the last sample is not below tol
+        (it never settles within the run). As a JSON value, NaN is written as null.
+    """
+    below = np.abs(x) < tol
+    if all_columns:
+        below = below.all(axis=1, keepdims=True)
+    times = np.full(below.shape[1], np.nan)
+    for j in range(below.shape[1]):
+        column = below[:, j]
+        if len(column) == 0 or not column[-1]:
+            continue
+        violations = np.flatnonzero(~column)
+        times[j] = t[violations[-1] + 1] if violations.size else t[0]
+    return float(times[0]) if all_columns else times
+
+
+def total_variation_per_second(
+    t: np.ndarray, u: np.ndarray, window_start: float = 0.0
+) -> np.ndarray:
+    r"""Chattering as total variation: :math:`\frac{1}{T}\sum_k |u_{k+1} - u_k|`, per column.
+
+    In units of u per second over the window of duration T. A smooth control of amplitude A
+    and frequency f has about :math:`4Af`; a sign-switching control at the sampling rate has
+    about :math:`2K f_s`.
+    """
+    tw, uw = _window(t, u, window_start)
+    if len(tw) < 2:
+        return np.full(u.shape[1:], np.nan)
+    return np.sum(np.abs(np.diff(uw, axis=0)), axis=0) / (tw[-1] - tw[0])
+
+
+def hf_fraction(
+    t: np.ndarray, u: np.ndarray, cutoff: float = 50.0, window_start: float = 0.0
+) -> np.ndarray:
+    r"""Chattering as spectrum: the fraction of the energy of u above ``cutoff`` Hz, per column.
+
+    The window's mean is removed and a Hann taper applied (so a pure tone does not leak
+    across the cutoff), then :math:`\sum_{f > f_c} |U(f)|^2 / \sum_{f > 0} |U(f)|^2` on the
+    one-sided spectrum. 0 for a smooth control, close to 1 for sampling-rate chattering;
+    NaN for a constant signal (no energy at all).
+
+    Args:
+        t: equally spaced sample times (N,) [s].
+        u: the control (N, k).
+        cutoff: the frequency above which energy counts as chattering [Hz].
+        window_start: start of the window [s].
+    """
+    tw, uw = _window(t, u, window_start)
+    if len(tw) < 4:
+        return np.full(u.shape[1:], np.nan)
+    dt = (tw[-1] - tw[0]) / (len(tw) - 1)
+    x = (uw - uw.mean(axis=0)) * np.hanning(len(tw))[:, None]
+    power = np.abs(np.fft.rfft(x, axis=0)) ** 2
+    freqs = np.fft.rfftfreq(len(tw), dt)
+    total = power[freqs > 0].sum(axis=0)
+    high = power[freqs > cutoff].sum(axis=0)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        return np.where(total > 0, high / np.where(total > 0, total, 1.0), np.nan)
+
+
+def control_effort(t: np.ndarray, u: np.ndarray, window_start: float = 0.0) -> np.ndarray:
+    r"""Control effort :math:`\int u^2\,dt` per column over the window (trapezoidal rule)."""
+    tw, uw = _window(t, u, window_start)
+    if len(tw) < 2:
+        return np.zeros(u.shape[1:])
+    return np.trapezoid(uw**2, tw, axis=0)

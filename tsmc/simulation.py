@@ -1,0 +1,658 @@
+r"""Closed-loop simulation: an honest plant, sampled-data control, and the result as data.
+
+The plant is Pinocchio's forward dynamics (``pin.aba``) of the *plant's* model — which may
+differ from the controller's nominal model (a payload, scaled masses) — plus what ``aba``
+leaves out: the URDF's viscous and Coulomb friction (``pin.aba`` ignores ``model.damping`` and
+``model.friction``), a scenario's passive springs, and external disturbance torques:
+
+.. math:: M_p(q)\ddot q + n_p(q, \dot q) = S^\top \kappa u - F_d \dot q
+          - F_s \operatorname{sgn}(\dot q) - K q + \tau_{ext}(t, q, \dot q)
+
+with :math:`\kappa` the input gain (the pendulum's :math:`I_p`) and sgn(0) = 0.
+
+Sampled data, as on a real robot: the controller runs at ``control_rate`` and its output is
+held (zero-order hold) over the period, during which the plant is integrated by fixed-step
+RK4 with ``substeps`` steps; friction and the disturbance are evaluated at every RK4 stage.
+Sensor noise, if any, is added to what the controller sees, never to the plant's state.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass, field, fields, replace
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pinocchio as pin
+
+from . import metrics
+from .controller import _EUCLIDEAN_JOINTS, TSMCController
+from .exceptions import InvalidInputError, TsmcError
+from .robot import Robot, load_robot
+
+__all__ = ["Payload", "Scenario", "SimulationResult", "simulate"]
+
+Reference = Callable[[float], tuple[np.ndarray, np.ndarray, np.ndarray]]
+Disturbance = Callable[[float, np.ndarray, np.ndarray], np.ndarray]
+
+
+@dataclass(frozen=True)
+class Payload:
+    """A point mass rigidly attached to a joint's body, in the plant only (model mismatch).
+
+    Attributes:
+        mass: the payload's mass [kg].
+        joint: the joint whose body carries it (None: the last joint of the model).
+        position: its position in that joint's frame [m].
+    """
+
+    mass: float
+    joint: str | None = None
+    position: tuple[float, float, float] = (0.0, 0.0, 0.0)
+
+
+@dataclass(frozen=True, eq=False)
+class Scenario:
+    r"""Everything a closed-loop run needs except the law: robot, plant, task, timing, gains.
+
+    Attributes:
+        name: the scenario's name.
+        robot: the controller's (nominal) robot: anything :func:`tsmc.load_robot` accepts.
+        reference: ``t -> (qd, dqd, ddqd)``; for an underactuated robot a full configuration
+            of which the output joints are tracked. None: hold ``q0``.
+        q0: initial configuration (nq,); None: the neutral configuration.
+        dq0: initial velocity (nv,); None: zero.
+        duration: simulated time [s].
+        known: what the controller compensates (see :class:`tsmc.TSMCController`).
+        gains: per-law gain overrides, ``{law: {gain: value}}``; ``"*"`` applies to every
+            law that has that gain.
+        actuated: actuated joint names (underactuated robots), with ``outputs``.
+        outputs: controlled joint names (underactuated robots), with ``actuated``.
+        disturbance: external generalized force ``(t, q, dq) -> (nv,)`` on the plant [N m].
+        friction: whether the plant has the URDF's viscous and Coulomb friction.
+        stiffness: passive spring per DoF on the plant, :math:`-K q` [N m/rad] (robots
+            without continuous joints only).
+        input_gain: :math:`\kappa`, per actuated input: the plant's torque is
+            :math:`\kappa u`. The controller's torque is divided by it, so ``u`` is in the
+            input's own units (the pendulum's volts).
+        mass_scale: every body's mass and inertia in the plant, times this (model mismatch).
+        payload: a point mass added to the plant only (model mismatch).
+        noise_q: standard deviation of the noise on the measured q [rad].
+        noise_dq: standard deviation of the noise on the measured dq [rad/s].
+        seed: seed of the noise.
+        torque_limit: clip the plant's actuator torques at the URDF effort limits.
+        control_rate: controller rate [Hz].
+        substeps: RK4 steps per control period.
+        window_start: start of the metric window [s].
+        settle_tol: tolerance of the settling time [rad].
+        max_speed: a joint faster than this means the run diverged [rad/s].
+        description: one paragraph for reports.
+    """
+
+    name: str
+    robot: str | Robot
+    reference: Reference | None = None
+    q0: np.ndarray | None = None
+    dq0: np.ndarray | None = None
+    duration: float = 10.0
+    known: frozenset[str] | None = None
+    gains: Mapping[str, Mapping[str, Any]] = field(default_factory=dict)
+    actuated: tuple[str, ...] | None = None
+    outputs: tuple[str, ...] | None = None
+    disturbance: Disturbance | None = None
+    friction: bool = True
+    stiffness: np.ndarray | None = None
+    input_gain: np.ndarray | None = None
+    mass_scale: float = 1.0
+    payload: Payload | None = None
+    noise_q: float = 0.0
+    noise_dq: float = 0.0
+    seed: int = 0
+    torque_limit: bool = False
+    control_rate: float = 1000.0
+    substeps: int = 1
+    window_start: float = 2.0
+    settle_tol: float = 0.01
+    max_speed: float = 1000.0
+    description: str = ""
+
+    def gains_for(self, law: str) -> dict[str, Any]:
+        """The gains this scenario sets for ``law`` (``"*"`` entries the law has, then its own)."""
+        from .laws import REGISTRY
+
+        spec = REGISTRY.get(law)
+        names = {f.name for f in fields(spec.gains)} if spec else set()
+        common = {k: v for k, v in self.gains.get("*", {}).items() if k in names}
+        return {**common, **self.gains.get(law, {})}
+
+    def with_options(self, **changes: Any) -> Scenario:
+        """A copy with some fields changed (``duration``, ``control_rate``, ...)."""
+        return replace(self, **changes)
+
+
+@dataclass(frozen=True, eq=False)
+class SimulationResult:
+    r"""The samples of a closed-loop run, one row per control period, and its measures.
+
+    Rows are taken at the control instants :math:`t_k = k/f_c`, before the control of that
+    period is applied. ``e``, ``s``, ``v`` and ``dhat`` are in output coordinates (every DoF
+    for a fully actuated robot); ``u`` is per actuated input.
+
+    Attributes:
+        scenario: the scenario's name.
+        law: the control law.
+        robot: the robot's name.
+        output_names: names of the output coordinates (joint names, suffixed for multi-DoF).
+        input_names: names of the actuated inputs.
+        control_rate: controller rate [Hz].
+        window_start: start of the metric window [s].
+        settle_tol: tolerance of :meth:`settle_time` [rad].
+        t: sample times (N,) [s].
+        q, dq: true plant state (N, nq), (N, nv).
+        qd, dqd, ddqd: the reference (N, nq), (N, nv), (N, nv).
+        e: tracking error :math:`q \ominus q_d` as the controller saw it (N, n_out) [rad].
+        s: sliding variable (N, n_out) [rad/s].
+        v: commanded output acceleration (N, n_out) [rad/s²].
+        u: controller output, in the input's units (N, n_in).
+        tau: generalized force applied by the actuators (N, nv) [N m].
+        dhat: :math:`\hat D` in use (N, n_out), or None for laws without adaptation.
+        switched: barrier phase per output (N, n_out), or None.
+        guard_events: barrier guard events per output at the end, or None.
+        singular: near-singular underactuated steps (N,) bool.
+        status: ``"ok"`` or ``"diverged"`` (the run stopped early).
+        message: what happened, for a person.
+        info: metadata (gains, known terms, rates, plant options), JSON-serialisable.
+    """
+
+    scenario: str
+    law: str
+    robot: str
+    output_names: tuple[str, ...]
+    input_names: tuple[str, ...]
+    control_rate: float
+    window_start: float
+    settle_tol: float
+    t: np.ndarray
+    q: np.ndarray
+    dq: np.ndarray
+    qd: np.ndarray
+    dqd: np.ndarray
+    ddqd: np.ndarray
+    e: np.ndarray
+    s: np.ndarray
+    v: np.ndarray
+    u: np.ndarray
+    tau: np.ndarray
+    dhat: np.ndarray | None
+    switched: np.ndarray | None
+    guard_events: np.ndarray | None
+    singular: np.ndarray
+    status: str = "ok"
+    message: str = ""
+    info: dict = field(default_factory=dict)
+
+    @property
+    def ok(self) -> bool:
+        """True if the run went to the end without diverging."""
+        return self.status == "ok"
+
+    # --- measures (see tsmc.metrics for the definitions) ------------------------------------
+
+    def _start(self, window_start: float | None) -> float:
+        return self.window_start if window_start is None else window_start
+
+    def rms_error(self, window_start: float | None = None) -> np.ndarray:
+        """RMS of the tracking error per output over the window [rad]."""
+        return metrics.rms(self.t, self.e, self._start(window_start))
+
+    def max_error(self, window_start: float | None = None) -> np.ndarray:
+        """Largest |e| per output over the window [rad]."""
+        return metrics.max_abs(self.t, self.e, self._start(window_start))
+
+    def settle_time(self, tol: float | None = None) -> float:
+        """Time after which |e| < tol on every output until the end (NaN: never) [s]."""
+        return metrics.final_time_below(self.t, self.e, self.settle_tol if tol is None else tol)
+
+    def reaching_time(self, tol: float = 0.01) -> np.ndarray:
+        """Per output, time after which |s| < tol until the end (NaN: never) [s]."""
+        return metrics.final_time_below(self.t, self.s, tol, all_columns=False)
+
+    def tv_per_s(self, window_start: float | None = None) -> np.ndarray:
+        """Total variation of u per second over the window (chattering) [u/s]."""
+        return metrics.total_variation_per_second(self.t, self.u, self._start(window_start))
+
+    def hf_fraction(self, cutoff: float = 50.0, window_start: float | None = None) -> np.ndarray:
+        """Fraction of the energy of u (mean removed) above ``cutoff`` Hz over the window."""
+        return metrics.hf_fraction(self.t, self.u, cutoff, self._start(window_start))
+
+    def effort(self, window_start: float | None = None) -> np.ndarray:
+        """Control effort ∫u² dt per input over the window [u² s]."""
+        return metrics.control_effort(self.t, self.u, self._start(window_start))
+
+    def max_abs_u(self, window_start: float | None = None) -> np.ndarray:
+        """Largest |u| per input over the window."""
+        return metrics.max_abs(self.t, self.u, self._start(window_start))
+
+    def peak_abs_u(self) -> np.ndarray:
+        """Largest |u| per input over the whole run, transient included."""
+        return metrics.max_abs(self.t, self.u, -np.inf)
+
+    def final_dhat(self) -> np.ndarray | None:
+        r"""The last :math:`\hat D` per output, or None for laws without adaptation."""
+        return None if self.dhat is None or len(self.dhat) == 0 else self.dhat[-1].copy()
+
+    def summary(self) -> dict[str, Any]:
+        """The measures as a JSON-ready dict (NaN becomes None)."""
+
+        def clean(x):
+            if x is None:
+                return None
+            array = np.asarray(x, dtype=float)
+            values = [None if not math.isfinite(v) else float(v) for v in array.ravel()]
+            return values[0] if array.ndim == 0 else values
+
+        return {
+            "status": self.status,
+            "message": self.message,
+            "rms_error": clean(self.rms_error()),
+            "max_error": clean(self.max_error()),
+            "settle_time": clean(self.settle_time()),
+            "reaching_time": clean(self.reaching_time()),
+            "tv_per_s": clean(self.tv_per_s()),
+            "hf_fraction": clean(self.hf_fraction()),
+            "effort": clean(self.effort()),
+            "max_abs_u": clean(self.max_abs_u()),
+            "peak_abs_u": clean(self.peak_abs_u()),
+            "final_Dhat": clean(self.final_dhat()),
+            "guard_events": None
+            if self.guard_events is None
+            else [int(x) for x in self.guard_events],
+            "singular_steps": int(np.count_nonzero(self.singular)),
+        }
+
+    # --- export -----------------------------------------------------------------------------
+
+    _ARRAYS = ("t", "q", "dq", "qd", "dqd", "ddqd", "e", "s", "v", "u", "tau", "singular")
+    _OPTIONAL = ("dhat", "switched", "guard_events")
+
+    def to_npz(self, path: str | Path) -> Path:
+        """Save every array and the metadata to ``path`` (``.npz``); :meth:`from_npz` reads it."""
+        path = Path(path)
+        arrays = {name: getattr(self, name) for name in self._ARRAYS}
+        for name in self._OPTIONAL:
+            value = getattr(self, name)
+            if value is not None:
+                arrays[name] = value
+        meta = {
+            name: getattr(self, name)
+            for name in (
+                "scenario",
+                "law",
+                "robot",
+                "output_names",
+                "input_names",
+                "control_rate",
+                "window_start",
+                "settle_tol",
+                "status",
+                "message",
+                "info",
+            )
+        }
+        np.savez_compressed(path, meta=np.array(json.dumps(meta)), **arrays)
+        return path
+
+    @classmethod
+    def from_npz(cls, path: str | Path) -> SimulationResult:
+        """Load a result saved by :meth:`to_npz`."""
+        with np.load(Path(path), allow_pickle=False) as archive:
+            meta = json.loads(str(archive["meta"]))
+            arrays = {name: archive[name] for name in archive.files if name != "meta"}
+        for name in cls._OPTIONAL:
+            arrays.setdefault(name, None)
+        meta["output_names"] = tuple(meta["output_names"])
+        meta["input_names"] = tuple(meta["input_names"])
+        return cls(**meta, **arrays)
+
+    def to_csv(self, path: str | Path) -> Path:
+        """Write one row per sample: t, then q, qd, e, s, u, dhat per coordinate."""
+        path = Path(path)
+        columns = [("t", self.t[:, None])]
+        columns += [(f"q[{i}]", self.q[:, [i]]) for i in range(self.q.shape[1])]
+        columns += [(f"qd[{i}]", self.qd[:, [i]]) for i in range(self.qd.shape[1])]
+        for name, array in (("e", self.e), ("s", self.s), ("v", self.v), ("dhat", self.dhat)):
+            if array is not None:
+                columns += [
+                    (f"{name}[{n}]", array[:, [i]]) for i, n in enumerate(self.output_names)
+                ]
+        columns += [(f"u[{n}]", self.u[:, [i]]) for i, n in enumerate(self.input_names)]
+        data = np.hstack([c for _, c in columns])
+        header = ",".join(name for name, _ in columns)
+        np.savetxt(path, data, delimiter=",", header=header, comments="", fmt="%.10g")
+        return path
+
+
+class _Plant:
+    """The simulated robot: its own model, friction, springs, disturbance, actuators."""
+
+    def __init__(self, scenario: Scenario, nominal: Robot, actuated: np.ndarray) -> None:
+        model = nominal.model.copy()
+        if scenario.mass_scale != 1.0:
+            if not scenario.mass_scale > 0:
+                raise InvalidInputError("mass_scale", f"must be > 0, got {scenario.mass_scale}")
+            for j in range(1, model.njoints):
+                inertia = model.inertias[j]
+                model.inertias[j] = pin.Inertia(
+                    inertia.mass * scenario.mass_scale,
+                    inertia.lever,
+                    inertia.inertia * scenario.mass_scale,
+                )
+        if scenario.payload is not None:
+            p = scenario.payload
+            j = model.njoints - 1 if p.joint is None else model.getJointId(p.joint)
+            if j >= model.njoints:
+                raise InvalidInputError("payload", f"the robot has no joint {p.joint!r}")
+            model.inertias[j] = model.inertias[j] + pin.Inertia(
+                p.mass, np.array(p.position, dtype=float), np.zeros((3, 3))
+            )
+        self.model = model
+        self.data = model.createData()
+        self.euclidean = all(
+            model.joints[j].shortname() in _EUCLIDEAN_JOINTS for j in range(1, model.njoints)
+        )
+        nv = model.nv
+        self.damping = nominal.damping if scenario.friction else np.zeros(nv)
+        self.coulomb = nominal.friction if scenario.friction else np.zeros(nv)
+        self.stiffness = None
+        if scenario.stiffness is not None:
+            if not self.euclidean:
+                raise InvalidInputError(
+                    "stiffness", "a joint spring needs a robot without continuous joints"
+                )
+            self.stiffness = np.broadcast_to(np.asarray(scenario.stiffness, float), (nv,))
+        self.disturbance = scenario.disturbance
+        self.actuated = actuated
+        self.limit = None
+        if scenario.torque_limit:
+            limits = nominal.effort_limit[actuated]
+            self.limit = np.where(np.isfinite(limits) & (limits > 0), limits, np.inf)
+        self._tau = np.zeros(nv)
+
+    def acceleration(self, t: float, q: np.ndarray, dq: np.ndarray, tau_act: np.ndarray):
+        """q̈ for the actuator torques ``tau_act`` (nv,) at (t, q, dq)."""
+        tau = self._tau
+        np.multiply(self.damping, dq, out=tau)
+        tau += self.coulomb * np.sign(dq)
+        if self.stiffness is not None:
+            tau += self.stiffness * q
+        np.subtract(tau_act, tau, out=tau)
+        if self.disturbance is not None:
+            tau += self.disturbance(t, q, dq)
+        return pin.aba(self.model, self.data, q, dq, tau)
+
+    def integrate(self, q: np.ndarray, v: np.ndarray, h: float) -> np.ndarray:
+        """The configuration q ⊕ h v (plain addition for vector-space joints)."""
+        return q + h * v if self.euclidean else pin.integrate(self.model, q, h * v)
+
+    def rk4(self, t: float, q, dq, tau_act, dt: float, substeps: int):
+        """Advance (q, dq) by ``dt`` with ``substeps`` RK4 steps, torques held."""
+        h = dt / substeps
+        f = self.acceleration
+        for i in range(substeps):
+            ti = t + i * h
+            a1 = f(ti, q, dq, tau_act)
+            v2 = dq + 0.5 * h * a1
+            a2 = f(ti + 0.5 * h, self.integrate(q, dq, 0.5 * h), v2, tau_act)
+            v3 = dq + 0.5 * h * a2
+            a3 = f(ti + 0.5 * h, self.integrate(q, v2, 0.5 * h), v3, tau_act)
+            v4 = dq + h * a3
+            a4 = f(ti + h, self.integrate(q, v3, h), v4, tau_act)
+            q = self.integrate(q, dq + 2.0 * v2 + 2.0 * v3 + v4, h / 6.0)
+            dq = dq + (h / 6.0) * (a1 + 2.0 * a2 + 2.0 * a3 + a4)
+        return q, dq
+
+
+def simulate(
+    scenario: Scenario,
+    law: str = "barrier",
+    *,
+    controller: TSMCController | None = None,
+    duration: float | None = None,
+    control_rate: float | None = None,
+    substeps: int | None = None,
+    progress: Callable[[int, int], None] | None = None,
+    **gains: Any,
+) -> SimulationResult:
+    """Run ``law`` on ``scenario`` in closed loop and return every sample and its measures.
+
+    Args:
+        scenario: the robot, plant, task and timing.
+        law: the control law (ignored if ``controller`` is given).
+        controller: a controller of your own (its robot must be the scenario's); it is
+            ``reset()`` first. Default: ``TSMCController(scenario.robot, law, ...)`` with the
+            scenario's known terms, actuation and gains for ``law``, updated by ``gains``.
+        duration: override of the scenario's duration [s].
+        control_rate: override of the scenario's controller rate [Hz].
+        substeps: override of the scenario's RK4 steps per control period.
+        progress: called as ``progress(step, n_steps)`` every control period (e.g. a
+            progress bar's update).
+        **gains: gains for ``law``, on top of the scenario's.
+
+    Returns:
+        The result; a run that diverges (a non-finite state, a joint faster than
+        ``scenario.max_speed``, or a controller error on such a state) stops early with
+        ``status == "diverged"`` and a message naming the joint and the time.
+    """
+    duration = scenario.duration if duration is None else float(duration)
+    rate = scenario.control_rate if control_rate is None else float(control_rate)
+    substeps = scenario.substeps if substeps is None else int(substeps)
+    if not (math.isfinite(duration) and duration > 0):
+        raise InvalidInputError("duration", f"expected a time > 0 in seconds, got {duration}")
+    if not (math.isfinite(rate) and rate > 0):
+        raise InvalidInputError("control_rate", f"expected a rate > 0 in Hz, got {rate}")
+    if substeps < 1:
+        raise InvalidInputError("substeps", f"expected an integer >= 1, got {substeps}")
+    dt = 1.0 / rate
+
+    if controller is None:
+        controller = TSMCController(
+            load_robot(scenario.robot),
+            law,
+            known=scenario.known,
+            actuated=scenario.actuated,
+            outputs=scenario.outputs,
+            dt=dt,
+            **{**scenario.gains_for(law), **gains},
+        )
+    else:
+        controller.reset()
+    robot = controller.robot
+    model = robot.model
+    plant = _Plant(scenario, robot, controller.actuated)
+    n_out, n_in = controller.n_outputs, controller.n_inputs
+    kappa = (
+        np.ones(n_in)
+        if scenario.input_gain is None
+        else np.broadcast_to(np.asarray(scenario.input_gain, float), (n_in,)).copy()
+    )
+
+    q = pin.neutral(model) if scenario.q0 is None else np.array(scenario.q0, dtype=float)
+    dq = np.zeros(model.nv) if scenario.dq0 is None else np.array(scenario.dq0, dtype=float)
+    if q.shape != (model.nq,) or dq.shape != (model.nv,):
+        raise InvalidInputError(
+            "q0/dq0", f"expected shapes ({model.nq},), ({model.nv},), got {q.shape}, {dq.shape}"
+        )
+    reference = scenario.reference or _Hold(q.copy(), model.nv)
+    rng = np.random.default_rng(scenario.seed)
+
+    n_steps = round(duration * rate)
+    rec = _Recorder(n_steps, model.nq, model.nv, n_out, n_in, controller)
+    status, message = "ok", f"ran {duration:g} s at {rate:g} Hz"
+    tau_full = np.zeros(model.nv)
+    for k in range(n_steps):
+        t = k * dt
+        qd, dqd, ddqd = reference(t)
+        q_meas, dq_meas = q, dq
+        if scenario.noise_q:
+            q_meas = plant.integrate(q, rng.normal(0.0, scenario.noise_q, model.nv), 1.0)
+        if scenario.noise_dq:
+            dq_meas = dq + rng.normal(0.0, scenario.noise_dq, model.nv)
+        try:
+            torque = controller.compute(q_meas, dq_meas, qd, dqd, ddqd, dt)
+        except TsmcError as exc:
+            status, message = "diverged", f"controller refused the state at t = {t:.4g} s: {exc}"
+            break
+        u = torque / kappa
+        applied = kappa * u
+        if plant.limit is not None:
+            applied = np.clip(applied, -plant.limit, plant.limit)
+        tau_full[:] = 0.0
+        tau_full[controller.actuated] = applied
+        rec.record(k, t, q, dq, qd, dqd, ddqd, u, tau_full, controller)
+        q, dq = plant.rk4(t, q, dq, tau_full, dt, substeps)
+        bad = _divergence(q, dq, scenario.max_speed)
+        if bad is not None:
+            joint = _dof_name(model, bad)
+            status = "diverged"
+            message = (
+                f"diverged at t = {t + dt:.4g} s: joint {joint!r} "
+                f"(velocity {dq[bad] if bad < model.nv else float('nan'):.3g} rad/s)"
+            )
+            rec.n = k + 1
+            break
+        if progress is not None:
+            progress(k + 1, n_steps)
+    else:
+        rec.n = n_steps
+
+    output_names = tuple(_dof_name(model, i) for i in controller.outputs)
+    input_names = tuple(_dof_name(model, i) for i in controller.actuated)
+    info = {
+        "gains": _jsonable(vars(controller.gains)),
+        "known": sorted(controller.known),
+        "printed_lambda": controller.printed_lambda,
+        "substeps": substeps,
+        "duration": duration,
+        "mass_scale": scenario.mass_scale,
+        "payload": None if scenario.payload is None else vars(scenario.payload),
+        "noise": [scenario.noise_q, scenario.noise_dq],
+        "torque_limit": scenario.torque_limit,
+        "singular_events": int(controller.state.singular_events),
+    }
+    return rec.result(
+        scenario=scenario.name,
+        law=controller.law_name,
+        robot=robot.name,
+        output_names=output_names,
+        input_names=input_names,
+        control_rate=rate,
+        window_start=scenario.window_start,
+        settle_tol=scenario.settle_tol,
+        status=status,
+        message=message,
+        info=_jsonable(info),
+    )
+
+
+class _Hold:
+    """The reference that holds a configuration: ``t -> (q0, 0, 0)``."""
+
+    def __init__(self, q0: np.ndarray, nv: int) -> None:
+        self.q0, self.zero = q0, np.zeros(nv)
+
+    def __call__(self, t: float):
+        return self.q0, self.zero, self.zero
+
+
+class _Recorder:
+    """Preallocated arrays for a run, truncated to the steps actually simulated."""
+
+    def __init__(self, n, nq, nv, n_out, n_in, controller: TSMCController) -> None:
+        self.n = 0
+        z = np.zeros
+        self.t = z(n)
+        self.q, self.dq = z((n, nq)), z((n, nv))
+        self.qd, self.dqd, self.ddqd = z((n, nq)), z((n, nv)), z((n, nv))
+        self.e, self.s, self.v = z((n, n_out)), z((n, n_out)), z((n, n_out))
+        self.u, self.tau = z((n, n_in)), z((n, nv))
+        law = controller._law
+        self.dhat = z((n, n_out)) if law.adaptation is not None else None
+        self.switched = z((n, n_out), dtype=bool) if law.barrier is not None else None
+        self.singular = z(n, dtype=bool)
+        self._controller = controller
+
+    def record(self, k, t, q, dq, qd, dqd, ddqd, u, tau, controller: TSMCController) -> None:
+        law = controller._law
+        self.t[k] = t
+        self.q[k], self.dq[k] = q, dq
+        self.qd[k], self.dqd[k], self.ddqd[k] = qd, dqd, ddqd
+        e = controller._e
+        self.e[k] = e if controller._fully_actuated else e[controller.outputs]
+        self.s[k] = law.s
+        self.v[k] = controller._v
+        self.u[k], self.tau[k] = u, tau
+        if self.dhat is not None:
+            self.dhat[k] = law.dhat
+        if self.switched is not None:
+            self.switched[k] = law.barrier.switched
+        self.singular[k] = controller.actuation.singular
+
+    def result(self, **meta: Any) -> SimulationResult:
+        n = self.n
+        cut = {
+            name: None if getattr(self, name) is None else getattr(self, name)[:n].copy()
+            for name in (
+                "t",
+                "q",
+                "dq",
+                "qd",
+                "dqd",
+                "ddqd",
+                "e",
+                "s",
+                "v",
+                "u",
+                "tau",
+                "dhat",
+                "switched",
+                "singular",
+            )
+        }
+        barrier = self._controller._law.barrier
+        guard = None if barrier is None else barrier.guard_events.copy()
+        return SimulationResult(**meta, **cut, guard_events=guard)
+
+
+def _divergence(q: np.ndarray, dq: np.ndarray, max_speed: float) -> int | None:
+    """Index of the first offending DoF (velocity index, or nv + q index), or None."""
+    if np.all(np.isfinite(dq)) and np.all(np.isfinite(q)) and np.max(np.abs(dq)) <= max_speed:
+        return None
+    bad = np.flatnonzero(~np.isfinite(dq) | (np.abs(dq) > max_speed))
+    if bad.size:
+        return int(bad[0])
+    return len(dq) + int(np.flatnonzero(~np.isfinite(q))[0])
+
+
+def _dof_name(model: pin.Model, index: int) -> str:
+    """Name of the joint of velocity index ``index`` (suffixed for multi-DoF joints)."""
+    for j in range(1, model.njoints):
+        joint = model.joints[j]
+        if joint.idx_v <= index < joint.idx_v + joint.nv:
+            name = model.names[j]
+            return name if joint.nv == 1 else f"{name}[{index - joint.idx_v}]"
+    return f"dof{index}"
+
+
+def _jsonable(value: Any) -> Any:
+    if isinstance(value, dict):
+        return {str(k): _jsonable(v) for k, v in value.items()}
+    if isinstance(value, list | tuple):
+        return [_jsonable(v) for v in value]
+    if isinstance(value, np.ndarray):
+        return value.tolist()
+    if isinstance(value, np.generic):
+        return value.item()
+    return value
