@@ -108,6 +108,7 @@ def _pendulum(name, center, amplitude, q0, dq0, description):
         gains=_PENDULUM_GAINS,
         stiffness=np.array([p.H_p, 0.0]),
         input_gain=np.array([p.I_p]),
+        input_unit="V",
         window_start=2.0,
         settle_tol=0.02,
         description=description,

@@ -78,6 +78,7 @@ class Scenario:
         input_gain: :math:`\kappa`, per actuated input: the plant's torque is
             :math:`\kappa u`. The controller's torque is divided by it, so ``u`` is in the
             input's own units (the pendulum's volts).
+        input_unit: the unit of ``u`` for reports and figures.
         mass_scale: every body's mass and inertia in the plant, times this (model mismatch).
         payload: a point mass added to the plant only (model mismatch).
         noise_q: standard deviation of the noise on the measured q [rad].
@@ -106,6 +107,7 @@ class Scenario:
     friction: bool = True
     stiffness: np.ndarray | None = None
     input_gain: np.ndarray | None = None
+    input_unit: str = "N m"
     mass_scale: float = 1.0
     payload: Payload | None = None
     noise_q: float = 0.0
@@ -541,6 +543,8 @@ def simulate(
         "noise": [scenario.noise_q, scenario.noise_dq],
         "torque_limit": scenario.torque_limit,
         "singular_events": int(controller.state.singular_events),
+        "input_unit": scenario.input_unit,
+        "output_q_indices": [_q_index(model, i) for i in controller.outputs],
     }
     return rec.result(
         scenario=scenario.name,
@@ -644,6 +648,15 @@ def _dof_name(model: pin.Model, index: int) -> str:
             name = model.names[j]
             return name if joint.nv == 1 else f"{name}[{index - joint.idx_v}]"
     return f"dof{index}"
+
+
+def _q_index(model: pin.Model, v_index: int) -> int | None:
+    """The configuration index of a 1-DoF joint's velocity index (None for other joints)."""
+    for j in range(1, model.njoints):
+        joint = model.joints[j]
+        if joint.idx_v <= v_index < joint.idx_v + joint.nv:
+            return joint.idx_q if joint.nq == joint.nv == 1 else None
+    return None
 
 
 def _jsonable(value: Any) -> Any:

@@ -1,0 +1,349 @@
+"""Regenerate docs/reproduction.md and its figures from the scenarios.
+
+Run ``python docs/reproduce.py`` (about two minutes on one core). Every number and figure in
+docs/reproduction.md comes from this script; edit the prose here, not in the generated file.
+``--quick`` runs everything on short durations into a scratch directory (used by the tests,
+so that the script cannot rot).
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+from pathlib import Path
+
+import numpy as np
+
+import tsmc
+from tsmc import plots
+from tsmc.scenarios import PAPER_3DOF_GAINS
+
+HERE = Path(__file__).resolve().parent
+PAPER_DHAT = [0.4338, 0.9665, 0.4142]
+
+
+def fmt(values, digits: int = 3) -> str:
+    """Numbers (or a list of them) for a table cell."""
+    if values is None:
+        return "—"
+    array = np.atleast_1d(np.asarray(values, dtype=float))
+    cells = ["—" if not math.isfinite(v) else f"{v:.{digits}g}" for v in array]
+    return cells[0] if len(cells) == 1 else "[" + ", ".join(cells) + "]"
+
+
+def law_row(law: str, r: tsmc.SimulationResult) -> str:
+    """One table row of the measures of a run."""
+    return (
+        f"| `{law}` | {r.status} | {fmt(r.rms_error())} | {fmt(r.max_error())} | "
+        f"{fmt(r.settle_time())} | {fmt(np.mean(r.hf_fraction()), 2)} | "
+        f"{fmt(np.mean(r.tv_per_s()))} | {fmt(r.peak_abs_u())} | {fmt(r.final_dhat())} |"
+    )
+
+
+HEADER = (
+    "| law | status | RMS e [rad] | max e [rad] | settle [s] | HF fraction | TV [u/s] | "
+    "peak abs u | final D̂ |\n|---|---|---|---|---|---|---|---|---|"
+)
+
+
+def controller_for(sc: tsmc.Scenario, law: str, **options) -> tsmc.TSMCController:
+    """The scenario's controller for ``law``, with extra constructor options."""
+    gains = {**sc.gains_for(law), **options.pop("gains", {})}
+    return tsmc.TSMCController(
+        sc.robot,
+        law,
+        known=sc.known,
+        actuated=sc.actuated,
+        outputs=sc.outputs,
+        dt=1.0 / sc.control_rate,
+        **options,
+        **gains,
+    )
+
+
+def main() -> None:
+    """Run every experiment and write the report."""
+    parser = argparse.ArgumentParser(description=__doc__)
+    parser.add_argument("--quick", action="store_true", help="short runs, scratch output")
+    parser.add_argument("--out", type=Path, default=HERE, help="where reproduction.md goes")
+    args = parser.parse_args()
+    scale = 0.15 if args.quick else 1.0
+    out = args.out
+    figures = out / "figures"
+    figures.mkdir(parents=True, exist_ok=True)
+    md: list[str] = []
+
+    def duration(sc: tsmc.Scenario) -> float:
+        return max(3.0, sc.duration * scale)
+
+    # --- Example 1 --------------------------------------------------------------------------
+    sc = tsmc.scenario("paper-3dof")
+    d1 = duration(sc)
+    results = {law: tsmc.simulate(sc, law, duration=d1) for law in tsmc.LAWS}
+    for law in ("theorem2", "barrier"):
+        plots.save_figures(results[law], figures, f"paper-3dof_{law}")
+    plots.plot_comparison(results, window_start=0.5).savefig(
+        figures / "paper-3dof_comparison.png", dpi=110
+    )
+    t2 = results["theorem2"]
+
+    printed = {}
+    for law in ("continuous", "theorem2", "barrier"):
+        printed[law] = tsmc.simulate(
+            sc, controller=controller_for(sc, law, printed_lambda=True), duration=d1
+        )
+
+    sensitivity = []
+    for name, values, law in (
+        ("eta", (0.0025, 0.005, 0.01), "theorem2"),
+        ("psi", (0.1, 0.3, 1.0), "theorem2"),
+        ("eps", (0.1, 0.2, 0.4), "barrier"),
+    ):
+        for value in values:
+            r = tsmc.simulate(sc, law, duration=d1, **{name: value})
+            sensitivity.append((name, value, law, r))
+
+    rates = []
+    for rate in (1000.0, 2000.0, 5000.0):
+        r = tsmc.simulate(sc, "theorem2", control_rate=rate, duration=min(d1, 8.0))
+        rates.append((rate, r))
+
+    # --- Example 2 --------------------------------------------------------------------------
+    pendulum = {}
+    for name in ("paper-pendulum", "paper-pendulum-hanging", "paper-pendulum-upright"):
+        psc = tsmc.scenario(name)
+        pendulum[name] = {
+            law: tsmc.simulate(psc, law, duration=duration(psc)) for law in tsmc.PAPER_LAWS
+        }
+    for name in ("paper-pendulum-hanging", "paper-pendulum-upright"):
+        plots.save_figures(pendulum[name]["theorem2"], figures, f"{name}_theorem2")
+    literal = pendulum["paper-pendulum"]["theorem2"]
+    plots.save_figures(literal, figures, "paper-pendulum_theorem2")
+
+    # --- the report -------------------------------------------------------------------------
+    k = 0.4 * 3 / (0.005 * 5)
+    limit_cycle = (k * 1e-3 / 2) ** 1.5
+    md.append(
+        f"""# Reproducing the paper's examples
+
+Every number and figure here is produced by `python docs/reproduce.py` from the scenarios in
+`tsmc/scenarios.py` (tsmc {tsmc.__version__}). Runs are sampled-data: the controller at
+{sc.control_rate:g} Hz with zero-order hold, the plant integrated by RK4 (see
+`tsmc/simulation.py`). Metrics (definitions in `tsmc/metrics.py`) are over the window
+t ≥ {sc.window_start:g} s unless stated; "settle" is the time after which |e| stays below the
+scenario's tolerance (0.01 rad for Example 1, 0.02 rad for Example 2) on every joint; "HF fraction" is the fraction of the energy of u above 50 Hz
+(mean over joints); "TV" the total variation of u per second (mean over joints); "peak abs u"
+covers the whole run, transient included.
+
+## Example 1: the 3-DOF arm (`paper-3dof`)
+
+As printed: the shipped arm with f_d = f_s = 5, the disturbance τ1(t) on every joint,
+q(0) = [−2, −1, 5], q̇(0) = 0, q_d = [2 sin t + 1, 2 sin t − 3, 8 sin t], {d1:g} s, gravity
+unknown to the controller (`known={{"coriolis", "friction"}}`, the paper's split
+d = −B0⁻¹(T0 + G0)). Gains: μ = 0.4, m = 5, n = 3, λ = 8 as printed; b = 1, η = 0.005,
+ψ = 0.3, ε = 0.2 (not printed; Theorem 1: ψ = 3; `smc` and `boundary_layer`: K = 30) —
+`PAPER_3DOF_GAINS` = `{PAPER_3DOF_GAINS}`.
+
+### Every law side by side
+
+{HEADER}
+"""
+        + "\n".join(law_row(law, r) for law, r in results.items())
+        + f"""
+
+![paper-3dof, theorem2: joint tracking (Fig. 3)](figures/paper-3dof_theorem2_tracking.png)
+
+Figures 3–6 of the paper, regenerated for `theorem2` (eq. 24 with the robust term
+D̂ sgn(s), as its proof needs): [tracking](figures/paper-3dof_theorem2_tracking.png),
+[sliding surfaces](figures/paper-3dof_theorem2_sliding.png),
+[control torques](figures/paper-3dof_theorem2_control.png),
+[adaptation gains](figures/paper-3dof_theorem2_adaptation.png); the same for `barrier`:
+[tracking](figures/paper-3dof_barrier_tracking.png),
+[sliding](figures/paper-3dof_barrier_sliding.png),
+[control](figures/paper-3dof_barrier_control.png),
+[gains](figures/paper-3dof_barrier_adaptation.png); and every law on one plot:
+[comparison](figures/paper-3dof_comparison.png).
+
+What the table shows:
+
+* **The continuous laws track to well under 0.01 rad after about a second** (`continuous`,
+  `theorem2`, `theorem2_printed`, `barrier_tsmc`: settle {fmt(t2.settle_time())} s for
+  `theorem2`), with a small fraction of the control energy above 50 Hz, against
+  {fmt(np.mean(results["smc"].hf_fraction()), 2)} for `smc` and
+  {fmt(np.mean(results["theorem1"].hf_fraction()), 2)} for `theorem1` (sign-based laws).
+* **The barrier law's accuracy is bounded by ε/λ** = {0.2 / 8:g} rad: its max error is
+  {fmt(results["barrier"].max_error())} rad. After the switch, eq. 34 keeps only
+  D̂_psd sgn(s), whose gain is large only near |s| = ε; against a disturbance of tens of
+  rad/s² (gravity is part of d here) s settles close to ε, so e ≈ ε/λ. `barrier_tsmc` (the
+  other reading of eq. 31, keeping the terminal term) does not have this floor.
+* **Computed torque** (PD, gravity unknown like every law here) has no robust term and keeps
+  an error of a tenth of a radian: gravity is the disturbance the sliding laws reject.
+* **Chattering of the "continuous" law under sampling.** The terminal term k sig(s)^r with
+  r = 1/3 < 1 has an infinite slope at s = 0. Sampled at period T, the map
+  s ← s − T k |s|^(1/3) sgn(s) has a 2-cycle at |s| = (kT/2)^(3/2) = {limit_cycle:.2g} rad/s
+  (k = μn/(ηm) = {k:g}), where u oscillates by about ±M k (kT/2)^(1/2). It shows as bursts in
+  the control torque wherever the disturbance crosses zero (see the control figure). It
+  shrinks with the control rate:
+
+| control rate [Hz] | RMS e [rad] | HF fraction | max abs u (window) |
+|---|---|---|---|
+"""
+        + "\n".join(
+            f"| {rate:g} | {fmt(r.rms_error())} | {fmt(r.hf_fraction(), 2)} | "
+            f"{fmt(r.max_abs_u())} |"
+            for rate, r in rates
+        )
+        + f"""
+
+The paper's claim that the law "has no high-frequency oscillations" holds in continuous time;
+at a real controller's rate, r < 1 trades chattering for finite-time reaching.
+
+### The final adaptation gains
+
+The paper reports D̂ = {PAPER_DHAT} at the end of its run. Ours (`theorem2`, {d1:g} s):
+{fmt(t2.final_dhat(), 4)}. Same order of magnitude, not the same values, and they cannot be:
+the paper does not give ψ, η or b, nor D̂(0) or its integration scheme, and D̂ only grows
+(D̂' = ψ|s|^(m/n−1) ≥ 0), so its final value is the integral of |s|^(2/3) over the reaching
+phase and the residual chattering — a function of exactly those missing choices and of the
+sampling. Note also that D̂ stays far below the disturbance it is meant to bound
+(d includes gravity, tens of rad/s²): in this example the terminal term does the work and
+D̂ sgn(s) is a small addition, contrary to the paper's reading of D̂ as an estimate of D.
+
+### What the errata change
+
+The printed −λẋ in eqs. 7, 17, 24, 34 (see [errata](errata.md)) instead of −λė leaves
+λq̇_d in ṡ, a disturbance of amplitude λ·|q̇_d| = 8 × [2, 2, 8] rad/s² that the robust terms
+must reject:
+
+| law | RMS e, λė (corrected) | RMS e, λq̇ (printed) | max e, printed |
+|---|---|---|---|
+"""
+        + "\n".join(
+            f"| `{law}` | {fmt(results[law].rms_error())} | {fmt(r.rms_error())} | "
+            f"{fmt(r.max_error())} |"
+            for law, r in printed.items()
+        )
+        + f"""
+
+Eq. 24 as printed (`theorem2_printed`: robust term −D̂, no sgn) against the form its proof
+needs (`theorem2`: −D̂ sgn(s)): RMS {fmt(results["theorem2_printed"].rms_error())} vs
+{fmt(t2.rms_error())} rad. The difference is small here only because D̂ stays small
+(final {fmt(results["theorem2_printed"].final_dhat())}): the printed term is a constant
+push in one direction whatever the sign of s, a bias the terminal term must then cancel.
+
+### Sensitivity to the gains the paper does not print
+
+b must be an odd integer with b < m/n = 5/3 for finite-time reaching, so b = 1 is the only
+choice. For the others, one gain varied at a time around the defaults:
+
+| gain | value | law | RMS e [rad] | max e [rad] | HF fraction | final D̂ |
+|---|---|---|---|---|---|---|
+"""
+        + "\n".join(
+            f"| {name} | {value:g} | `{law}` | {fmt(r.rms_error())} | {fmt(r.max_error())} | "
+            f"{fmt(np.mean(r.hf_fraction()), 2)} | {fmt(r.final_dhat())} |"
+            for name, value, law, r in sensitivity
+        )
+        + """
+
+η enters only through k = μn/(ηm): halving η doubles k, which shrinks the steady error
+and grows the sampled chattering (above). ψ changes D̂'s growth and little else. ε sets the
+barrier law's error floor almost proportionally (e ≈ ε/λ).
+
+## Example 2: the rotary pendulum
+
+The shipped pendulum (eq. 42; α = 0 upright) with the arm spring H_p θ (unknown to the
+controller, like the rest of the disturbance), the input gain I_p (u in volts), the arm
+viscous and Coulomb friction and the pendulum damping in the plant; the controller outputs
+α (the pendulum) through the arm (partial feedback linearisation, `tsmc.actuation`), with
+Coriolis, gravity and friction known. The arm is not controlled: its motion is the zero
+dynamics of the output α. The paper gives no gains for this example; we use Example 1's
+μ, η, m, n, b, ψ with λ = 8 and ε = 0.1.
+
+### As printed (`paper-pendulum`): not feasible
+
+"""
+    )
+    md.append(
+        f"""The task tracks 0.5 sin t about α = 0 (upright in eq. 42's convention) from
+α(0) = π (hanging), θ(0) = −4, α̇(0) = −1, θ̇(0) = 2. For every paper law the run ends with
+a report, not a crash — `theorem2`: **{literal.status}**: {literal.message}; singular steps:
+{int(literal.singular.sum())}. Two facts make it infeasible, each enough on its own:
+
+* **The actuation map is singular on the way.** H = C M⁻¹ Sᵀ ∝ cos α: the arm can only
+  accelerate the pendulum through the C_p cos α coupling, which vanishes with the pendulum
+  horizontal. Going from α = π to α ≈ 0 crosses α = ±π/2, where no arm torque moves α; near
+  it the required torque grows without bound (tsmc inverts H by damped least squares there and
+  flags the steps, so u stays finite, but the output cannot follow).
+* **Even with perfect tracking about upright, the arm's zero dynamics escape** for this
+  amplitude from the stated θ̇(0) = 2: with α ≡ α_d, the pendulum's equation gives
+  θ̈ = (D_p sin α − B_p α̈ + ½ B_p sin 2α θ̇² − E_p α̇) / (C_p cos α), whose θ̇² term feeds back
+  on the arm speed.
+
+| law | status | message |
+|---|---|---|
+"""
+        + "\n".join(
+            f"| `{law}` | {r.status} | {r.message} |"
+            for law, r in pendulum["paper-pendulum"].items()
+        )
+        + """
+
+### Feasible: about the hanging position (`paper-pendulum-hanging`)
+
+α tracks π + 0.5 sin t from the paper's initial state.
+
+"""
+        + HEADER
+        + "\n"
+        + "\n".join(law_row(law, r) for law, r in pendulum["paper-pendulum-hanging"].items())
+        + _arm_line(pendulum["paper-pendulum-hanging"]["theorem2"])
+        + """
+
+![paper-pendulum-hanging, theorem2: tracking (Fig. 8)](
+figures/paper-pendulum-hanging_theorem2_tracking.png)
+
+Figures 8–11, regenerated for `theorem2` about the hanging position:
+[angles](figures/paper-pendulum-hanging_theorem2_tracking.png),
+[sliding surface](figures/paper-pendulum-hanging_theorem2_sliding.png),
+[input voltage](figures/paper-pendulum-hanging_theorem2_control.png),
+[adaptation gain](figures/paper-pendulum-hanging_theorem2_adaptation.png).
+
+### Feasible: a small amplitude about upright (`paper-pendulum-upright`)
+
+α tracks 0.05 sin t about upright, from rest at θ = −4, α = 0.1.
+
+"""
+        + HEADER
+        + "\n"
+        + "\n".join(law_row(law, r) for law, r in pendulum["paper-pendulum-upright"].items())
+        + _arm_line(pendulum["paper-pendulum-upright"]["theorem2"])
+        + """
+
+Figures for `theorem2` about upright:
+[angles](figures/paper-pendulum-upright_theorem2_tracking.png),
+[sliding surface](figures/paper-pendulum-upright_theorem2_sliding.png),
+[input voltage](figures/paper-pendulum-upright_theorem2_control.png),
+[adaptation gain](figures/paper-pendulum-upright_theorem2_adaptation.png).
+
+The arm's winding is the price of controlling α alone: its spring H_p θ then grows into a
+disturbance on α that the robust terms must absorb. A real Furuta controller also regulates
+the arm (a second output, or an energy-based swing-up followed by a stabiliser); the paper's
+single-output design does not.
+"""
+    )
+    (out / "reproduction.md").write_text("".join(md))
+    print(f"wrote {out / 'reproduction.md'} and {len(list(figures.glob('*.png')))} figures")
+
+
+def _arm_line(r: tsmc.SimulationResult) -> str:
+    theta = r.q[:, 0]
+    return (
+        f"\n\nThe arm (not controlled) under `theorem2`: θ from {theta[0]:.3g} to "
+        f"{theta[-1]:.3g} rad, range [{theta.min():.3g}, {theta.max():.3g}] rad over the run; "
+        f"final arm speed {r.dq[-1, 0]:.3g} rad/s."
+    )
+
+
+if __name__ == "__main__":
+    main()
