@@ -131,9 +131,10 @@ Every number and figure here is produced by `python docs/reproduce.py` from the 
 {sc.control_rate:g} Hz with zero-order hold, the plant integrated by RK4 (see
 `tsmc/simulation.py`). Metrics (definitions in `tsmc/metrics.py`) are over the window
 t ≥ {sc.window_start:g} s unless stated; "settle" is the time after which |e| stays below the
-scenario's tolerance (0.01 rad for Example 1, 0.02 rad for Example 2) on every joint; "HF fraction" is the fraction of the energy of u above 50 Hz
-(mean over joints); "TV" the total variation of u per second (mean over joints); "peak abs u"
-covers the whole run, transient included.
+scenario's tolerance (0.01 rad for Example 1, 0.02 rad for Example 2) on every joint;
+"HF fraction" is the fraction of the energy of u above 50 Hz (mean over joints); "TV" the
+total variation of u per second (mean over joints); "peak abs u" covers the whole run,
+transient included.
 
 ## Example 1: the 3-DOF arm (`paper-3dof`)
 
