@@ -109,8 +109,9 @@ class PartialFeedbackLinearization(_KnownDynamics):
     Near a singularity (smallest singular value :math:`\sigma` of H below ``tol``), H is
     inverted by damped least squares with the damping
     :math:`\rho^2 = (1 - (\sigma/\mathrm{tol})^2)\,\mathrm{tol}^2` (Nakamura and Hanafusa 1986):
-    exact inversion above ``tol``, continuous across it, and bounded by
-    :math:`\|v - g\| / (2\,\mathrm{tol})` below — never inf or NaN. Each such sample sets
+    exact inversion above ``tol``, continuous across it, and below it the gain along the
+    weak direction is :math:`\sigma/\mathrm{tol}^2`, so :math:`\|u\| \le \|v - g\| /
+    \mathrm{tol}` — never inf or NaN. Each such sample sets
     :attr:`singular` and counts in :attr:`singular_events`; the commanded output acceleration
     is then not realised exactly.
 

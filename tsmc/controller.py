@@ -56,8 +56,10 @@ class ControllerState:
         s: the sliding variable of the last step, per output (eq. 4) [rad/s].
         e: the tracking error :math:`q \ominus q_d` of the last step, per output [rad].
         v: the commanded output acceleration of the last step [rad/s²].
-        dhat: :math:`\hat D` per output (the barrier gain where switched), or None for laws
-            without adaptation [rad/s²].
+        dhat: per output, :math:`\hat D` after this step's update (the estimate the next
+            command starts from) or, where the barrier law has switched, the barrier gain
+            :math:`\hat D_{psd}` this step's command used; None for laws without adaptation
+            [rad/s²].
         switched: per output, whether the barrier law has switched to the PSD barrier
             (eq. 31), or None.
         switch_time: :math:`\bar t` per output (NaN until the switch) [s], or None.
@@ -141,6 +143,10 @@ class TSMCController:
         self.known = known_terms(known)
         self.dt = _check_dt(dt)
         self.printed_lambda = bool(printed_lambda)
+        if self.printed_lambda and law == "computed_torque":
+            raise InvalidInputError(
+                "printed_lambda", "computed_torque has no λ term (it is a PD law on e)"
+            )
         if (actuated is None) != (outputs is None):
             raise ActuationError(
                 "actuated and outputs go together: give both (an underactuated robot) or "
@@ -219,7 +225,9 @@ class TSMCController:
         dqd = self._zeros if dqd is None else _vector("dqd", dqd, nv)
         ddqd = self._zeros if ddqd is None else _vector("ddqd", ddqd, nv)
         dt = self.dt if dt is None else _check_dt(dt)
-        if not math.isfinite(q.sum() + dq.sum() + qd.sum() + dqd.sum() + ddqd.sum()):
+        with np.errstate(over="ignore"):
+            total = q.sum() + dq.sum() + qd.sum() + dqd.sum() + ddqd.sum()
+        if not math.isfinite(total):
             _raise_non_finite(q=q, dq=dq, qd=qd, dqd=dqd, ddqd=ddqd)
 
         e, de = self._e, self._de
@@ -311,19 +319,24 @@ def _vector(name: str, value, size: int) -> np.ndarray:
 
 
 def _raise_non_finite(**arrays: np.ndarray) -> None:
+    """Name the argument that holds a NaN or inf, or whose values are so large they overflow."""
     for name, array in arrays.items():
         bad = np.flatnonzero(~np.isfinite(array))
         if bad.size:
             raise InvalidInputError(
                 name, f"contains NaN or inf at index {int(bad[0])} ({array[bad[0]]})"
             )
-    raise InvalidInputError(
-        "q", "the inputs are finite but too large to be a robot state (their sum overflows)"
-    )
+    with np.errstate(over="ignore"):
+        for name, array in arrays.items():
+            if not math.isfinite(np.abs(array).sum() * len(arrays)):
+                raise InvalidInputError(
+                    name, "values are finite but too large to be a robot state (they overflow)"
+                )
+    raise InvalidInputError("q", "the inputs overflow when combined")
 
 
 def _check_dt(dt) -> float:
-    if isinstance(dt, bool):
+    if isinstance(dt, bool | np.bool_ | str | bytes):
         raise InvalidInputError("dt", f"expected a period > 0 in seconds, got {dt!r}")
     try:
         value = float(dt)

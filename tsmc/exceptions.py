@@ -8,7 +8,12 @@ also derives from the builtin exception a Python user would expect (``ValueError
 
 from __future__ import annotations
 
+import sys
+import warnings
 from collections.abc import Iterable
+from pathlib import Path
+
+_PACKAGE_DIR = str(Path(__file__).resolve().parent)
 
 
 class TsmcError(Exception):
@@ -117,6 +122,25 @@ class UnknownJointError(TsmcError, LookupError):
 
 class ActuationError(TsmcError, ValueError):
     """An actuation setup that cannot work (outputs and actuated joints of different sizes)."""
+
+
+def warn(message: str, category: type[Warning]) -> None:
+    """Issue a warning attributed to the first caller outside the tsmc package.
+
+    (``stacklevel`` counted by hand breaks as soon as the call chain changes; Python 3.11 has
+    no ``skip_file_prefixes``.)
+    """
+    def internal(frame) -> bool:
+        name = frame.f_code.co_filename
+        # A dataclass's generated __init__ ("<string>") called from tsmc counts as tsmc.
+        generated = name == "<string>" and frame.f_back is not None and internal(frame.f_back)
+        return name.startswith(_PACKAGE_DIR) or generated
+
+    level, frame = 2, sys._getframe(1)
+    while frame is not None and internal(frame):
+        frame = frame.f_back
+        level += 1
+    warnings.warn(message, category, stacklevel=level)
 
 
 __all__ = [

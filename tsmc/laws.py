@@ -28,7 +28,6 @@ class, a builder, and one entry in :data:`REGISTRY`.
 
 from __future__ import annotations
 
-import warnings
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, fields
 from typing import ClassVar
@@ -37,7 +36,7 @@ import numpy as np
 
 from .adaptation import AdaptiveGain
 from .barrier import PSDBarrier
-from .exceptions import InvalidGainError, TsmcWarning, UnknownLawError
+from .exceptions import InvalidGainError, TsmcWarning, UnknownLawError, warn
 from .reaching import PowerRate, Saturation, Sign, SuperTwisting
 from .surface import LinearSurface
 
@@ -86,14 +85,15 @@ def _odd(name: str, value, n: int | None = None) -> np.ndarray:
 
 
 def _real(name: str, value) -> np.ndarray:
-    if isinstance(value, bool) or (isinstance(value, np.ndarray) and value.dtype == bool):
+    if isinstance(value, bool | np.bool_):
         raise InvalidGainError(name, f"must be a number, got {value!r}")
     try:
-        array = np.asarray(value, dtype=float)
-    except (TypeError, ValueError):
-        raise InvalidGainError(
-            name, f"must be a number or a sequence of numbers, got {value!r}"
-        ) from None
+        raw = np.asarray(value)
+    except (TypeError, ValueError):  # e.g. a ragged sequence
+        raw = np.asarray(None)
+    if raw.dtype.kind not in "iuf":  # refuses bools, strings, objects and complex numbers
+        raise InvalidGainError(name, f"must be a number or a sequence of numbers, got {value!r}")
+    array = raw.astype(float)
     if array.ndim > 1:
         raise InvalidGainError(name, f"must be a scalar or a 1-D sequence, got shape {array.shape}")
     if not np.all(np.isfinite(array)):
@@ -114,7 +114,11 @@ def _sized(name: str, array: np.ndarray, n: int | None) -> np.ndarray:
 
 
 def _show(value) -> str:
-    return repr(value.tolist() if isinstance(value, np.ndarray) else value)
+    """A gain for a message: plain numbers, never numpy reprs."""
+    try:
+        return repr(np.asarray(value).tolist())
+    except (TypeError, ValueError):
+        return repr(value)
 
 
 @dataclass(frozen=True)
@@ -181,6 +185,14 @@ class ContinuousGains(SurfaceGains):
     def __post_init__(self) -> None:
         super().__post_init__()
         m, n, b = (np.asarray(x, dtype=float) for x in (self.m, self.n, self.b))
+        try:
+            np.broadcast_shapes(m.shape, n.shape, b.shape)
+        except ValueError:
+            raise InvalidGainError(
+                "m",
+                f"m, n and b must be scalars or have the same length, got m = {_show(self.m)}, "
+                f"n = {_show(self.n)}, b = {_show(self.b)}",
+            ) from None
         if not np.all(m > n):
             raise InvalidGainError(
                 "m", f"must be > n, got m = {_show(self.m)}, n = {_show(self.n)}"
@@ -194,11 +206,10 @@ class ContinuousGains(SurfaceGains):
                 f"b = {_show(self.b)}",
             )
         if not np.all(r < 1):
-            warnings.warn(
+            warn(
                 f"b = {_show(self.b)} >= m/n = {_show(m / n)}: the reaching exponent "
                 f"b + 1 - m/n = {_show(r)} is >= 1, so reaching is asymptotic, not finite-time",
                 TsmcWarning,
-                stacklevel=4,
             )
 
     @property

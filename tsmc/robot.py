@@ -18,7 +18,6 @@ import math
 import os
 import sys
 import tempfile
-import warnings
 import xml.etree.ElementTree as ET
 from collections.abc import Iterator
 from dataclasses import dataclass, field
@@ -35,6 +34,7 @@ from .exceptions import (
     URDFError,
     URDFFileNotFoundError,
     URDFWarning,
+    warn,
 )
 
 __all__ = ["REFERENCE_ROBOTS", "Robot", "available_robots", "load_robot"]
@@ -298,7 +298,7 @@ def _from_xml(text: str, source: str, package_dirs, mimic: bool) -> Robot:
     if model is None:
         raise URDFError(source, message or "Pinocchio's URDF parser rejected it")
     if message:
-        warnings.warn(f"{source}: Pinocchio says: {message}", URDFWarning, stacklevel=4)
+        warn(f"{source}: Pinocchio says: {message}", URDFWarning)
     mimic_joints = {}
     for joint in root.iter("joint"):
         tag = joint.find("mimic")
@@ -363,11 +363,10 @@ def _parse_urdf(text: str, source: str) -> ET.Element:
         if kind in _LIMITED_JOINT_TYPES and limit is not None:
             missing = [key for key in ("lower", "upper") if limit.get(key) is None]
             if missing:
-                warnings.warn(
+                warn(
                     f"{source}: joint {name!r} has a <limit> without {' and '.join(missing)}; "
                     "URDF defaults them to 0, so Pinocchio gives it the range [0, 0]",
                     URDFWarning,
-                    stacklevel=5,
                 )
     return root
 
