@@ -67,11 +67,15 @@ class _KnownDynamics:
         self._zero = np.zeros(model.nv)
         self._sign = np.zeros(model.nv)
 
-    def add_friction(self, dq: np.ndarray, tau: np.ndarray) -> None:
-        """Add the known viscous and Coulomb friction to ``tau`` (sgn(0) = 0)."""
+    def add_friction(self, dq: np.ndarray, tau: np.ndarray, direction: np.ndarray) -> None:
+        """Add the known friction to ``tau``: viscous on ``dq``, Coulomb on sgn(direction).
+
+        ``direction`` is the measured ``dq`` (the model-based form of the paper) or the
+        reference velocity (see ``TSMCController(coulomb_from=...)``); sgn(0) = 0.
+        """
         if self.friction:
             tau += self.damping * dq
-            np.sign(dq, out=self._sign)
+            np.sign(direction, out=self._sign)
             self._sign *= self.coulomb
             tau += self._sign
 
@@ -93,10 +97,13 @@ class FullyActuated(_KnownDynamics):
         self.singular = False
         self.singular_events = 0
 
-    def __call__(self, q: np.ndarray, dq: np.ndarray, v: np.ndarray) -> np.ndarray:
-        """The joint torques (nv,) that realise the acceleration ``v`` on the nominal model."""
+    def __call__(self, q, dq, v, direction) -> np.ndarray:
+        """The joint torques (nv,) that realise the acceleration ``v`` on the nominal model.
+
+        ``direction`` is the velocity whose sign the Coulomb compensation uses.
+        """
         tau = pin.rnea(self.model, self.data, q, dq if self.coriolis else self._zero, v)
-        self.add_friction(dq, tau)
+        self.add_friction(dq, tau, direction)
         return tau
 
     def reset(self) -> None:
@@ -149,11 +156,11 @@ class PartialFeedbackLinearization(_KnownDynamics):
         Minv = pin.computeMinverse(self.model, self.data, q)
         return Minv[self._rows_cols]
 
-    def __call__(self, q: np.ndarray, dq: np.ndarray, v: np.ndarray) -> np.ndarray:
+    def __call__(self, q, dq, v, direction) -> np.ndarray:
         """The actuated inputs (len(actuated),) that realise ``v`` on the outputs."""
         zero = self._zero
         n_k = pin.rnea(self.model, self.data, q, dq if self.coriolis else zero, zero)
-        self.add_friction(dq, n_k)
+        self.add_friction(dq, n_k, direction)
         Minv = pin.computeMinverse(self.model, self.data, q)
         rhs = v + Minv[self.outputs] @ n_k  # v - g, with g = -C M^-1 n_k
         H = Minv[self._rows_cols]

@@ -109,6 +109,12 @@ class TSMCController:
         singular_tol: threshold on the smallest singular value of the underactuated map H
             below which it is inverted by damped least squares (see
             :class:`tsmc.actuation.PartialFeedbackLinearization`).
+        coulomb_from: the velocity whose sign the Coulomb compensation
+            :math:`F_s \operatorname{sgn}(\cdot)` uses: ``"measured"`` q̇ (the model-based form,
+            as in the paper's g(x, ẋ)) or ``"reference"`` q̇_d (friction feedforward). Sampled
+            at a finite rate, sgn(q̇) flips back and forth whenever a joint crosses zero
+            velocity and can hold it there (stick-slip chattering); the reference's sign does
+            not. The two agree at zero tracking error.
         **gains: the law's gains, named after the paper's symbols (``lam``, ``mu``, ``eta``,
             ``m``, ``n``, ``b``, ``psi``, ``eps``, ``dhat0``, ``delta``; baselines ``kp``, ``kd``,
             ``K``, ``phi``, ``k1``, ``k2``); scalars or one value per output. Unset gains take
@@ -134,6 +140,7 @@ class TSMCController:
         dt: float = 1e-3,
         printed_lambda: bool = False,
         singular_tol: float | None = None,
+        coulomb_from: str = "measured",
         **gains: Any,
     ) -> None:
         self.robot = robot if isinstance(robot, Robot) else load_robot(robot)
@@ -143,6 +150,12 @@ class TSMCController:
         self.known = known_terms(known)
         self.dt = _check_dt(dt)
         self.printed_lambda = bool(printed_lambda)
+        if coulomb_from not in ("measured", "reference"):
+            raise InvalidInputError(
+                "coulomb_from", f"expected 'measured' or 'reference', got {coulomb_from!r}"
+            )
+        self.coulomb_from = coulomb_from
+        self._coulomb_measured = coulomb_from == "measured"
         if self.printed_lambda and law == "computed_torque":
             raise InvalidInputError(
                 "printed_lambda", "computed_torque has no λ term (it is a PD law on e)"
@@ -241,7 +254,7 @@ class TSMCController:
         else:
             out = self.outputs
             v = self._law(e[out], de[out], dq[out], ddqd[out], dt, self._t, self._v)
-        u = self.actuation(q, dq, v)
+        u = self.actuation(q, dq, v, dq if self._coulomb_measured else dqd)
         if self.saturate:
             np.greater(np.abs(u), self.effort_limit, out=self._saturated)
             np.clip(u, -self.effort_limit, self.effort_limit, out=u)

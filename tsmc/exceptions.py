@@ -130,6 +130,7 @@ def warn(message: str, category: type[Warning]) -> None:
     (``stacklevel`` counted by hand breaks as soon as the call chain changes; Python 3.11 has
     no ``skip_file_prefixes``.)
     """
+
     def internal(frame) -> bool:
         name = frame.f_code.co_filename
         # A dataclass's generated __init__ ("<string>") called from tsmc counts as tsmc.

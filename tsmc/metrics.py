@@ -115,8 +115,10 @@ def hf_fraction(
     freqs = np.fft.rfftfreq(len(tw), dt)
     total = power[freqs > 0].sum(axis=0)
     high = power[freqs > cutoff].sum(axis=0)
+    # A constant has no energy; its mean-removed float residue (one ulp) must not count.
+    moving = np.ptp(uw, axis=0) > 0
     with np.errstate(invalid="ignore", divide="ignore"):
-        return np.where(total > 0, high / np.where(total > 0, total, 1.0), np.nan)
+        return np.where(moving & (total > 0), high / np.where(total > 0, total, 1.0), np.nan)
 
 
 def control_effort(t: np.ndarray, u: np.ndarray, window_start: float = 0.0) -> np.ndarray:

@@ -10,14 +10,21 @@ import math
 from collections.abc import Callable
 
 import numpy as np
+import pinocchio as pin
 
 from .exceptions import TsmcError
 from .reference import PAPER_PENDULUM
-from .robot import load_robot
+from .robot import Robot, load_robot
 from .simulation import Payload, Scenario
 from .trajectories import JointSinusoid
 
-__all__ = ["SCENARIOS", "UnknownScenarioError", "paper_disturbance", "scenario"]
+__all__ = [
+    "SCENARIOS",
+    "UnknownScenarioError",
+    "paper_disturbance",
+    "robot_tracking",
+    "scenario",
+]
 
 
 class UnknownScenarioError(TsmcError, LookupError):
@@ -189,6 +196,54 @@ def _panda_tracking() -> Scenario:
             "the controller does not know, and a sinusoidal disturbance of ~1 % of the effort "
             "limits: Remark 2's "
             "model-generic case."
+        ),
+    )
+
+
+def robot_tracking(robot: str | Robot, duration: float = 10.0) -> Scenario:
+    """A default tracking task for any fixed-base robot: a joint-space sinusoid.
+
+    Each joint swings by up to 0.3 rad (a quarter of its range if that is smaller) about the
+    middle of its range (about 0 for continuous or very wide joints), at a frequency of its
+    own between 0.6 and 1.4 rad/s, starting 0.05 rad off the reference. The plant has the
+    URDF's friction; the controller knows the whole model (Coriolis, gravity, friction), with
+    Coulomb friction fed forward from the reference velocity.
+
+    Args:
+        robot: anything :func:`tsmc.load_robot` accepts.
+        duration: simulated time [s].
+    """
+    robot = load_robot(robot)
+    model = robot.model
+    center = robot.neutral()
+    amplitude = np.zeros(robot.nv)
+    for j in range(1, model.njoints):
+        joint = model.joints[j]
+        iq, iv = joint.idx_q, joint.idx_v
+        if joint.nq == joint.nv:
+            lo = model.lowerPositionLimit[iq : iq + joint.nq]
+            hi = model.upperPositionLimit[iq : iq + joint.nq]
+            wide = ~np.isfinite(hi - lo) | (hi - lo > 2 * math.pi)
+            center[iq : iq + joint.nq] = np.where(wide, 0.0, (lo + hi) / 2)
+            amplitude[iv : iv + joint.nv] = np.where(wide, 0.3, np.minimum(0.3, (hi - lo) / 4))
+        else:
+            amplitude[iv : iv + joint.nv] = 0.3
+    omega = np.linspace(0.6, 1.4, robot.nv)
+    reference = JointSinusoid(model, center, amplitude, omega)
+    q0 = pin.integrate(model, reference(0.0)[0], np.where(amplitude > 0, 0.05, 0.0))
+    return Scenario(
+        name=f"{robot.name}-tracking",
+        robot=robot,
+        reference=reference,
+        q0=q0,
+        duration=duration,
+        gains={"*": {"lam": 10.0}},
+        # Sampled sgn(q̇) chatters at velocity reversals on light joints: feed Coulomb
+        # friction forward from the reference (see TSMCController's coulomb_from).
+        controller_options={"coulomb_from": "reference"},
+        description=(
+            f"A default joint-space tracking task on {robot.name}: sinusoids of up to 0.3 rad "
+            "about mid-range, 0.05 rad initial error, URDF friction, model fully known."
         ),
     )
 

@@ -30,7 +30,7 @@ import pinocchio as pin
 
 from . import metrics
 from .controller import _EUCLIDEAN_JOINTS, TSMCController
-from .exceptions import InvalidInputError, TsmcError
+from .exceptions import InvalidInputError, TsmcError, TsmcWarning, warn
 from .robot import Robot, load_robot
 
 __all__ = ["Payload", "Scenario", "SimulationResult", "simulate"]
@@ -69,6 +69,8 @@ class Scenario:
         known: what the controller compensates (see :class:`tsmc.TSMCController`).
         gains: per-law gain overrides, ``{law: {gain: value}}``; ``"*"`` applies to every
             law that has that gain.
+        controller_options: other keyword arguments of :class:`tsmc.TSMCController`
+            (``coulomb_from``, ``saturate``, ``printed_lambda``, ``singular_tol``).
         actuated: actuated joint names (underactuated robots), with ``outputs``.
         outputs: controlled joint names (underactuated robots), with ``actuated``.
         disturbance: external generalized force ``(t, q, dq) -> (nv,)`` on the plant [N m].
@@ -86,7 +88,8 @@ class Scenario:
         seed: seed of the noise.
         torque_limit: clip the plant's actuator torques at the URDF effort limits.
         control_rate: controller rate [Hz].
-        substeps: RK4 steps per control period.
+        substeps: RK4 steps per control period; None: enough for the plant's fastest
+            passive mode (see :func:`stable_substeps`).
         window_start: start of the metric window [s].
         settle_tol: tolerance of the settling time [rad].
         max_speed: a joint faster than this means the run diverged [rad/s].
@@ -101,6 +104,7 @@ class Scenario:
     duration: float = 10.0
     known: frozenset[str] | None = None
     gains: Mapping[str, Mapping[str, Any]] = field(default_factory=dict)
+    controller_options: Mapping[str, Any] = field(default_factory=dict)
     actuated: tuple[str, ...] | None = None
     outputs: tuple[str, ...] | None = None
     disturbance: Disturbance | None = None
@@ -115,7 +119,7 @@ class Scenario:
     seed: int = 0
     torque_limit: bool = False
     control_rate: float = 1000.0
-    substeps: int = 1
+    substeps: int | None = None
     window_start: float = 2.0
     settle_tol: float = 0.01
     max_speed: float = 1000.0
@@ -375,6 +379,8 @@ class _Plant:
                     "stiffness", "a joint spring needs a robot without continuous joints"
                 )
             self.stiffness = np.broadcast_to(np.asarray(scenario.stiffness, float), (nv,))
+        self.sticky_mask = self.coulomb > 0
+        self.sticky = bool(self.sticky_mask.any())
         self.disturbance = scenario.disturbance
         self.actuated = actuated
         self.limit = None
@@ -413,8 +419,85 @@ class _Plant:
             v4 = dq + h * a3
             a4 = f(ti + h, self.integrate(q, v3, h), v4, tau_act)
             q = self.integrate(q, dq + 2.0 * v2 + 2.0 * v3 + v4, h / 6.0)
-            dq = dq + (h / 6.0) * (a1 + 2.0 * a2 + 2.0 * a3 + a4)
+            dq_new = dq + (h / 6.0) * (a1 + 2.0 * a2 + 2.0 * a3 + a4)
+            if self.sticky:
+                # Any stage on the other side of zero: RK4 can straddle q̇ = 0 and come back
+                # with the same sign, so checking the end point alone misses the stop.
+                crossed = (
+                    (dq_new * dq <= 0.0) | (v2 * dq <= 0.0) | (v3 * dq <= 0.0) | (v4 * dq <= 0.0)
+                ) & self.sticky_mask
+                if crossed.any():
+                    dq_new = self._stick(ti + h, q, dq_new, tau_act, crossed)
+            dq = dq_new
         return q, dq
+
+    def _stick(self, t, q, dq, tau_act, crossed):
+        """Karnopp-style stiction at zero crossings of the velocity of Coulomb joints.
+
+        sgn(q̇) alone makes a stopped joint chatter across q̇ = 0 and creep. A joint whose
+        velocity crossed (or sits at) zero stays stuck, q̇ = 0, if its Coulomb friction can
+        hold it: if the generalized force needed to keep it at rest, M_ii q̈_i with q̈ the
+        acceleration without its friction, is at most F_s,i (diagonal approximation).
+        """
+        trial = dq.copy()
+        trial[crossed] = 0.0
+        acceleration = self.acceleration(t, q, trial, tau_act)  # sgn(0) = 0: no friction
+        M = pin.crba(self.model, self.data, q)
+        holding = np.abs(np.diag(M) * acceleration) <= self.coulomb
+        stuck = crossed & holding
+        trial[~stuck] = dq[~stuck]
+        return trial
+
+
+# RK4's stability interval on the negative real axis is about [-2.785, 0] and on the imaginary
+# axis about [-2.83i, 2.83i]; a margin keeps the integration accurate, not just bounded.
+_RK4_SAFE_STEP = 2.0
+
+
+def stable_substeps(plant: _Plant, q: np.ndarray, dt: float) -> int:
+    r"""RK4 steps per control period so that the plant's fastest passive mode is integrated.
+
+    Small links with URDF damping are stiff: a wrist of inertia 1e-4 kg m² with damping
+    2 N m s/rad relaxes in 50 µs, and RK4 at 1 ms would blow up. The fastest rates are the
+    eigenvalues of :math:`M^{-1}F_d` (viscous) and the square roots of those of
+    :math:`M^{-1}K` (springs) at ``q``; the step h is chosen with :math:`h\,\lambda_{max} \le 2`.
+    """
+    M = pin.crba(plant.model, plant.data, q)
+    M = np.triu(M) + np.triu(M, 1).T
+    Minv = np.linalg.inv(M)
+    rate = 0.0
+    if np.any(plant.damping):
+        rate = max(rate, float(np.max(np.real(np.linalg.eigvals(Minv * plant.damping)))))
+    if plant.stiffness is not None and np.any(plant.stiffness):
+        omega2 = np.max(np.real(np.linalg.eigvals(Minv * plant.stiffness)))
+        rate = max(rate, math.sqrt(max(float(omega2), 0.0)))
+    return max(1, math.ceil(dt * rate / _RK4_SAFE_STEP))
+
+
+def _warn_stiff_joints(plant: _Plant, q: np.ndarray, dt: float) -> None:
+    """Warn about joints whose viscous damping outruns a sampled-data torque controller.
+
+    With zero-order hold, a joint of inertia I and damping c reaches its terminal speed in
+    about I/c; when that is shorter than the control period, a torque command changes the
+    speed by about (I/c)·v per period instead of dt·v, and no torque-level law can track it.
+    This is nearly always a URDF without armature (reflected rotor inertia).
+    """
+    if not np.any(plant.damping):
+        return
+    M = pin.crba(plant.model, plant.data, q)
+    with np.errstate(divide="ignore"):
+        time_constant = np.where(plant.damping > 0, np.diag(M) / plant.damping, np.inf)
+    stiff = np.flatnonzero(time_constant < dt)
+    if stiff.size:
+        names = ", ".join(
+            f"{_dof_name(plant.model, i)} ({time_constant[i] * 1e6:.0f} µs)" for i in stiff
+        )
+        warn(
+            f"joints whose damping time constant I/c is shorter than the control period "
+            f"({dt * 1e3:g} ms): {names}; a sampled-data torque controller cannot track them "
+            "well. The URDF probably lacks armature: load_robot(..., armature=...) adds it.",
+            TsmcWarning,
+        )
 
 
 def simulate(
@@ -450,14 +533,14 @@ def simulate(
     """
     duration = scenario.duration if duration is None else float(duration)
     rate = scenario.control_rate if control_rate is None else float(control_rate)
-    substeps = scenario.substeps if substeps is None else int(substeps)
+    substeps = scenario.substeps if substeps is None else substeps
     if not (math.isfinite(duration) and duration > 0):
         raise InvalidInputError("duration", f"expected a time > 0 in seconds, got {duration}")
     if not (math.isfinite(rate) and rate > 0):
         raise InvalidInputError("control_rate", f"expected a rate > 0 in Hz, got {rate}")
-    if substeps < 1:
-        raise InvalidInputError("substeps", f"expected an integer >= 1, got {substeps}")
     dt = 1.0 / rate
+    if substeps is not None and not (isinstance(substeps, int | np.integer) and substeps >= 1):
+        raise InvalidInputError("substeps", f"expected an integer >= 1, got {substeps!r}")
 
     if controller is None:
         controller = TSMCController(
@@ -467,6 +550,7 @@ def simulate(
             actuated=scenario.actuated,
             outputs=scenario.outputs,
             dt=dt,
+            **scenario.controller_options,
             **{**scenario.gains_for(law), **gains},
         )
     else:
@@ -474,6 +558,12 @@ def simulate(
     robot = controller.robot
     model = robot.model
     plant = _Plant(scenario, robot, controller.actuated)
+    q = pin.neutral(model) if scenario.q0 is None else np.array(scenario.q0, dtype=float)
+    if q.shape != (model.nq,):
+        raise InvalidInputError("q0", f"expected shape ({model.nq},), got {q.shape}")
+    if substeps is None:
+        substeps = stable_substeps(plant, q, dt)
+    _warn_stiff_joints(plant, q, dt)
     n_out, n_in = controller.n_outputs, controller.n_inputs
     kappa = (
         np.ones(n_in)
@@ -481,16 +571,17 @@ def simulate(
         else np.broadcast_to(np.asarray(scenario.input_gain, float), (n_in,)).copy()
     )
 
-    q = pin.neutral(model) if scenario.q0 is None else np.array(scenario.q0, dtype=float)
     dq = np.zeros(model.nv) if scenario.dq0 is None else np.array(scenario.dq0, dtype=float)
-    if q.shape != (model.nq,) or dq.shape != (model.nv,):
-        raise InvalidInputError(
-            "q0/dq0", f"expected shapes ({model.nq},), ({model.nv},), got {q.shape}, {dq.shape}"
-        )
+    if dq.shape != (model.nv,):
+        raise InvalidInputError("dq0", f"expected shape ({model.nv},), got {dq.shape}")
     reference = scenario.reference or _Hold(q.copy(), model.nv)
     rng = np.random.default_rng(scenario.seed)
 
     n_steps = round(duration * rate)
+    if n_steps < 1:
+        raise InvalidInputError(
+            "duration", f"{duration} s is shorter than one control period ({dt} s)"
+        )
     rec = _Recorder(n_steps, model.nq, model.nv, n_out, n_in, controller)
     status, message = "ok", f"ran {duration:g} s at {rate:g} Hz"
     tau_full = np.zeros(model.nv)
@@ -506,6 +597,7 @@ def simulate(
             torque = controller.compute(q_meas, dq_meas, qd, dqd, ddqd, dt)
         except TsmcError as exc:
             status, message = "diverged", f"controller refused the state at t = {t:.4g} s: {exc}"
+            rec.n = k
             break
         u = torque / kappa
         applied = kappa * u
@@ -517,12 +609,14 @@ def simulate(
         q, dq = plant.rk4(t, q, dq, tau_full, dt, substeps)
         bad = _divergence(q, dq, scenario.max_speed)
         if bad is not None:
-            joint = _dof_name(model, bad)
             status = "diverged"
-            message = (
-                f"diverged at t = {t + dt:.4g} s: joint {joint!r} "
-                f"(velocity {dq[bad] if bad < model.nv else float('nan'):.3g} rad/s)"
-            )
+            if bad < 0:
+                message = f"diverged at t = {t + dt:.4g} s: the configuration is not finite"
+            else:
+                message = (
+                    f"diverged at t = {t + dt:.4g} s: joint {_dof_name(model, bad)!r} "
+                    f"(velocity {dq[bad]:.3g} rad/s)"
+                )
             rec.n = k + 1
             break
         if progress is not None:
@@ -544,6 +638,8 @@ def simulate(
         "torque_limit": scenario.torque_limit,
         "singular_events": int(controller.state.singular_events),
         "input_unit": scenario.input_unit,
+        "robot_source": robot.source,
+        "urdf": robot.urdf if robot.source == "<URDF string>" else None,
         "output_q_indices": [_q_index(model, i) for i in controller.outputs],
     }
     return rec.result(
@@ -637,7 +733,7 @@ def _divergence(q: np.ndarray, dq: np.ndarray, max_speed: float) -> int | None:
     bad = np.flatnonzero(~np.isfinite(dq) | (np.abs(dq) > max_speed))
     if bad.size:
         return int(bad[0])
-    return len(dq) + int(np.flatnonzero(~np.isfinite(q))[0])
+    return -1  # a non-finite configuration with finite velocities
 
 
 def _dof_name(model: pin.Model, index: int) -> str:

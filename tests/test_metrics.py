@@ -1,0 +1,245 @@
+"""tsmc.metrics against signals whose measures are known in closed form.
+
+Every expected value below is derived by hand in the test (a sine's RMS, its total variation
+per period, the discrete orthogonality of sines sampled over whole periods, ...), never taken
+from a previous run.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from tsmc import metrics
+
+FS = 1000.0  # sampling rate of the synthetic signals [Hz]
+
+
+def _time(duration: float, fs: float = FS) -> np.ndarray:
+    """Samples t_k = k / fs, k = 0 .. duration*fs - 1 (whole periods for integer-Hz tones)."""
+    return np.arange(round(duration * fs)) / fs
+
+
+def _sine(t: np.ndarray, amplitude: float, freq: float) -> np.ndarray:
+    return amplitude * np.sin(2 * math.pi * freq * t)
+
+
+# --- hf_fraction --------------------------------------------------------------------------
+
+
+def test_hf_fraction_of_a_pure_low_tone_is_near_zero():
+    t = _time(5.0)
+    u = _sine(t, 3.0, 10.0)[:, None]
+    assert metrics.hf_fraction(t, u, cutoff=50.0)[0] < 0.01
+
+
+def test_hf_fraction_of_a_pure_high_tone_is_near_one():
+    t = _time(5.0)
+    u = _sine(t, 3.0, 200.0)[:, None]
+    assert metrics.hf_fraction(t, u, cutoff=50.0)[0] > 0.99
+
+
+@pytest.mark.parametrize(("a", "b"), [(1.0, 1.0), (2.0, 1.0), (1.0, 3.0), (5.0, 0.5)])
+def test_hf_fraction_of_two_tones_is_the_high_tones_share_of_the_power(a, b):
+    # Power of a sin is a²/2: the fraction above 50 Hz is b²/(a² + b²).
+    t = _time(5.0)
+    u = (_sine(t, a, 10.0) + _sine(t, b, 200.0))[:, None]
+    expected = b**2 / (a**2 + b**2)
+    assert metrics.hf_fraction(t, u, cutoff=50.0)[0] == pytest.approx(expected, abs=0.01)
+
+
+def test_hf_fraction_is_per_column_and_ignores_the_mean():
+    t = _time(5.0)
+    low = 100.0 + _sine(t, 1.0, 10.0)  # a large offset must not count as energy
+    high = -7.0 + _sine(t, 1.0, 200.0)
+    fractions = metrics.hf_fraction(t, np.column_stack([low, high]), cutoff=50.0)
+    assert fractions.shape == (2,)
+    assert fractions[0] < 0.01 and fractions[1] > 0.99
+
+
+@pytest.mark.parametrize("value", [0.0, 4.0, -2.5])
+def test_hf_fraction_of_an_exactly_averaged_constant_is_nan(value):
+    t = _time(2.0)
+    u = np.full((len(t), 2), value)
+    assert np.all(np.isnan(metrics.hf_fraction(t, u)))
+
+
+@pytest.mark.parametrize("value", [4.2, 0.1])
+def test_hf_fraction_of_any_constant_is_nan(value):
+    t = _time(2.0)
+    u = np.full((len(t), 2), value)
+    assert np.all(np.isnan(metrics.hf_fraction(t, u)))
+
+
+def test_hf_fraction_window_start_excludes_an_earlier_burst():
+    t = _time(6.0)
+    u = _sine(t, 1.0, 10.0)
+    u[t < 1.0] += _sine(t[t < 1.0], 5.0, 200.0)  # a chattering transient before 1 s
+    u = u[:, None]
+    # Untapered, the burst would hold 12.5 / (12.5 + 3) of the energy; the Hann taper
+    # weights the window's first second down, yet it still counts (measured 0.128).
+    with_burst = metrics.hf_fraction(t, u, window_start=0.0)[0]
+    without = metrics.hf_fraction(t, u, window_start=1.0)[0]
+    assert with_burst > 0.05
+    assert without < 0.01
+    assert with_burst > 10 * without
+
+
+# --- rms, max_abs ---------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize(("amplitude", "freq"), [(1.0, 1.0), (2.5, 5.0), (0.1, 50.0)])
+def test_rms_of_a_sine_over_whole_periods_is_amplitude_over_root_two(amplitude, freq):
+    t = _time(2.0)  # an integer number of periods: the sampled mean of sin² is exactly 1/2
+    x = _sine(t, amplitude, freq)[:, None]
+    assert metrics.rms(t, x)[0] == pytest.approx(amplitude / math.sqrt(2), rel=1e-12)
+
+
+def test_rms_of_columns_is_per_column():
+    t = _time(1.0)
+    x = np.column_stack([np.full(len(t), -3.0), _sine(t, 2.0, 4.0)])
+    np.testing.assert_allclose(metrics.rms(t, x), [3.0, math.sqrt(2.0)], rtol=1e-12)
+
+
+def test_max_abs_takes_the_largest_magnitude_of_either_sign():
+    t = np.array([0.0, 1.0, 2.0, 3.0])
+    x = np.array([[1.0, -5.0], [3.0, 2.0], [-4.0, 0.0], [0.5, 4.9]])
+    np.testing.assert_array_equal(metrics.max_abs(t, x), [4.0, 5.0])
+
+
+def test_window_start_excludes_earlier_samples_from_rms_and_max_abs():
+    t = _time(4.0)
+    x = np.full((len(t), 1), 0.5)
+    x[t < 2.0] = 100.0  # transient
+    x[t == 1.999] = -1000.0
+    assert metrics.max_abs(t, x, window_start=2.0)[0] == 0.5
+    assert metrics.rms(t, x, window_start=2.0)[0] == pytest.approx(0.5, rel=1e-15)
+    assert metrics.max_abs(t, x, window_start=0.0)[0] == 1000.0
+    # The sample exactly at window_start is in the window.
+    x[t == 2.0] = 7.0
+    assert metrics.max_abs(t, x, window_start=2.0)[0] == 7.0
+
+
+def test_a_window_after_the_last_sample_gives_nan_not_a_number_of_nothing():
+    t = _time(1.0)
+    x = np.ones((len(t), 2))
+    assert np.all(np.isnan(metrics.rms(t, x, window_start=5.0)))
+    assert np.all(np.isnan(metrics.max_abs(t, x, window_start=5.0)))
+    assert np.all(np.isnan(metrics.total_variation_per_second(t, x, window_start=5.0)))
+    assert np.all(np.isnan(metrics.hf_fraction(t, x, window_start=5.0)))
+    # An integral over an empty interval is zero.
+    np.testing.assert_array_equal(metrics.control_effort(t, x, window_start=5.0), [0.0, 0.0])
+
+
+# --- total variation ------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize(("amplitude", "freq"), [(1.0, 1.0), (3.0, 2.0), (0.5, 10.0)])
+def test_total_variation_of_a_sine_is_four_amplitude_times_frequency(amplitude, freq):
+    # Each period goes 0 → A → -A → 0: a variation of 4A per period, 4Af per second.
+    t = _time(4.0)
+    u = _sine(t, amplitude, freq)[:, None]
+    tv = metrics.total_variation_per_second(t, u)[0]
+    assert tv == pytest.approx(4 * amplitude * freq, rel=2e-3)
+
+
+def test_total_variation_of_sample_rate_switching_is_two_k_times_fs():
+    # u = ±K alternating: every step changes u by 2K, fs steps per second.
+    K = 7.0
+    t = _time(1.0)
+    u = (K * (-1.0) ** np.arange(len(t)))[:, None]
+    tv = metrics.total_variation_per_second(t, u)[0]
+    assert tv == pytest.approx(2 * K * FS, rel=1e-12)
+
+
+def test_total_variation_of_a_constant_is_zero_and_window_start_drops_the_step():
+    t = _time(3.0)
+    u = np.where(t < 1.0, 0.0, 5.0)[:, None]  # one step of 5 at t = 1 s
+    assert metrics.total_variation_per_second(t, u, window_start=1.0)[0] == 0.0
+    whole = metrics.total_variation_per_second(t, u, window_start=0.0)[0]
+    assert whole == pytest.approx(5.0 / t[-1], rel=1e-12)
+
+
+# --- control effort -------------------------------------------------------------------------
+
+
+def test_control_effort_of_a_constant_is_c_squared_times_duration():
+    c, T = -3.0, 2.5
+    t = np.linspace(0.0, T, 2501)
+    u = np.full((len(t), 1), c)
+    assert metrics.control_effort(t, u)[0] == pytest.approx(c**2 * T, rel=1e-12)
+
+
+def test_control_effort_of_a_sine_over_whole_periods_is_a_squared_t_over_two():
+    A, f, T = 4.0, 3.0, 2.0
+    t = np.linspace(0.0, T, 2001)  # both ends included: the trapezoid rule is exact here
+    u = _sine(t, A, f)[:, None]
+    assert metrics.control_effort(t, u)[0] == pytest.approx(A**2 * T / 2, rel=1e-9)
+
+
+def test_control_effort_window_start_integrates_from_there():
+    t = np.linspace(0.0, 4.0, 4001)
+    u = np.where(t < 1.0, 100.0, 2.0)[:, None]
+    # From 1 s to 4 s at u = 2: 4 * 3 = 12.
+    assert metrics.control_effort(t, u, window_start=1.0)[0] == pytest.approx(12.0, rel=1e-9)
+
+
+# --- final_time_below -----------------------------------------------------------------------
+
+
+def test_settle_time_is_the_first_sample_below_tol_of_a_decaying_signal():
+    # e^{-t} < 0.1 for t > ln 10 = 2.302585...: the first 1 ms sample after it is 2.303 s.
+    t = _time(5.0)
+    x = np.exp(-t)[:, None]
+    expected = math.ceil(math.log(10.0) * FS) / FS
+    assert metrics.final_time_below(t, x, 0.1) == pytest.approx(expected, abs=1e-12)
+    assert expected == pytest.approx(2.303)
+
+
+def test_settle_time_of_a_signal_that_dips_and_comes_back_is_the_later_entry():
+    t = _time(4.0)
+    x = np.where((t < 1.0) | ((t >= 2.0) & (t < 3.0)), 1.0, 0.0)[:, None]
+    assert metrics.final_time_below(t, x, 0.5) == pytest.approx(3.0, abs=1e-12)
+
+
+def test_settle_time_is_nan_when_the_signal_is_never_below_or_ends_above():
+    t = _time(2.0)
+    never = np.full((len(t), 1), 2.0)
+    assert math.isnan(metrics.final_time_below(t, never, 1.0))
+    ends_above = np.where(t < 1.9, 0.0, 2.0)[:, None]
+    assert math.isnan(metrics.final_time_below(t, ends_above, 1.0))
+    at_tol = np.full((len(t), 1), 1.0)  # |x| < tol is strict
+    assert math.isnan(metrics.final_time_below(t, at_tol, 1.0))
+
+
+def test_settle_time_of_a_signal_always_below_is_the_first_sample():
+    t = 0.5 + _time(1.0)
+    x = np.full((len(t), 2), 0.001)
+    assert metrics.final_time_below(t, x, 0.01) == 0.5
+
+
+def test_settle_time_uses_the_magnitude_so_negative_excursions_count():
+    t = _time(2.0)
+    x = np.where(t < 1.5, -3.0, 0.0)[:, None]
+    assert metrics.final_time_below(t, x, 0.5) == pytest.approx(1.5, abs=1e-12)
+
+
+def test_per_column_settle_times_and_the_joint_one_is_their_latest():
+    t = _time(4.0)
+    x = np.column_stack(
+        [
+            np.where(t < 1.0, 1.0, 0.0),  # settles at 1 s
+            np.where(t < 2.5, -1.0, 0.0),  # settles at 2.5 s
+            np.where(t < 3.9, 0.0, 1.0),  # ends above: never
+        ]
+    )
+    per_column = metrics.final_time_below(t, x, 0.5, all_columns=False)
+    assert per_column.shape == (3,)
+    np.testing.assert_allclose(per_column[:2], [1.0, 2.5], atol=1e-12)
+    assert math.isnan(per_column[2])
+    assert math.isnan(metrics.final_time_below(t, x, 0.5))  # all together: never
+    joint = metrics.final_time_below(t, x[:, :2], 0.5)
+    assert isinstance(joint, float)
+    assert joint == pytest.approx(2.5, abs=1e-12)

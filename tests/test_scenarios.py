@@ -1,0 +1,305 @@
+"""The named scenarios: what they contain, and what each law achieves on them in closed loop.
+
+Bounds are measured on these runs (1 kHz control, RK4) and given a margin; the comment at
+each bound says what was measured and why the bound is what it is.
+"""
+
+from __future__ import annotations
+
+import functools
+import json
+import math
+
+import numpy as np
+import pytest
+
+import tsmc
+from tsmc import PAPER_LAWS, SCENARIOS, UnknownScenarioError, scenario, simulate
+from tsmc.scenarios import paper_disturbance
+
+NAMES = (
+    "paper-3dof",
+    "paper-pendulum",
+    "paper-pendulum-hanging",
+    "paper-pendulum-upright",
+    "panda-tracking",
+)
+LAM, EPS = 8.0, 0.2  # Example 1: λ as printed, ε ours (tsmc.scenarios.PAPER_3DOF_GAINS)
+PAPER_DHAT = np.array([0.4338, 0.9665, 0.4142])  # Example 1's reported final D̂ (t = 20 s)
+SHORT = 6.0  # paper-3dof shortened from 20 s: the metric window [2, 6] s is steady state
+
+
+# --- the registry -------------------------------------------------------------------------
+
+
+def test_scenarios_lists_the_paper_examples_their_variants_and_the_panda():
+    assert tuple(SCENARIOS) == NAMES
+
+
+@pytest.mark.parametrize("name", NAMES)
+def test_each_named_scenario_builds_a_scenario_of_that_name(name):
+    sc = scenario(name)
+    assert isinstance(sc, tsmc.Scenario)
+    assert sc.name == name
+    assert sc.description
+    assert sc.duration > 0
+
+
+def test_unknown_scenario_raises_listing_every_name():
+    with pytest.raises(UnknownScenarioError, match="unknown scenario 'nope'") as info:
+        scenario("nope")
+    for name in NAMES:
+        assert name in str(info.value)
+    assert info.value.available == NAMES
+    assert isinstance(info.value, LookupError) and isinstance(info.value, tsmc.TsmcError)
+
+
+# --- what paper-3dof is ----------------------------------------------------------------------
+
+
+def test_paper_disturbance_is_example_1s_tau1():
+    # τ1 = 10(1 + cos(πt/2) + sin 2t + sin 1.5t + sin(πt/2)), evaluated by hand.
+    assert paper_disturbance(0.0) == pytest.approx(20.0)
+    assert paper_disturbance(1.0) == pytest.approx(
+        10 * (1 + 0 + math.sin(2) + math.sin(1.5) + 1), rel=1e-12
+    )
+    assert paper_disturbance(2.0) == pytest.approx(
+        10 * (1 - 1 + math.sin(4) + math.sin(3) + 0), abs=1e-12
+    )
+
+
+def test_paper_3dof_has_example_1s_initial_state_reference_and_disturbance():
+    sc = scenario("paper-3dof")
+    np.testing.assert_array_equal(sc.q0, [-2.0, -1.0, 5.0])
+    np.testing.assert_array_equal(sc.dq0, [0.0, 0.0, 0.0])
+    assert sc.duration == 20.0
+    assert sc.known == frozenset({"coriolis", "friction"})  # gravity left to the disturbance
+    t = 0.7
+    qd, dqd, ddqd = sc.reference(t)
+    np.testing.assert_allclose(qd, [2 * math.sin(t) + 1, 2 * math.sin(t) - 3, 8 * math.sin(t)])
+    np.testing.assert_allclose(dqd, [2 * math.cos(t), 2 * math.cos(t), 8 * math.cos(t)])
+    np.testing.assert_allclose(ddqd, [-2 * math.sin(t), -2 * math.sin(t), -8 * math.sin(t)])
+    # Eq. (41) has +T0 on the left: on the plant it is -τ1 on every joint.
+    np.testing.assert_allclose(sc.disturbance(t, sc.q0, sc.dq0), -paper_disturbance(t))
+    robot = sc.robot
+    np.testing.assert_array_equal(robot.damping, [5.0, 5.0, 5.0])  # f_d = 5
+    np.testing.assert_array_equal(robot.friction, [5.0, 5.0, 5.0])  # f_s = 5
+
+
+def test_scenario_gains_reach_each_law_only_where_the_law_has_them():
+    sc = scenario("paper-3dof")
+    assert sc.gains_for("smc") == {"lam": 8.0, "K": 30.0}
+    assert sc.gains_for("theorem1") == {"lam": 8.0, "psi": 3.0}
+    assert sc.gains_for("theorem2") == {
+        "lam": 8.0,
+        "mu": 0.4,
+        "eta": 0.005,
+        "m": 5,
+        "n": 3,
+        "b": 1,
+        "psi": 0.3,
+    }
+    assert sc.gains_for("barrier")["eps"] == EPS
+    result = simulate(sc, "theorem1", duration=0.01)
+    assert result.info["gains"]["psi"] == 3.0
+
+
+# --- paper-3dof in closed loop ---------------------------------------------------------------
+
+
+@functools.cache
+def paper_run(law: str, printed_lambda: bool = False) -> tsmc.SimulationResult:
+    """paper-3dof for SHORT seconds, run once per (law, printed_lambda) for this module."""
+    extra = {"printed_lambda": True} if printed_lambda else {}
+    return simulate(scenario("paper-3dof"), law, duration=SHORT, **extra)
+
+
+# Max |e| over [2, 6] s, measured per joint: continuous [2.0, 7.1, 8.6] mrad, theorem1
+# [1.6, 2.4, 2.4], theorem2 [1.8, 6.9, 8.0], theorem2_printed [2.2, 7.4, 8.0], barrier_tsmc
+# [1.9, 6.7, 7.9]; barrier [23.1, 23.7, 23.6], just inside ε/λ = 25 mrad (it lets s ride
+# near the barrier at ε). Bounds: 12 mrad (40 % over the worst 8.6), 5 mrad for theorem1,
+# ε/λ + 5 % for barrier.
+MAX_ERROR_BOUND = {
+    "continuous": 0.012,
+    "theorem1": 0.005,
+    "theorem2": 0.012,
+    "theorem2_printed": 0.012,
+    "barrier": 1.05 * EPS / LAM,
+    "barrier_tsmc": 0.012,
+}
+
+
+def test_every_paper_law_has_a_bound():
+    assert set(MAX_ERROR_BOUND) == set(PAPER_LAWS)
+
+
+@pytest.mark.parametrize("law", PAPER_LAWS)
+def test_paper_3dof_every_paper_law_tracks_after_two_seconds(law):
+    result = paper_run(law)
+    assert result.ok, result.message
+    assert len(result.t) == round(SHORT * 1000)
+    assert result.max_error(2.0).max() < MAX_ERROR_BOUND[law]
+    assert np.all(np.isfinite(result.u))
+
+
+@pytest.mark.parametrize("law", ["continuous", "theorem2", "theorem2_printed", "barrier_tsmc"])
+def test_paper_3dof_continuous_laws_track_to_millirads_rms_after_one_second(law):
+    # Measured RMS over [1, 6] s: [1.1-1.2, 2.5-2.7, 2.6-2.9] mrad for all four.
+    assert paper_run(law).rms_error(1.0).max() < 0.005
+
+
+@pytest.mark.parametrize("law", ["barrier", "barrier_tsmc"])
+def test_paper_3dof_barrier_keeps_s_inside_eps_once_switched(law):
+    result = paper_run(law)
+    assert result.switched[-1].all()
+    switch = np.array([result.t[np.argmax(result.switched[:, j])] for j in range(3)])
+    assert np.all(switch < 0.5)  # measured 0.21-0.30 s
+    np.testing.assert_array_equal(result.guard_events, [0, 0, 0])
+    for j in range(3):
+        after = result.t > switch[j]
+        assert np.abs(result.s[after, j]).max() < EPS  # barrier: measured 0.194
+    # The barrier law itself rides near the barrier: its error is close to ε/λ.
+    if law == "barrier":
+        assert result.max_error(2.0).min() > 0.5 * EPS / LAM
+
+
+def test_paper_3dof_barrier_law_is_the_least_chattering():
+    # Eq. (34) drops the |s|^(1/3) term: measured hf_fraction [0, 0, 2e-4], TV ~ 4e3 N m/s.
+    result = paper_run("barrier")
+    assert result.hf_fraction().max() < 0.01
+    assert np.all(result.tv_per_s() < 0.1 * paper_run("continuous").tv_per_s())
+
+
+def test_paper_3dof_chattering_of_continuous_laws_is_far_below_sign_based_ones():
+    """hf_fraction of u above 50 Hz and TV per second, over [2, 6] s, per joint.
+
+    Measured hf: continuous [0.26, 0.09, 0.16], theorem2 [0.42, 0.13, 0.32]; smc [0.96, 0.88,
+    0.95], theorem1 [0.99, 0.95, 0.98]. TV [N m/s]: continuous [1.8e5, 1.2e5, 4.0e4],
+    theorem2 [2.4e5, 1.5e5, 5.9e4]; smc [2.0e6, 1.2e6, 4.0e5], theorem1 [3.6e6, 2.1e6, 6.7e5].
+    The continuous laws are not chattering-free at 1 kHz (see test_simulation's period-two
+    cycle of k sig(s)^(1/3)), but an order of magnitude below sgn-based switching.
+    """
+    smooth = {law: paper_run(law) for law in ("continuous", "theorem2")}
+    switching = {law: paper_run(law) for law in ("smc", "theorem1")}
+    for a in smooth.values():
+        for b in switching.values():
+            assert np.all(a.hf_fraction() < 0.6 * b.hf_fraction())
+            assert np.all(a.tv_per_s() < b.tv_per_s() / 5)
+    for b in switching.values():
+        assert b.hf_fraction().min() > 0.8
+    for a in smooth.values():
+        assert a.hf_fraction().mean() < 0.4
+
+
+def test_paper_3dof_printed_lambda_qdot_tracks_visibly_worse_than_lambda_edot():
+    """The printed -λq̇ leaves -λq̇_d in ṡ: a disturbance of amplitude λ a ω per joint.
+
+    That is 8·2 = 16 rad/s² on joints 1-2 and 8·8 = 64 rad/s² on joint 3. Measured RMS over
+    [1, 6] s, theorem2: corrected [1.1, 2.5, 2.6] mrad, printed [5.1, 6.2, 197] mrad;
+    max |e| over [2, 6] s on joint 3: 8 mrad vs 0.43 rad.
+    """
+    corrected, printed = paper_run("theorem2"), paper_run("theorem2", printed_lambda=True)
+    assert printed.ok
+    assert printed.info["printed_lambda"] is True and corrected.info["printed_lambda"] is False
+    ratio = printed.rms_error(1.0) / corrected.rms_error(1.0)
+    assert np.all(ratio > 2.0)
+    assert ratio[2] > 20.0
+    assert printed.max_error(2.0)[2] > 0.1
+    assert corrected.max_error(2.0)[2] < 0.012
+
+
+def test_paper_3dof_theorem2_final_dhat_is_of_the_order_the_paper_reports():
+    """Theorem 2's D̂ after the paper's 20 s is within a factor of 3 of the reported one.
+
+    Measured D̂ = [0.571, 0.473, 0.642] vs the paper's [0.434, 0.967, 0.414] (ratios 1.32,
+    0.49, 1.55). ψ is not printed (ours: 0.3), so only the order of magnitude can match.
+    """
+    result = simulate(scenario("paper-3dof"), "theorem2")
+    assert result.ok
+    assert len(result.t) == 20000
+    dhat = result.final_dhat()
+    assert np.all(dhat > PAPER_DHAT / 3) and np.all(dhat < 3 * PAPER_DHAT)
+    # D̂ only grows (eq. 23's rate is >= 0).
+    assert np.all(np.diff(result.dhat, axis=0) >= 0)
+    json.dumps(result.summary(), allow_nan=False)
+
+
+# --- Example 2: the rotary pendulum ----------------------------------------------------------
+
+
+@pytest.mark.parametrize("law", ["theorem2", "barrier"])
+def test_paper_pendulum_as_printed_diverges_with_a_report_not_an_exception(law):
+    """Example 2 as printed: α tracks 0.5 sin t about upright, starting from hanging.
+
+    The swing-up passes α = π/2, where H ∝ cos α vanishes (singular steps), and the arm then
+    runs away (~1e3 rad/s at 1.8 s).
+    """
+    sc = scenario("paper-pendulum")
+    result = simulate(sc, law)
+    assert result.status == "diverged"
+    assert "arm_joint" in result.message and "diverged at t = " in result.message
+    assert result.t[-1] < 3.0  # measured 1.77-1.80 s
+    assert result.singular.any()
+    assert result.info["singular_events"] == int(result.singular.sum()) >= 1
+    alpha = result.q[result.singular, 1]
+    assert np.all(np.abs(np.cos(alpha)) < 0.05)  # measured |cos α| <= 0.012
+    for name in ("t", "q", "dq", "e", "s", "u", "tau"):
+        assert np.all(np.isfinite(getattr(result, name))), name
+    summary = result.summary()
+    json.dumps(summary, allow_nan=False)
+    assert summary["status"] == "diverged" and summary["singular_steps"] >= 1
+
+
+# Max |e| over [2, 10] s, measured: hanging theorem2 0.0506 (at t = 10 s, growing: 0.011 at
+# 3 s, 0.025 at 6 s), barrier_tsmc 0.0116; upright theorem2 0.0041 (also growing, 3e-4 at
+# 5 s), barrier_tsmc 0.0038. The error grows because the arm drifts: its zero dynamics are
+# not stabilised, θ runs from -4 rad to 34 rad (hanging) and to 13.8 rad (upright), past the
+# URDF's ±4π = 12.6 rad range, so the unmodelled spring H_p θ grows into a large disturbance.
+PENDULUM_BOUNDS = {
+    ("paper-pendulum-hanging", "theorem2"): 0.075,
+    ("paper-pendulum-hanging", "barrier_tsmc"): 0.02,
+    ("paper-pendulum-upright", "theorem2"): 0.008,
+    ("paper-pendulum-upright", "barrier_tsmc"): 0.008,
+}
+
+
+@pytest.mark.parametrize(("name", "law"), list(PENDULUM_BOUNDS))
+def test_feasible_pendulum_variants_track_the_pendulum_angle(name, law):
+    sc = scenario(name)
+    result = simulate(sc, law)
+    assert result.ok, result.message
+    assert len(result.t) == 10000
+    assert result.output_names == ("pendulum_joint",)
+    assert result.input_names == ("arm_joint",)
+    assert result.max_error(2.0)[0] < PENDULUM_BOUNDS[(name, law)]
+    assert not result.singular.any()
+    assert np.abs(result.dq[:, 0]).max() < 10.0  # the arm drifts but does not run away: 7.3
+    # u is in volts: the arm's torque is I_p u.
+    np.testing.assert_allclose(result.tau[:, 0], 6.38 * result.u[:, 0], rtol=1e-12)
+
+
+# --- panda-tracking --------------------------------------------------------------------------
+
+
+# Max |e| over [2, 3] s, measured: theorem2 0.0222 rad (joint 7), barrier_tsmc 0.0191; the
+# other joints <= 6 mrad. Bound 0.04 rad.
+@pytest.mark.parametrize("law", ["theorem2", "barrier_tsmc"])
+def test_panda_tracking_runs_and_tracks_under_payload_friction_and_disturbance(law):
+    sc = scenario("panda-tracking")
+    result = simulate(sc, law, duration=3.0)
+    assert result.ok, result.message
+    assert result.info["payload"] == {"mass": 1.0, "joint": "panda_joint7", "position": [0, 0, 0.1]}
+    assert len(result.output_names) == 9
+    assert result.max_error(2.0).max() < 0.04
+    assert result.rms_error(2.0).max() < 0.03  # measured 0.0156
+
+
+def test_panda_tracking_also_tracks_within_the_effort_limits():
+    # Unlimited, the first 6 ms ask up to 104 N m of 87 N m joints; clipped, the error after
+    # 2 s is unchanged (measured 0.0222 rad).
+    sc = scenario("panda-tracking").with_options(torque_limit=True)
+    result = simulate(sc, "theorem2", duration=3.0)
+    limit = tsmc.load_robot("panda").effort_limit
+    assert result.ok
+    assert np.all(np.abs(result.tau) <= limit + 1e-9)
+    assert result.max_error(2.0).max() < 0.04

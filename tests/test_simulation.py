@@ -1,0 +1,759 @@
+"""tsmc.simulate and its plant: the physics against closed forms, sampling, options, export.
+
+The plant (``tsmc.simulation._Plant``, private but the thing under test) is checked against
+solutions derived by hand: viscous decay, Coulomb deceleration, a constant force, a linear
+spring and a small-amplitude pendulum. ``simulate`` is then tied to that plant step by step
+(zero-order hold), and every scenario option (friction, disturbance, model mismatch, noise,
+saturation, divergence, export, bad arguments) is shown to do what it says.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import math
+import re
+
+import numpy as np
+import pinocchio as pin
+import pytest
+
+import tsmc
+from tsmc import InvalidInputError, Payload, Scenario, SimulationResult, TsmcError, simulate
+from tsmc.simulation import _Plant
+
+G = 9.81
+
+
+def one_joint(
+    inertia: float = 0.1,
+    *,
+    damping: float = 0.0,
+    friction: float = 0.0,
+    axis: str = "0 0 1",
+    com: str = "0 0 0",
+    mass: float = 1.0,
+    effort: float = 100.0,
+    name: str = "j1",
+) -> tsmc.Robot:
+    """One revolute joint; about z (along gravity) it feels no gravity torque.
+
+    With the centre of mass on the axis the joint's inertia is ``inertia``; with it at
+    distance l the pivot inertia is ``inertia + mass l²``.
+    """
+    return tsmc.load_robot(
+        f"""<?xml version="1.0"?>
+<robot name="one_joint">
+  <link name="base"/>
+  <link name="l1">
+    <inertial><origin xyz="{com}"/><mass value="{mass}"/>
+      <inertia ixx="{inertia}" ixy="0" ixz="0" iyy="{inertia}" iyz="0" izz="{inertia}"/>
+    </inertial>
+  </link>
+  <joint name="{name}" type="revolute">
+    <parent link="base"/><child link="l1"/><axis xyz="{axis}"/>
+    <limit lower="-100" upper="100" effort="{effort}" velocity="50"/>
+    <dynamics damping="{damping}" friction="{friction}"/>
+  </joint>
+</robot>"""
+    )
+
+
+TWO_LINK = """<?xml version="1.0"?>
+<robot name="two_link">
+  <link name="base"/>
+  <link name="l1">
+    <inertial><origin xyz="0.5 0 0"/><mass value="2"/>
+      <inertia ixx="0.01" ixy="0" ixz="0" iyy="0.2" iyz="0" izz="0.2"/></inertial>
+  </link>
+  <link name="l2">
+    <inertial><origin xyz="0.25 0 0"/><mass value="1"/>
+      <inertia ixx="0.01" ixy="0" ixz="0" iyy="0.1" iyz="0" izz="0.1"/></inertial>
+  </link>
+  <joint name="j1" type="revolute">
+    <parent link="base"/><child link="l1"/><axis xyz="0 1 0"/>
+    <limit lower="-5" upper="5" effort="30" velocity="10"/>
+    <dynamics damping="0.7" friction="0.3"/>
+  </joint>
+  <joint name="j2" type="revolute">
+    <parent link="l1"/><child link="l2"/><origin xyz="1 0 0"/><axis xyz="0 1 0"/>
+    <limit lower="-5" upper="5" effort="10" velocity="10"/>
+    <dynamics damping="0.2"/>
+  </joint>
+</robot>
+"""
+
+
+def plant_of(robot: tsmc.Robot, **options) -> _Plant:
+    return _Plant(Scenario("plant", robot, **options), robot, np.arange(robot.nv))
+
+
+def free_run(plant: _Plant, q0, dq0, duration: float, dt: float, substeps: int = 1):
+    """Integrate the plant with zero actuator torque; the states at t = dt, 2 dt, ..."""
+    q, dq = np.array(q0, dtype=float), np.array(dq0, dtype=float)
+    zero = np.zeros(plant.model.nv)
+    qs, dqs = [], []
+    for k in range(round(duration / dt)):
+        q, dq = plant.rk4(k * dt, q, dq, zero, dt, substeps)
+        qs.append(q.copy())
+        dqs.append(dq.copy())
+    t = dt * np.arange(1, len(qs) + 1)
+    return t, np.array(qs), np.array(dqs)
+
+
+def hold_zero(t: float):
+    return np.zeros(1), np.zeros(1), np.zeros(1)
+
+
+# --- friction on the plant ----------------------------------------------------------------
+
+
+def test_viscous_friction_decays_velocity_as_exp_of_minus_c_t_over_i():
+    I, c, w0 = 0.1, 0.3, 2.0
+    t, q, dq = free_run(plant_of(one_joint(I, damping=c)), [0.0], [w0], 1.0, 1e-3)
+    a = c / I
+    np.testing.assert_allclose(dq[:, 0], w0 * np.exp(-a * t), rtol=1e-10)
+    np.testing.assert_allclose(q[:, 0], w0 / a * (1 - np.exp(-a * t)), rtol=1e-10, atol=1e-14)
+
+
+def test_coulomb_friction_decelerates_at_f_over_i_then_holds_velocity_near_zero():
+    I, f, w0, dt = 0.1, 0.5, 2.0013, 1e-3
+    t, q, dq = free_run(plant_of(one_joint(I, friction=f)), [0.0], [w0], 1.0, dt)
+    decel = f / I
+    t_stop = w0 / decel  # 0.40026 s
+    sliding = t < t_stop - dt
+    # Constant deceleration: RK4 is exact for it.
+    np.testing.assert_allclose(dq[sliding, 0], w0 - decel * t[sliding], rtol=0, atol=1e-12)
+    np.testing.assert_allclose(
+        q[sliding, 0], w0 * t[sliding] - 0.5 * decel * t[sliding] ** 2, rtol=0, atol=1e-12
+    )
+    # After the stop, sgn(0) = 0 and explicit stages straddling 0 leave at most one step's
+    # worth of deceleration: |dq| <= (f/I) h. It never reverses into a new slide.
+    stopped = t > t_stop + dt
+    assert np.all(np.abs(dq[stopped, 0]) <= decel * dt)
+    q_stop = w0 * t_stop - 0.5 * decel * t_stop**2
+    assert np.all(np.abs(q[stopped, 0] - q_stop) < 2e-3)
+
+
+def test_a_joint_stopped_by_coulomb_friction_stays_where_it_stopped():
+    I, f, w0, dt = 0.1, 0.5, 2.0013, 1e-3
+    t, q, dq = free_run(plant_of(one_joint(I, friction=f)), [0.0], [w0], 1.0, dt)
+    t_stop = w0 * I / f
+    q_stop = w0 * t_stop - 0.5 * (f / I) * t_stop**2
+    stopped = t > t_stop + dt
+    assert np.all(np.abs(dq[stopped, 0]) < 1e-9)
+    assert np.all(np.abs(q[stopped, 0] - q_stop) < 1e-6)
+
+
+def test_friction_option_false_removes_urdf_friction_from_the_plant():
+    I, c, w0 = 0.1, 0.3, 2.0
+    t, q, dq = free_run(
+        plant_of(one_joint(I, damping=c, friction=0.4), friction=False), [0.0], [w0], 0.5, 1e-3
+    )
+    np.testing.assert_allclose(dq[:, 0], w0, rtol=0, atol=1e-12)
+    np.testing.assert_allclose(q[:, 0], w0 * t, rtol=1e-12)
+
+
+def test_plant_friction_is_what_the_controller_compensates_in_closed_loop():
+    """Computed torque that knows the URDF friction makes ë + kd ė + kp e = 0 exactly.
+
+    With kp = 64, kd = 16 (critical damping at 8 rad/s), e(0) = 0.1 and ė(0) = 0, the
+    solution is e(t) = 0.1 (1 + 8t) e^{-8t}, so the joint moves one way only (sgn(q̇)
+    constant). Without plant friction the same controller over-compensates.
+    """
+    robot = one_joint(0.1, damping=0.5, friction=0.2)
+    sc = Scenario("ct", robot, reference=hold_zero, q0=np.array([0.1]), duration=1.0)
+    with_friction = simulate(sc, "computed_torque")
+    without = simulate(sc.with_options(friction=False), "computed_torque")
+    t = with_friction.t
+    expected = 0.1 * (1 + 8 * t) * np.exp(-8 * t)
+    # Measured 6.7e-5 (the 1 ms zero-order hold); without plant friction 4.8e-2.
+    assert np.abs(with_friction.e[:, 0] - expected).max() < 3e-4
+    assert np.abs(without.e[:, 0] - expected).max() > 0.02
+
+
+# --- disturbance ----------------------------------------------------------------------------
+
+
+def test_constant_disturbance_on_a_free_joint_gives_a_parabola():
+    I, d, q0, w0 = 0.2, 0.6, 0.3, -0.5
+
+    def disturbance(t, q, dq):
+        return np.array([d])
+
+    plant = plant_of(one_joint(I), disturbance=disturbance)
+    t, q, dq = free_run(plant, [q0], [w0], 1.0, 1e-2)
+    np.testing.assert_allclose(q[:, 0], q0 + w0 * t + 0.5 * (d / I) * t**2, rtol=0, atol=1e-12)
+    np.testing.assert_allclose(dq[:, 0], w0 + (d / I) * t, rtol=0, atol=1e-12)
+
+
+def test_disturbance_is_called_with_t_q_dq_at_every_rk4_stage_time():
+    calls = []
+
+    def recording(t, q, dq):
+        calls.append((t, q.copy(), dq.copy()))
+        return np.zeros(1)
+
+    robot = one_joint(0.1)
+    dt, substeps, n = 1e-3, 2, 5
+    sc = Scenario(
+        "rec",
+        robot,
+        q0=np.array([0.2]),
+        dq0=np.array([1.0]),
+        disturbance=recording,
+        reference=hold_zero,
+        duration=n * dt,
+        substeps=substeps,
+    )
+    simulate(sc, "computed_torque")
+    h = dt / substeps
+    expected = [
+        k * dt + i * h + offset
+        for k in range(n)
+        for i in range(substeps)
+        for offset in (0.0, 0.5 * h, 0.5 * h, h)
+    ]
+    times = np.array([c[0] for c in calls])
+    np.testing.assert_allclose(times, expected, rtol=0, atol=1e-15)
+    assert any(math.isclose(x, 2 * dt + h / 2, abs_tol=1e-15) for x in times)
+    # The first stage sees the initial state; the second the midpoint prediction q + h/2 dq.
+    np.testing.assert_array_equal(calls[0][1], [0.2])
+    np.testing.assert_array_equal(calls[0][2], [1.0])
+    assert calls[1][1][0] == pytest.approx(0.2 + 0.5 * h * 1.0, abs=1e-15)
+    assert all(c[1].shape == (1,) and c[2].shape == (1,) for c in calls)
+
+
+def _constant_disturbance_scenario(d_over_i: float) -> Scenario:
+    I = 0.1
+
+    def disturbance(t, q, dq):
+        return np.array([d_over_i * I])
+
+    return Scenario(
+        "const-d",
+        one_joint(I),
+        q0=np.array([0.05]),
+        reference=hold_zero,
+        disturbance=disturbance,
+        duration=3.0,
+    )
+
+
+def test_continuous_law_settles_at_the_analytic_equilibrium_of_a_constant_disturbance():
+    """Hold q = 0 against q̈ = v + d/I with v = -λė - k sig(s)^r.
+
+    At rest ė = 0, s = λe and k|s|^r = d/I: e = (d/(I k))^{1/r} / λ with the scenario-free
+    defaults λ = 8, k = μn/(ηm) = 0.4·3/(0.005·5) = 48, r = b + 1 - m/n = 1/3.
+    """
+    d_over_i, lam, k, r = 10.0, 8.0, 48.0, 1.0 / 3.0
+    expected = (d_over_i / k) ** (1 / r) / lam  # 1.1303e-3 rad
+    result = simulate(_constant_disturbance_scenario(d_over_i), "continuous")
+    assert result.ok
+    assert result.e[-1, 0] == pytest.approx(expected, rel=1e-6)
+    undisturbed = simulate(_constant_disturbance_scenario(0.0), "continuous")
+    assert undisturbed.max_error(2.0)[0] < 1e-2 * expected
+
+
+def test_barrier_law_balances_a_constant_disturbance_with_its_psd_gain():
+    """Eq. (34): v = -λė - |s|/(ε - |s|) sgn(s); at rest |s|/(ε - |s|) = d/I.
+
+    So s = ε (d/I) / (1 + d/I) and e = s/λ: 0.2·10/11/8 = 0.022727 rad; the final D̂ reported
+    is that barrier gain, d/I = 10.
+    """
+    d_over_i, eps, lam = 10.0, 0.2, 8.0
+    result = simulate(_constant_disturbance_scenario(d_over_i), "barrier")
+    assert result.ok
+    assert result.e[-1, 0] == pytest.approx(eps * d_over_i / (1 + d_over_i) / lam, rel=1e-6)
+    assert result.final_dhat()[0] == pytest.approx(d_over_i, rel=1e-6)
+
+
+@pytest.mark.parametrize("law", ["smc", "theorem2"])
+def test_constant_disturbance_leaves_a_bounded_error_larger_than_without(law):
+    # smc: the sampled sign switching keeps s within about (K + d/I) dt, so |e| <= (K + d/I)
+    # dt / λ = 5e-3 (measured 2.5e-3; undisturbed it chatters at 6.25e-4). theorem2: about
+    # the continuous law's equilibrium, 1.12e-3 (D̂ adapts slowly); undisturbed 6e-9.
+    d_over_i, K, lam, dt = 10.0, 30.0, 8.0, 1e-3
+    disturbed = simulate(_constant_disturbance_scenario(d_over_i), law)
+    undisturbed = simulate(_constant_disturbance_scenario(0.0), law)
+    assert disturbed.ok and undisturbed.ok
+    bound = (K + d_over_i) * dt / lam
+    assert 5e-4 < disturbed.max_error(2.0)[0] < bound
+    assert undisturbed.max_error(2.0)[0] < 0.5 * disturbed.max_error(2.0)[0]
+
+
+# --- integration accuracy ---------------------------------------------------------------------
+
+
+def test_rk4_error_on_a_linear_spring_shrinks_sixteenfold_per_halved_step():
+    # I q̈ = -K q: q = q0 cos ωt, ω = √(K/I). Error in the phase plane (q, q̇/ω), max over t.
+    I, K, q0, dt = 0.1, 4.0, 0.3, 0.05
+    w = math.sqrt(K / I)
+    plant = plant_of(one_joint(I), stiffness=np.array([K]))
+    errors = []
+    for substeps in (1, 2, 4):
+        t, q, dq = free_run(plant, [q0], [0.0], 2.0, dt, substeps)
+        exact_q, exact_dq = q0 * np.cos(w * t), -q0 * w * np.sin(w * t)
+        errors.append(np.hypot(q[:, 0] - exact_q, (dq[:, 0] - exact_dq) / w).max())
+    ratios = [errors[0] / errors[1], errors[1] / errors[2]]
+    assert errors[0] < 1e-3  # ωh = 0.32
+    for ratio in ratios:
+        assert 14.0 < ratio < 18.0
+
+
+def test_small_pendulum_swings_at_the_frequency_of_its_urdf_parameters():
+    """A pendulum, (I_c + m l²) q̈ = -m g l sin q, swings at its period of amplitude θ0.
+
+    ω0 = √(m g l / (I_c + m l²)), and to second order ω = ω0 (1 - θ0²/16) (Lindstedt).
+    The third harmonic (θ0³/192 ≈ 5e-9 rad) is what is left.
+    """
+    m, l, Ic, theta0 = 1.0, 0.5, 0.01, 0.01
+    robot = one_joint(Ic, axis="0 1 0", com=f"0 0 {-l}", mass=m)
+    w0 = math.sqrt(m * G * l / (Ic + m * l**2))
+    w = w0 * (1 - theta0**2 / 16)
+    t, q, _ = free_run(plant_of(robot), [theta0], [0.0], 2.0, 1e-3, 1)
+    np.testing.assert_allclose(q[:, 0], theta0 * np.cos(w * t), rtol=0, atol=2e-8)
+    # The linear-period solution is off by the amplitude correction, ~3.6e-7 at 2 s.
+    assert np.abs(q[:, 0] - theta0 * np.cos(w0 * t)).max() > 1e-7
+
+
+# --- sampled data ---------------------------------------------------------------------------
+
+
+def test_samples_are_at_k_over_rate_and_number_duration_times_rate():
+    sc = tsmc.scenario("paper-3dof")
+    result = simulate(sc, "theorem2", duration=0.5, control_rate=400.0)
+    assert len(result.t) == 200
+    np.testing.assert_allclose(np.diff(result.t), 1 / 400.0, rtol=1e-12)
+    assert result.t[0] == 0.0
+    assert result.control_rate == 400.0
+    for name in ("q", "dq", "qd", "e", "s", "v", "u", "tau", "dhat", "singular"):
+        assert len(getattr(result, name)) == 200, name
+
+
+def test_each_period_is_one_rk4_run_of_the_plant_with_the_recorded_torque_held():
+    """Zero-order hold: q[k+1] is exactly the plant integrated from q[k] with tau[k] constant.
+
+    And u[k] is what a fresh controller outputs for the state and reference of row k.
+    """
+    sc = tsmc.scenario("paper-3dof").with_options(substeps=3)
+    result = simulate(sc, "theorem2", duration=0.2)
+    robot = sc.robot
+    plant = _Plant(sc, robot, np.arange(robot.nv))
+    dt = 1 / result.control_rate
+    for k in range(len(result.t) - 1):
+        q, dq = plant.rk4(result.t[k], result.q[k], result.dq[k], result.tau[k], dt, 3)
+        np.testing.assert_allclose(q, result.q[k + 1], rtol=0, atol=1e-13)
+        np.testing.assert_allclose(dq, result.dq[k + 1], rtol=0, atol=1e-12)
+    controller = tsmc.TSMCController(robot, "theorem2", known=sc.known, **sc.gains_for("theorem2"))
+    for k in range(len(result.t)):
+        u = controller.compute(
+            result.q[k], result.dq[k], result.qd[k], result.dqd[k], result.ddqd[k], dt
+        )
+        np.testing.assert_allclose(u, result.u[k], rtol=1e-12, atol=1e-9)
+    np.testing.assert_array_equal(result.tau, result.u)  # no input gain, no limit
+
+
+def test_sampled_continuous_law_chatters_in_the_predicted_period_two_cycle():
+    """Eq. (7) is continuous, but k sig(s)^(1/3) has infinite slope at s = 0: sampled, it chatters.
+
+    Holding q = 0 on an exact model with the input held over dt: a_k = -λė_k - k sig(s_k)^r,
+    e, ė integrate a_k exactly, so s_{k+1} = (1 - λ²dt²/2) s_k - c sig(s_k)^r (with ė ≈ s near
+    e = 0), c = (dt + λdt²/2) k. s = 0 repels (slope -∞); the cycle ±s* with
+    s*^(1-r) (2 - λ²dt²/2) = c attracts (slope ≈ 1 - 2r = 1/3). With k = 48, r = 1/3,
+    λ = 8, dt = 1 ms: s* = 3.740e-3 rad/s and |u| = I (λ s* + k s*^r) = 0.748 N m, switching
+    sign every sample, while e (decaying from 6e-9 rad at 2 s) barely moves.
+    """
+    I, lam, k, r, dt = 0.1, 8.0, 48.0, 1.0 / 3.0, 1e-3
+    c = (dt + lam * dt**2 / 2) * k
+    s_star = (c / (2 - lam**2 * dt**2 / 2)) ** (1 / (1 - r))
+    u_star = I * (lam * s_star + k * s_star**r)
+    sc = Scenario("hold", one_joint(I), q0=np.array([0.05]), reference=hold_zero, duration=2.5)
+    result = simulate(sc, "continuous")
+    late = result.t >= 2.0
+    s, u = result.s[late, 0], result.u[late, 0]
+    np.testing.assert_allclose(np.abs(s), s_star, rtol=1e-3)
+    np.testing.assert_allclose(np.abs(u), u_star, rtol=1e-3)
+    assert np.all(s[1:] * s[:-1] < 0)  # a sign change every sample
+    assert result.hf_fraction()[0] > 0.99
+    assert result.max_error()[0] < 1e-7
+
+
+def test_substeps_refine_the_plant_but_not_the_control_period():
+    sc = tsmc.scenario("paper-3dof")
+    coarse = simulate(sc, "theorem2", duration=0.3, substeps=1)
+    fine = simulate(sc, "theorem2", duration=0.3, substeps=4)
+    assert len(coarse.t) == len(fine.t) == 300
+    assert fine.info["substeps"] == 4
+    gap = np.abs(coarse.q - fine.q).max()
+    # Measured 1.05e-5 rad (Coulomb friction's sign switches limit the RK4 order): the
+    # 1 ms step is accurate, but the substeps are really used.
+    assert 0 < gap < 1e-4
+
+
+# --- model mismatch -------------------------------------------------------------------------
+
+
+def test_mass_scale_scales_the_plants_inertia_not_the_controllers():
+    robot = tsmc.load_robot(TWO_LINK)
+    plant = plant_of(robot, mass_scale=1.5)
+    q = np.array([0.3, -0.7])
+    m_nominal = pin.crba(robot.model, robot.data(), q)
+    m_plant = pin.crba(plant.model, plant.model.createData(), q)
+    np.testing.assert_allclose(m_plant, 1.5 * m_nominal, rtol=1e-12)
+    assert pin.computeTotalMass(plant.model) == pytest.approx(1.5 * 3.0)
+    assert pin.computeTotalMass(robot.model) == pytest.approx(3.0)
+
+
+def test_payload_adds_its_mass_and_m_l_squared_to_the_plant_only():
+    robot = one_joint(0.1)
+    plant = plant_of(robot, payload=Payload(0.5, "j1", (0.4, 0.0, 0.0)))
+    m_plant = pin.crba(plant.model, plant.model.createData(), np.zeros(1))
+    assert m_plant[0, 0] == pytest.approx(0.1 + 0.5 * 0.4**2, rel=1e-12)
+    assert pin.computeTotalMass(plant.model) == pytest.approx(1.5)
+    assert pin.computeTotalMass(robot.model) == pytest.approx(1.0)
+    # joint=None: the last joint.
+    two = tsmc.load_robot(TWO_LINK)
+    last = plant_of(two, payload=Payload(2.0))
+    assert last.model.inertias[2].mass == pytest.approx(3.0)
+    assert last.model.inertias[1].mass == pytest.approx(2.0)
+
+
+@pytest.mark.parametrize(
+    "option", [{"mass_scale": 1.5}, {"payload": Payload(5.0, "joint3", (0.2, 0.0, 0.0))}]
+)
+def test_model_mismatch_changes_the_closed_loop_run(option):
+    sc = tsmc.scenario("paper-3dof")
+    nominal = simulate(sc, "theorem2", duration=1.0)
+    mismatched = simulate(sc.with_options(**option), "theorem2", duration=1.0)
+    assert mismatched.ok
+    assert np.abs(mismatched.q - nominal.q).max() > 1e-4
+    assert np.abs(mismatched.u - nominal.u).max() > 1.0
+
+
+def test_bad_mass_scale_and_payload_joint_are_refused():
+    sc = tsmc.scenario("paper-3dof")
+    with pytest.raises(InvalidInputError, match="mass_scale: must be > 0") as info:
+        simulate(sc.with_options(mass_scale=0.0), "theorem2", duration=0.01)
+    assert info.value.argument == "mass_scale"
+    with pytest.raises(InvalidInputError, match="no joint 'nope'") as info:
+        simulate(sc.with_options(payload=Payload(1.0, "nope")), "theorem2", duration=0.01)
+    assert info.value.argument == "payload"
+
+
+# --- sensor noise ---------------------------------------------------------------------------
+
+
+def test_noise_with_a_seed_is_reproducible_and_another_seed_differs():
+    sc = tsmc.scenario("paper-3dof").with_options(noise_q=1e-3, noise_dq=1e-2, seed=7)
+    a = simulate(sc, "theorem2", duration=0.3)
+    b = simulate(sc, "theorem2", duration=0.3)
+    c = simulate(sc.with_options(seed=8), "theorem2", duration=0.3)
+    for name in ("q", "dq", "e", "u"):
+        np.testing.assert_array_equal(getattr(a, name), getattr(b, name))
+    assert np.abs(a.u - c.u).max() > 1.0
+    assert a.info["noise"] == [1e-3, 1e-2]
+
+
+def test_position_noise_reaches_the_controller_not_the_plant():
+    sigma = 1e-3
+    sc = tsmc.scenario("paper-3dof").with_options(noise_q=sigma, seed=1)
+    result = simulate(sc, "theorem2", duration=1.0)
+    seen_minus_true = result.e - (result.q - result.qd)  # = the measurement noise
+    assert np.abs(seen_minus_true.mean(axis=0)).max() < 0.2 * sigma
+    np.testing.assert_allclose(seen_minus_true.std(axis=0), sigma, rtol=0.15)
+    # White noise has a second difference of std √6 σ; the true state is smooth: after the
+    # transient its second difference is far below (measured 2.6e-5 = 0.026 σ).
+    np.testing.assert_allclose(
+        np.diff(seen_minus_true, 2, axis=0).std(axis=0), math.sqrt(6) * sigma, rtol=0.15
+    )
+    after = result.t[2:] >= 0.5
+    assert np.abs(np.diff(result.q, 2, axis=0)[after]).max() < 0.1 * sigma
+
+
+def test_velocity_noise_changes_the_run_but_not_the_measured_position():
+    sc = tsmc.scenario("paper-3dof")
+    noisy = simulate(sc.with_options(noise_dq=0.05, seed=3), "theorem2", duration=0.3)
+    clean = simulate(sc, "theorem2", duration=0.3)
+    np.testing.assert_array_equal(noisy.e, noisy.q - noisy.qd)
+    assert np.abs(noisy.u - clean.u).max() > 1.0
+
+
+# --- torque saturation ----------------------------------------------------------------------
+
+
+def test_torque_limit_clips_the_applied_torque_at_the_urdf_effort():
+    # Computed torque from e = 1 rad asks I kp e = 0.1·64 = 6.4 N m; the joint has 1 N m.
+    robot = one_joint(0.1, effort=1.0)
+    sc = Scenario("sat", robot, q0=np.array([1.0]), reference=hold_zero, duration=0.5)
+    limited = simulate(sc.with_options(torque_limit=True), "computed_torque")
+    free = simulate(sc, "computed_torque")
+    assert np.abs(limited.tau).max() == pytest.approx(1.0, abs=1e-12)
+    assert np.abs(limited.u).max() > 5.0  # the controller asked for more
+    np.testing.assert_array_equal(limited.tau, np.clip(limited.u, -1.0, 1.0))
+    assert np.abs(free.tau).max() == pytest.approx(6.4, rel=1e-9)
+    assert limited.info["torque_limit"] is True
+    # Clipped, the joint is slower to come back.
+    assert limited.max_error(0.2)[0] > free.max_error(0.2)[0]
+
+
+def test_torque_limit_keeps_every_paper_arm_torque_within_its_effort():
+    sc = tsmc.scenario("paper-3dof").with_options(torque_limit=True)
+    result = simulate(sc, "continuous", duration=1.0)
+    limit = sc.robot.effort_limit
+    assert np.all(np.abs(result.tau) <= limit + 1e-9)
+    assert np.any(np.isclose(np.abs(result.tau), limit))  # it did bite (the first transient)
+
+
+# --- divergence -----------------------------------------------------------------------------
+
+
+def _diverged_time(message: str) -> float:
+    match = re.search(r"t = ([0-9.eE+-]+) s", message)
+    assert match, message
+    return float(match.group(1))
+
+
+def _assert_cleanly_truncated(result: SimulationResult) -> None:
+    n = len(result.t)
+    assert n > 0
+    for f in dataclasses.fields(result):
+        value = getattr(result, f.name)
+        if isinstance(value, np.ndarray) and f.name != "guard_events":
+            assert len(value) == n, f.name
+            if value.dtype != bool:
+                assert np.all(np.isfinite(value)), f.name
+
+
+def test_exceeding_max_speed_stops_the_run_with_a_message_naming_joint_and_time():
+    sc = tsmc.scenario("paper-3dof").with_options(max_speed=0.5)
+    result = simulate(sc, "theorem2", duration=2.0)
+    assert result.status == "diverged" and not result.ok
+    assert "joint 'joint" in result.message
+    _assert_cleanly_truncated(result)
+    assert len(result.t) < 2000
+    t_stop = _diverged_time(result.message)
+    assert t_stop == pytest.approx(result.t[-1] + 1e-3, abs=1e-6)
+    assert np.all(np.abs(result.dq) <= 0.5)  # the offending state is not recorded
+
+
+def test_a_nan_disturbance_ends_the_run_as_diverged_without_raising():
+    def disturbance(t, q, dq):
+        return np.full(1, np.nan if t > 0.0104 else 0.0)
+
+    sc = Scenario(
+        "nan",
+        one_joint(0.1, name="wrist"),
+        reference=hold_zero,
+        disturbance=disturbance,
+        duration=1.0,
+    )
+    result = simulate(sc, "theorem2")
+    assert result.status == "diverged"
+    assert "'wrist'" in result.message and "t = 0.011 s" in result.message
+    assert len(result.t) == 11  # rows 0..10; step 10 produced the NaN
+    _assert_cleanly_truncated(result)
+
+
+def test_a_destabilising_disturbance_diverges_before_the_end():
+    # +1e4 q positive feedback: e^{316 t}, far beyond anything the law can hold.
+    def disturbance(t, q, dq):
+        return 1e4 * q
+
+    sc = Scenario(
+        "unstable",
+        one_joint(0.1),
+        q0=np.array([0.01]),
+        reference=hold_zero,
+        disturbance=disturbance,
+        duration=2.0,
+    )
+    result = simulate(sc, "theorem2")
+    assert result.status == "diverged"
+    assert "joint 'j1'" in result.message
+    assert result.t[-1] < 1.0
+    _assert_cleanly_truncated(result)
+    summary = result.summary()
+    json.dumps(summary, allow_nan=False)
+    assert summary["rms_error"] == [None]  # the metric window (from 2 s) is empty
+
+
+class _RefusingController(tsmc.TSMCController):
+    """Refuses the state from its 6th step on, as a controller may on a bad state."""
+
+    def compute(self, *args, **kwargs):
+        if self._steps >= 5:
+            raise TsmcError("refused on purpose")
+        return super().compute(*args, **kwargs)
+
+
+def test_a_controller_error_ends_the_run_as_diverged_with_its_message():
+    robot = one_joint(0.1)
+    sc = Scenario("refuse", robot, reference=hold_zero, duration=1.0)
+    result = simulate(sc, controller=_RefusingController(robot, "theorem2"))
+    assert result.status == "diverged"
+    assert "controller refused the state at t = 0.005 s" in result.message
+    assert "refused on purpose" in result.message
+
+
+def test_a_controller_error_keeps_the_steps_simulated_before_it():
+    robot = one_joint(0.1)
+    sc = Scenario("refuse", robot, reference=hold_zero, duration=1.0)
+    result = simulate(sc, controller=_RefusingController(robot, "theorem2"))
+    assert len(result.t) == 5
+    np.testing.assert_allclose(result.t, np.arange(5) * 1e-3)
+
+
+# --- export ---------------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("law", ["barrier", "computed_torque"])
+def test_npz_round_trip_restores_every_array_and_all_metadata(tmp_path, law):
+    sc = tsmc.scenario("paper-3dof").with_options(payload=Payload(1.0, "joint3"))
+    result = simulate(sc, law, duration=0.3)
+    path = result.to_npz(tmp_path / "run.npz")
+    loaded = SimulationResult.from_npz(path)
+    for f in dataclasses.fields(SimulationResult):
+        original, restored = getattr(result, f.name), getattr(loaded, f.name)
+        if isinstance(original, np.ndarray):
+            assert restored.dtype == original.dtype, f.name
+            np.testing.assert_array_equal(restored, original, err_msg=f.name)
+        else:
+            assert restored == original, f.name
+            assert type(restored) is type(original), f.name
+    if law == "barrier":
+        assert loaded.dhat is not None and loaded.switched.dtype == bool
+        assert loaded.guard_events is not None
+    else:
+        assert loaded.dhat is None and loaded.switched is None and loaded.guard_events is None
+    assert loaded.summary() == result.summary()
+
+
+def test_csv_has_a_header_and_one_row_per_sample(tmp_path):
+    sc = tsmc.scenario("paper-3dof")
+    result = simulate(sc, "theorem2", duration=0.25)
+    path = result.to_csv(tmp_path / "run.csv")
+    lines = path.read_text().splitlines()
+    header = lines[0].split(",")
+    outputs = ("joint1", "joint2", "joint3")
+    expected_header = (
+        ["t"]
+        + [f"q[{i}]" for i in range(3)]
+        + [f"qd[{i}]" for i in range(3)]
+        + [f"{name}[{n}]" for name in ("e", "s", "v", "dhat") for n in outputs]
+        + [f"u[{n}]" for n in outputs]
+    )
+    assert result.output_names == outputs
+    assert header == expected_header
+    assert len(lines) == 1 + 250
+    data = np.loadtxt(path, delimiter=",", skiprows=1)
+    assert data.shape == (250, len(header))
+    np.testing.assert_allclose(data[:, 0], result.t, rtol=1e-9, atol=1e-12)
+    np.testing.assert_allclose(data[:, 1:4], result.q, rtol=1e-9, atol=1e-12)
+    np.testing.assert_allclose(data[:, -3:], result.u, rtol=1e-9, atol=1e-9)
+
+
+def test_summary_is_json_with_nan_as_null():
+    sc = tsmc.scenario("paper-3dof")
+    result = simulate(sc, "theorem2", duration=1.0)  # shorter than the 2 s window start
+    summary = result.summary()
+    text = json.dumps(summary, allow_nan=False)
+    back = json.loads(text)
+    assert back["status"] == "ok"
+    assert back["rms_error"] == [None, None, None]
+    assert back["tv_per_s"] == [None, None, None]
+    assert back["peak_abs_u"] == pytest.approx(result.peak_abs_u().tolist())
+    assert back["final_Dhat"] == pytest.approx(result.final_dhat().tolist())
+    assert back["singular_steps"] == 0
+    assert back["guard_events"] is None
+    windowed = simulate(sc, "theorem2", duration=2.5).summary()
+    assert all(isinstance(x, float) for x in windowed["rms_error"])
+
+
+# --- bad arguments --------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "argument", "fragment"),
+    [
+        ({"duration": 0.0}, "duration", "expected a time > 0"),
+        ({"duration": -1.0}, "duration", "got -1.0"),
+        ({"duration": float("nan")}, "duration", "got nan"),
+        ({"duration": float("inf")}, "duration", "got inf"),
+        ({"control_rate": 0.0}, "control_rate", "expected a rate > 0 in Hz"),
+        ({"control_rate": -100.0}, "control_rate", "got -100.0"),
+        ({"control_rate": float("nan")}, "control_rate", "got nan"),
+        ({"substeps": 0}, "substeps", "expected an integer >= 1, got 0"),
+        ({"substeps": -2}, "substeps", "got -2"),
+        ({"substeps": 1.5}, "substeps", "expected an integer >= 1, got 1.5"),
+    ],
+)
+def test_bad_run_arguments_raise_invalid_input_naming_the_argument(kwargs, argument, fragment):
+    sc = Scenario("bad", one_joint(0.1), duration=0.01)
+    with pytest.raises(InvalidInputError, match=re.escape(fragment)) as info:
+        simulate(sc, "theorem2", **kwargs)
+    assert info.value.argument == argument
+    assert str(info.value).startswith(f"{argument}: ")
+
+
+@pytest.mark.parametrize(
+    ("field", "value", "shapes"),
+    [("q0", np.zeros(2), ("(1,)", "(2,)")), ("dq0", np.zeros(3), ("(1,)", "(3,)"))],
+)
+def test_initial_state_of_the_wrong_shape_is_refused_naming_it(field, value, shapes):
+    sc = Scenario("bad", one_joint(0.1), duration=0.01, **{field: value})
+    with pytest.raises(InvalidInputError) as info:
+        simulate(sc, "theorem2")
+    assert field in info.value.argument.split("/")
+    for shape in shapes:
+        assert shape in str(info.value)
+
+
+def test_a_spring_on_a_robot_with_continuous_joints_is_refused():
+    sc = Scenario("bad", "kinova", stiffness=np.ones(6), duration=0.01)
+    with pytest.raises(InvalidInputError, match="without continuous joints") as info:
+        simulate(sc, "theorem2")
+    assert info.value.argument == "stiffness"
+
+
+# --- a robot with continuous joints ---------------------------------------------------------
+
+
+def test_kinova_with_continuous_joints_tracks_a_sinusoid_across_the_angle_wrap():
+    robot = tsmc.load_robot("kinova")
+    assert robot.nq == 9 and robot.nv == 6
+    center = robot.neutral()
+    # Mid-range for the bounded joints; continuous joints centred at 3 rad so that the
+    # ±0.4 rad sinusoid crosses ±π (where cos/sin wraps).
+    angles = np.array([3.0, 3.14, 3.14, 3.0, 3.14, 3.0])
+    for j in range(1, robot.model.njoints):
+        joint = robot.model.joints[j]
+        theta = angles[joint.idx_v]
+        if joint.nq == 2:
+            center[joint.idx_q : joint.idx_q + 2] = (math.cos(theta), math.sin(theta))
+        else:
+            center[joint.idx_q] = theta
+    reference = tsmc.JointSinusoid(robot.model, center, np.full(6, 0.4), 1.5)
+    offset = np.full(6, 0.05)
+    sc = Scenario(
+        "kinova",
+        robot,
+        reference=reference,
+        q0=pin.integrate(robot.model, reference(0.0)[0], offset),
+        payload=Payload(0.5),
+        duration=1.5,
+        window_start=1.0,
+    )
+    result = simulate(sc, "theorem2")
+    assert result.ok, result.message
+    assert result.q.shape == (1500, 9) and result.e.shape == (1500, 6)
+    np.testing.assert_allclose(np.abs(result.e[0]), 0.05, rtol=1e-9)  # e = q ⊖ qd, not q - qd
+    # Measured max |e| over [1, 1.5] s: 5e-5 rad; the crossing of π is in the window.
+    assert result.max_error().max() < 1e-3
+    for j in range(1, robot.model.njoints):
+        joint = robot.model.joints[j]
+        if joint.nq == 2:
+            cs = result.q[:, joint.idx_q : joint.idx_q + 2]
+            np.testing.assert_allclose(np.hypot(cs[:, 0], cs[:, 1]), 1.0, atol=1e-9)
+    angle1 = np.arctan2(result.q[:, 1], result.q[:, 0])
+    assert angle1.max() > 3.0 and angle1.min() < -3.0  # joint 1 did wrap
