@@ -1,0 +1,427 @@
+"""The ``tsmc`` command: run scenarios, list robots, replay results.
+
+``tsmc run`` is the main job: every law of the paper and the baselines on a scenario (default
+``paper-3dof``, the paper's Example 1), a comparison table on the terminal, and an output
+directory with ``metrics.json``, figures, the raw results and an animated 3D replay.
+"""
+
+from __future__ import annotations
+
+import argparse
+import contextlib
+import json
+import math
+import os
+import shutil
+import sys
+import tempfile
+from collections.abc import Sequence
+from pathlib import Path
+
+import numpy as np
+
+from . import __version__
+from .exceptions import TsmcError
+from .laws import LAWS, REGISTRY
+from .robot import available_robots, load_robot
+from .scenarios import SCENARIOS, robot_tracking, scenario
+from .simulation import SimulationResult, simulate
+
+__all__ = ["get_argument_parser", "main"]
+
+DEFAULT_SCENARIO = "paper-3dof"
+DEFAULT_OUT = Path("tsmc-out")
+
+
+class _Parser(argparse.ArgumentParser):
+    """argparse, but a bad argument is one line on stderr and exit status 2."""
+
+    def error(self, message: str):
+        """Print ``prog: error: message`` and exit with status 2."""
+        self.exit(2, f"{self.prog}: error: {message}\n")
+
+
+def _law(value: str) -> str:
+    if value not in REGISTRY:
+        raise argparse.ArgumentTypeError(f"unknown law {value!r}; choose from {', '.join(LAWS)}")
+    return value
+
+
+def _scenario(value: str) -> str:
+    if value not in SCENARIOS:
+        raise argparse.ArgumentTypeError(
+            f"unknown scenario {value!r}; choose from {', '.join(SCENARIOS)}"
+        )
+    return value
+
+
+def _robot(value: str) -> str:
+    robots = available_robots()
+    if value not in robots:
+        raise argparse.ArgumentTypeError(
+            f"unknown robot {value!r}; choose from {', '.join(robots)} (see: tsmc robots)"
+        )
+    return value
+
+
+def _positive(value: str) -> float:
+    try:
+        number = float(value)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a number, got {value!r}") from None
+    if not (math.isfinite(number) and number > 0):
+        raise argparse.ArgumentTypeError(f"expected a number > 0, got {value}")
+    return number
+
+
+def _non_negative(value: str) -> float:
+    try:
+        number = float(value)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a number, got {value!r}") from None
+    if not (math.isfinite(number) and number >= 0):
+        raise argparse.ArgumentTypeError(f"expected a number >= 0, got {value}")
+    return number
+
+
+def get_argument_parser() -> argparse.ArgumentParser:
+    """The parser of the ``tsmc`` command (tests call it directly)."""
+    parser = _Parser(
+        prog="tsmc",
+        description=(
+            "Terminal sliding mode control (Mobayen, Alattas, Assawinchaichote, IEEE TCAS-I "
+            "2021) for any robot with a URDF, on Pinocchio."
+        ),
+        epilog="Run 'tsmc run' to reproduce the paper's Example 1 with every law.",
+    )
+    parser.add_argument("--version", action="version", version=f"tsmc {__version__}")
+    commands = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
+
+    run = commands.add_parser(
+        "run",
+        help="simulate laws on a scenario and write metrics, figures and a 3D replay",
+        description=(
+            "Simulate control laws in closed loop on a scenario, print a comparison table and "
+            "write metrics.json, figures/, results/*.npz and snapshot.html to a new output "
+            "directory. With no arguments: the paper's Example 1 (paper-3dof), every law."
+        ),
+    )
+    run.add_argument(
+        "scenario",
+        nargs="?",
+        type=_scenario,
+        metavar="SCENARIO",
+        help=f"one of: {', '.join(SCENARIOS)} (default: {DEFAULT_SCENARIO})",
+    )
+    run.add_argument(
+        "--law",
+        nargs="+",
+        type=_law,
+        metavar="LAW",
+        help=f"laws to run (default: all): {', '.join(LAWS)}",
+    )
+    run.add_argument(
+        "--robot",
+        type=_robot,
+        metavar="NAME",
+        help="run a default tracking task on this robot instead of a scenario (see: tsmc robots)",
+    )
+    run.add_argument(
+        "--armature",
+        type=_non_negative,
+        metavar="KG_M2",
+        help="with --robot: reflected rotor inertia added to every joint (URDFs have none)",
+    )
+    run.add_argument(
+        "--out",
+        type=Path,
+        metavar="DIR",
+        help=f"output directory, must not exist yet (default: {DEFAULT_OUT}, or the next free "
+        f"{DEFAULT_OUT}-N)",
+    )
+    run.add_argument("--duration", type=_positive, metavar="S", help="simulated time [s]")
+    run.add_argument("--rate", type=_positive, metavar="HZ", help="control rate [Hz]")
+    run.add_argument(
+        "--geometry",
+        choices=("auto", "visual", "collision", "skeleton"),
+        default="auto",
+        help="what the 3D replay draws (default: auto, visual meshes unless they are large)",
+    )
+    run.add_argument("--no-snapshot", action="store_true", help="do not write snapshot.html")
+    run.add_argument("--no-figures", action="store_true", help="do not write the PNG figures")
+    run.add_argument("-q", "--quiet", action="store_true", help="no progress bar, no table")
+
+    commands.add_parser(
+        "robots",
+        help="list the robots tsmc can load, with nq and nv",
+        description="List the shipped reference robots and the example-robot-data robots.",
+    )
+    commands.add_parser("scenarios", help="list the scenarios", description="List the scenarios.")
+    commands.add_parser("laws", help="list the control laws", description="List the laws.")
+
+    snap = commands.add_parser(
+        "snapshot",
+        help="write an animated 3D replay (HTML) of a saved result",
+        description="Write a self-contained animated meshcat HTML replay of a results .npz.",
+    )
+    snap.add_argument("result", type=Path, metavar="RESULT.npz", help="a saved result")
+    snap.add_argument(
+        "--out", type=Path, required=True, metavar="FILE.html", help="the HTML file to write"
+    )
+    snap.add_argument(
+        "--geometry", choices=("auto", "visual", "collision", "skeleton"), default="auto"
+    )
+    return parser
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Entry point of the ``tsmc`` console script; returns the exit status."""
+    parser = get_argument_parser()
+    args = parser.parse_args(argv)
+    if args.command is None:
+        parser.print_help()
+        return 2
+    try:
+        if args.command == "run":
+            return _run(args, parser)
+        if args.command == "robots":
+            return _robots()
+        if args.command == "scenarios":
+            for name, build in SCENARIOS.items():
+                print(f"{name:24s} {build().description}")
+            return 0
+        if args.command == "laws":
+            for name, spec in REGISTRY.items():
+                print(f"{name:18s} {spec.equations:28s} {spec.summary}")
+            return 0
+        if args.command == "snapshot":
+            return _snapshot(args, parser)
+    except KeyboardInterrupt:
+        print("tsmc: interrupted", file=sys.stderr)
+        return 130
+    except TsmcError as exc:
+        print(f"tsmc: error: {exc}", file=sys.stderr)
+        return 1
+    return 2  # pragma: no cover - argparse only lets known commands through
+
+
+def _robots() -> int:
+    print(f"{'name':28s} {'nq':>3s} {'nv':>3s}  source")
+    for name, where in available_robots().items():
+        try:
+            robot = load_robot(name)
+        except TsmcError as exc:  # a broken file in the installed example-robot-data
+            print(f"{name:28s} {'-':>3s} {'-':>3s}  {where} (cannot load: {exc})")
+            continue
+        print(f"{name:28s} {robot.nq:3d} {robot.nv:3d}  {where}")
+    return 0
+
+
+def _snapshot(args, parser) -> int:
+    from .snapshot import write_snapshot
+
+    if not args.result.is_file():
+        parser.error(f"argument RESULT.npz: no such file: {args.result}")
+    try:
+        result = SimulationResult.from_npz(args.result)
+    except (OSError, ValueError, KeyError) as exc:
+        parser.error(f"argument RESULT.npz: not a tsmc result ({exc})")
+    path = write_snapshot(result, args.out, geometry=args.geometry)
+    print(f"wrote {path} ({path.stat().st_size / 1e6:.1f} MB)")
+    return 0
+
+
+def _output_directory(requested: Path | None, parser) -> tuple[Path, str]:
+    """The directory to create, and a note for the user if it is not the one asked for."""
+    if requested is not None:
+        if requested.exists():
+            parser.error(
+                f"argument --out: {requested} already exists; tsmc never overwrites an earlier "
+                "run (choose another directory or remove it)"
+            )
+        return requested, ""
+    if not DEFAULT_OUT.exists():
+        return DEFAULT_OUT, ""
+    n = 2
+    while Path(f"{DEFAULT_OUT}-{n}").exists():
+        n += 1
+    chosen = Path(f"{DEFAULT_OUT}-{n}")
+    return chosen, f"{DEFAULT_OUT} exists (an earlier run); writing to {chosen} instead"
+
+
+def _run(args, parser) -> int:
+    if args.robot and args.scenario:
+        parser.error("give a SCENARIO or --robot, not both")
+    if args.armature is not None and not args.robot:
+        parser.error("argument --armature: only with --robot")
+    if args.robot:
+        robot = load_robot(args.robot, armature=args.armature)
+        sc = robot_tracking(robot)
+    else:
+        sc = scenario(args.scenario or DEFAULT_SCENARIO)
+    laws = list(dict.fromkeys(args.law or LAWS))
+    duration = args.duration or sc.duration
+    rate = args.rate or sc.control_rate
+    out, note = _output_directory(args.out, parser)
+    try:
+        out.parent.mkdir(parents=True, exist_ok=True)
+        staging = Path(tempfile.mkdtemp(prefix=f".{out.name}.partial-", dir=out.parent))
+    except OSError as exc:
+        parser.error(f"argument --out: cannot write to {out.parent}: {exc.strerror or exc}")
+    if note and not args.quiet:
+        print(note)
+    try:
+        results = _simulate_all(sc, laws, duration, rate, quiet=args.quiet)
+        _write_outputs(staging, sc, results, args)
+        os.rename(staging, out)  # all or nothing: the directory appears complete
+    except BaseException:
+        shutil.rmtree(staging, ignore_errors=True)
+        if not args.quiet:
+            print(f"nothing written: {out} was not created", file=sys.stderr)
+        raise
+    if not args.quiet:
+        _print_table(sc.name, rate, sc.window_start, results)
+    print(f"wrote {out}/ (metrics.json, results/, " + _written(args) + ")")
+    return 0
+
+
+def _written(args) -> str:
+    parts = []
+    if not args.no_figures:
+        parts.append("figures/")
+    if not args.no_snapshot:
+        parts.append("snapshot.html")
+    return ", ".join(parts) or "no figures"
+
+
+def _simulate_all(sc, laws, duration, rate, quiet: bool) -> dict[str, SimulationResult]:
+    steps = round(duration * rate)
+    bar = None
+    if not quiet:
+        from tqdm import tqdm
+
+        bar = tqdm(
+            total=steps * len(laws),
+            unit="step",
+            unit_scale=True,
+            leave=False,
+            file=sys.stderr,
+            disable=None,  # off when stderr is not a terminal
+        )
+    results = {}
+    try:
+        for law in laws:
+            if bar is not None:
+                bar.set_description(f"{sc.name}: {law}")
+            done = [0]
+
+            def progress(k: int, n: int, done=done) -> None:
+                if k - done[0] >= 500 or k == n:
+                    bar.update(k - done[0])
+                    done[0] = k
+
+            results[law] = simulate(
+                sc,
+                law,
+                duration=duration,
+                control_rate=rate,
+                progress=progress if bar is not None else None,
+            )
+            if bar is not None:
+                bar.update(steps - done[0])
+    finally:
+        if bar is not None:
+            bar.close()
+    return results
+
+
+def _write_outputs(directory: Path, sc, results: dict[str, SimulationResult], args) -> None:
+    (directory / "results").mkdir()
+    for law, result in results.items():
+        result.to_npz(directory / "results" / f"{law}.npz")
+    first = next(iter(results.values()))
+    metrics = {
+        "scenario": sc.name,
+        "description": sc.description,
+        "robot": first.robot,
+        "control_rate_hz": first.control_rate,
+        "window_start_s": first.window_start,
+        "duration_s": float(first.info.get("duration", 0.0)),
+        "tsmc_version": __version__,
+        "laws": {law: _law_metrics(result) for law, result in results.items()},
+    }
+    (directory / "metrics.json").write_text(json.dumps(metrics, indent=2) + "\n")
+    if not args.no_figures:
+        from .plots import plot_comparison, save_figures
+
+        figures = directory / "figures"
+        for law, result in results.items():
+            save_figures(result, figures, law)
+        plot_comparison(results, window_start=0.5).savefig(figures / "comparison.png", dpi=110)
+    if not args.no_snapshot:
+        from .snapshot import write_snapshot
+
+        featured = "barrier" if "barrier" in results else next(iter(results))
+        write_snapshot(results[featured], directory / "snapshot.html", geometry=args.geometry)
+
+
+def _law_metrics(result: SimulationResult) -> dict:
+    summary = result.summary()
+    return {
+        "rms_error": summary["rms_error"],
+        "max_error": summary["max_error"],
+        "tv_per_s": summary["tv_per_s"],
+        "hf_fraction": summary["hf_fraction"],
+        "max_abs_u": summary["max_abs_u"],
+        "final_Dhat": summary["final_Dhat"],
+        "settle_time": summary["settle_time"],
+        "status": summary["status"],
+        "message": summary["message"],
+        "reaching_time": summary["reaching_time"],
+        "effort": summary["effort"],
+        "peak_abs_u": summary["peak_abs_u"],
+        "guard_events": summary["guard_events"],
+        "singular_steps": summary["singular_steps"],
+    }
+
+
+def _print_table(name: str, rate: float, window: float, results) -> None:
+    print(f"\n{name} at {rate:g} Hz; metrics over t >= {window:g} s (worst joint)")
+    header = (
+        f"{'law':18s} {'status':9s} {'max|e|':>9s} {'RMS e':>9s} {'settle':>7s} "
+        f"{'HF frac':>7s} {'TV [u/s]':>9s} {'max|u|':>9s} {'final D^':>9s}"
+    )
+    print(header)
+    print("-" * len(header))
+    for law, r in results.items():
+        dhat = r.final_dhat()
+        print(
+            f"{law:18s} {r.status:9s} {_cell(_worst(r.max_error()), 9)} "
+            f"{_cell(_worst(r.rms_error()), 9)} {_cell(r.settle_time(), 7)} "
+            f"{_cell(_mean(r.hf_fraction()), 7, '.2f')} "
+            f"{_cell(_mean(r.tv_per_s()), 9)} {_cell(_worst(r.max_abs_u()), 9)} "
+            f"{_cell(None if dhat is None else _worst(dhat), 9)}"
+        )
+
+
+def _worst(values) -> float:
+    finite = np.asarray(values, dtype=float)
+    finite = finite[np.isfinite(finite)]
+    return float(finite.max()) if finite.size else math.nan
+
+
+def _mean(values) -> float:
+    finite = np.asarray(values, dtype=float)
+    finite = finite[np.isfinite(finite)]
+    return float(finite.mean()) if finite.size else math.nan
+
+
+def _cell(value, width: int, spec: str = ".3g") -> str:
+    with contextlib.suppress(TypeError, ValueError):
+        if value is not None and math.isfinite(float(value)):
+            return f"{float(value):{width}{spec}}"
+    return f"{'-':>{width}s}"
+
+
+if __name__ == "__main__":  # pragma: no cover
+    raise SystemExit(main())
