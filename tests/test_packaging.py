@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 import re
 import shutil
 import subprocess
@@ -33,14 +34,24 @@ def test_ci_runs_the_readme_test_command():
     assert _quick_start()[1] in (ROOT / ".ci" / "run").read_text()
 
 
-def test_readme_main_job_runs():
+@pytest.mark.slow
+def test_readme_main_job_runs_every_law_on_example_1(tmp_path):
+    """The quick start's first line, after its install: the default `tsmc run`, in full."""
     command = _quick_start()[0].split("&&", 1)[1].split()
-    assert command[0] == "python"
+    assert command[:3] == ["python", "-m", "tsmc"]
     out = subprocess.run(
-        [sys.executable, *command[1:]], cwd=ROOT, capture_output=True, text=True, timeout=120
+        [sys.executable, *command[1:]], cwd=tmp_path, capture_output=True, text=True, timeout=300
     )
     assert out.returncode == 0, out.stderr
-    assert "Robot 'mobayen2021_3dof'" in out.stdout
+    metrics = json.loads((tmp_path / "tsmc-out" / "metrics.json").read_text())
+    assert metrics["scenario"] == "paper-3dof"
+    assert list(metrics["laws"]) == list(tsmc.LAWS)
+    for law in tsmc.PAPER_LAWS:
+        assert metrics["laws"][law]["status"] == "ok"
+        assert max(metrics["laws"][law]["max_error"]) < 0.03, law
+    assert (tmp_path / "tsmc-out" / "snapshot.html").stat().st_size > 100_000
+    for law in tsmc.LAWS:
+        assert law in out.stdout
 
 
 def test_code_is_ruff_clean():

@@ -1,0 +1,74 @@
+"""Every script in examples/ runs and prints what its docstring promises (so none can rot)."""
+
+from __future__ import annotations
+
+import re
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
+
+
+def run(script: str, *args: str) -> str:
+    out = subprocess.run(
+        [sys.executable, str(EXAMPLES / script), *args],
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
+    assert out.returncode == 0, out.stderr
+    return out.stdout
+
+
+def test_every_example_is_covered_by_a_test():
+    tested = {"quickstart.py", "paper_example1.py", "paper_example2.py", "realtime_loop.py"}
+    tested.add("reference_robots.py")
+    assert {p.name for p in EXAMPLES.glob("*.py")} == tested
+
+
+def test_reference_robots_example_prints_both_inertia_matrices():
+    out = run("reference_robots.py")
+    assert "Robot 'mobayen2021_3dof': nq=3, nv=3" in out
+    assert "[[95.53 49.02 13.51]" in out  # b11, b12, b13 of Appendix 1 at q = 0
+    assert "[[3.291 0.237]" in out  # A_p and C_p of eq. 42 at alpha = 0
+
+
+def test_quickstart_prints_the_torques_quoted_in_the_readme():
+    out = run("quickstart.py")
+    readme = (EXAMPLES.parent / "README.md").read_text()
+    line = next(x for x in out.splitlines() if x.startswith("tau [N m] ="))
+    assert line in readme
+    assert "panda: nq=9, nv=9, law=barrier" in out
+
+
+def test_paper_example1_reports_every_paper_law_with_bounded_error(tmp_path):
+    out = run("paper_example1.py", "--duration", "3", "--figures", str(tmp_path))
+    rows = {line.split()[0]: line for line in out.splitlines() if line.split()}
+    for law in ["continuous", "theorem1", "theorem2", "theorem2_printed", "barrier"]:
+        assert float(rows[law].split()[1]) < 0.03, rows[law]
+    assert len(list(tmp_path.glob("*.png"))) == 4
+
+
+def test_paper_example2_reports_the_infeasible_case_and_tracks_the_variants():
+    out = run("paper_example2.py", "--duration", "3")
+    assert re.search(r"^paper-pendulum: diverged", out, re.M)
+    assert re.search(r"^paper-pendulum-hanging: ok", out, re.M)
+    assert re.search(r"^paper-pendulum-upright: ok", out, re.M)
+    errors = [float(x) for x in re.findall(r"max \|alpha error\| after 2 s: ([0-9.]+)", out)]
+    assert len(errors) == 2 and max(errors) < 0.05
+
+
+@pytest.mark.parametrize("urdf", [None, "mobayen2021_3dof"])
+def test_realtime_loop_runs_at_its_rate_and_tracks(urdf, tmp_path):
+    args = ["--seconds", "0.5", "--rate", "500"]
+    if urdf:
+        path = tmp_path / "arm.urdf"
+        path.write_text((EXAMPLES.parent / "urdf" / f"{urdf}.urdf").read_text())
+        args += ["--urdf", str(path)]
+    out = run("realtime_loop.py", *args)
+    ticks = int(re.search(r"(\d+) ticks in 0.5 s", out).group(1))
+    assert 150 <= ticks <= 260  # 250 at 500 Hz, fewer if the machine is loaded
+    assert float(re.search(r"max \|e\| over the last half: ([0-9.]+)", out).group(1)) < 0.05
