@@ -63,12 +63,14 @@ def test_paper_example2_reports_the_infeasible_case_and_tracks_the_variants():
 
 @pytest.mark.parametrize("urdf", [None, "mobayen2021_3dof"])
 def test_realtime_loop_runs_at_its_rate_and_tracks(urdf, tmp_path):
-    args = ["--seconds", "0.5", "--rate", "500"]
+    # The heavy 3-DOF arm starts 0.6 rad/s off its reference and saturates at first.
+    seconds = 2.0 if urdf else 0.5
+    args = ["--seconds", str(seconds), "--rate", "500"]
     if urdf:
         path = tmp_path / "arm.urdf"
         path.write_text((EXAMPLES.parent / "urdf" / f"{urdf}.urdf").read_text())
         args += ["--urdf", str(path)]
     out = run("realtime_loop.py", *args)
-    ticks = int(re.search(r"(\d+) ticks in 0.5 s", out).group(1))
-    assert 150 <= ticks <= 260  # 250 at 500 Hz, fewer if the machine is loaded
+    ticks = int(re.search(r"(\d+) ticks in", out).group(1))
+    assert 0.6 * 500 * seconds <= ticks <= 1.04 * 500 * seconds  # fewer if the machine is busy
     assert float(re.search(r"max \|e\| over the last half: ([0-9.]+)", out).group(1)) < 0.05
