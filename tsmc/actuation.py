@@ -61,9 +61,13 @@ class _KnownDynamics:
             self.model.gravity = pin.Motion.Zero()
         self.data = self.model.createData()
         self.coriolis = "coriolis" in known
-        self.friction = "friction" in known and (np.any(damping) or np.any(coulomb))
+        friction = "friction" in known
         self.damping = np.array(damping, dtype=float)
         self.coulomb = np.array(coulomb, dtype=float)
+        # Skip the terms the URDF does not declare: each costs two numpy calls a step.
+        self.viscous = friction and bool(np.any(self.damping))
+        self.dry = friction and bool(np.any(self.coulomb))
+        self.friction = self.viscous or self.dry
         self._zero = np.zeros(model.nv)
         self._sign = np.zeros(model.nv)
 
@@ -73,8 +77,10 @@ class _KnownDynamics:
         ``direction`` is the measured ``dq`` (the model-based form of the paper) or the
         reference velocity (see ``TSMCController(coulomb_from=...)``); sgn(0) = 0.
         """
-        if self.friction:
-            tau += self.damping * dq
+        if self.viscous:
+            np.multiply(self.damping, dq, out=self._sign)
+            tau += self._sign
+        if self.dry:
             np.sign(direction, out=self._sign)
             self._sign *= self.coulomb
             tau += self._sign
@@ -164,6 +170,13 @@ class PartialFeedbackLinearization(_KnownDynamics):
         Minv = pin.computeMinverse(self.model, self.data, q)
         rhs = v + Minv[self.outputs] @ n_k  # v - g, with g = -C M^-1 n_k
         H = Minv[self._rows_cols]
+        if H.shape == (1, 1):  # one output, one input (the rotary pendulum): no SVD needed
+            h = float(H[0, 0])
+            self.singular = abs(h) < self.tol
+            if not self.singular:
+                return rhs / h
+            self.singular_events += 1
+            return rhs * (h / self.tol**2)  # σ/(σ² + ρ²) with ρ² = tol² − σ²
         U, sigma, Vt = np.linalg.svd(H)
         if sigma[-1] >= self.tol:
             self.singular = False

@@ -51,7 +51,11 @@ class AdaptiveGain:
         rate *= dt
         if mask is not None:
             rate *= mask
-        self.value += rate
+        self.add(rate)
+
+    def add(self, increment: np.ndarray) -> None:
+        r"""Add a precomputed :math:`dt\,\psi|s|^p` (the laws compute it in a fused buffer)."""
+        self.value += increment
 
     def reset(self) -> None:
         r"""Set :math:`\hat D` back to its initial value."""

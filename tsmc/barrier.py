@@ -51,6 +51,9 @@ class PSDBarrier:
         self._knee = (1.0 - delta) * eps
         size = np.shape(eps)
         self.switched = np.zeros(size, dtype=bool)
+        # switched.any() and switched.all(), kept up to date by latch() and reset().
+        self.any_switched = False
+        self.all_switched = False
         self.switch_time = np.full(size, np.nan)
         self.guard_events = np.zeros(size, dtype=np.int64)
         self._abs = np.zeros(size)
@@ -63,11 +66,15 @@ class PSDBarrier:
         Call once per sample, after this sample's command: the switching sample itself is
         still phase 1 (eq. 31: :math:`\hat D_a` for :math:`t \le \bar t`).
         """
+        if self.all_switched:
+            return
         np.abs(s, out=self._abs)
         new = (self._abs <= self.eps) & ~self.switched
         if new.any():
             self.switched |= new
             self.switch_time[new] = t
+            self.any_switched = True
+            self.all_switched = bool(self.switched.all())
 
     def gain(self, s: np.ndarray, out: np.ndarray) -> np.ndarray:
         """Write the guarded PSD gain into ``out`` and count guard events; return ``out``.
@@ -76,7 +83,8 @@ class PSDBarrier:
         """
         a = np.abs(s, out=self._abs)
         np.greater_equal(a, self.eps, out=self._outside)
-        self._outside &= self.switched
+        if not self.all_switched:
+            self._outside &= self.switched
         if self._outside.any():
             self.guard_events += self._outside
         np.minimum(a, self._knee, out=a)  # beyond the knee, the gain is the cap
@@ -87,5 +95,6 @@ class PSDBarrier:
     def reset(self) -> None:
         """Back to phase 1 everywhere, with no switch time and no events."""
         self.switched[:] = False
+        self.any_switched = self.all_switched = False
         self.switch_time[:] = np.nan
         self.guard_events[:] = 0

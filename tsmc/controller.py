@@ -24,11 +24,13 @@ import numpy as np
 import pinocchio as pin
 
 from .actuation import FullyActuated, PartialFeedbackLinearization, known_terms
-from .exceptions import ActuationError, InvalidInputError, UnknownJointError
+from .exceptions import ActuationError, InvalidInputError, NumericalError, UnknownJointError
 from .laws import REGISTRY, make_gains
 from .robot import Robot, load_robot
 
 __all__ = ["ControllerState", "TSMCController"]
+
+_F64 = np.dtype(np.float64)
 
 # Joints whose configuration space is a vector space: q ⊖ qd is q - qd for them.
 _EUCLIDEAN_JOINTS = frozenset(
@@ -193,6 +195,7 @@ class TSMCController:
             model.joints[j].shortname() in _EUCLIDEAN_JOINTS for j in range(1, model.njoints)
         )
         self._nq, self._nv = model.nq, model.nv
+        self._shape_q, self._shape_v = (model.nq,), (model.nv,)
         self._zeros = np.zeros(model.nv)
         self._e = np.zeros(model.nv)
         self._de = np.zeros(model.nv)
@@ -231,33 +234,46 @@ class TSMCController:
         Raises:
             InvalidInputError: an argument has the wrong shape or type, or a NaN/inf.
         """
-        nq, nv = self._nq, self._nv
-        q = _vector("q", q, nq)
-        dq = _vector("dq", dq, nv)
-        qd = _vector("qd", qd, nq)
-        dqd = self._zeros if dqd is None else _vector("dqd", dqd, nv)
-        ddqd = self._zeros if ddqd is None else _vector("ddqd", ddqd, nv)
+        # Inputs: the common case (float64 arrays of the right shape) costs one type check
+        # each; anything else goes through _vector, which converts or raises.
+        ndarray, f64 = np.ndarray, _F64
+        if not (type(q) is ndarray and q.dtype == f64 and q.shape == self._shape_q):
+            q = _vector("q", q, self._nq)
+        if not (type(dq) is ndarray and dq.dtype == f64 and dq.shape == self._shape_v):
+            dq = _vector("dq", dq, self._nv)
+        if not (type(qd) is ndarray and qd.dtype == f64 and qd.shape == self._shape_q):
+            qd = _vector("qd", qd, self._nq)
+        if dqd is None:
+            dqd = self._zeros
+        elif not (type(dqd) is ndarray and dqd.dtype == f64 and dqd.shape == self._shape_v):
+            dqd = _vector("dqd", dqd, self._nv)
+        if ddqd is None:
+            ddqd = self._zeros
+        elif not (type(ddqd) is ndarray and ddqd.dtype == f64 and ddqd.shape == self._shape_v):
+            ddqd = _vector("ddqd", ddqd, self._nv)
         dt = self.dt if dt is None else _check_dt(dt)
-        with np.errstate(over="ignore"):
-            total = q.sum() + dq.sum() + qd.sum() + dqd.sum() + ddqd.sum()
-        if not math.isfinite(total):
-            _raise_non_finite(q=q, dq=dq, qd=qd, dqd=dqd, ddqd=ddqd)
 
-        e, de = self._e, self._de
+        e, de, law = self._e, self._de, self._law
         if self._euclidean:
             np.subtract(q, qd, out=e)
         else:
             e[:] = pin.difference(self.robot.model, qd, q)
         np.subtract(dq, dqd, out=de)
         if self._fully_actuated:
-            v = self._law(e, de, dq, ddqd, dt, self._t, self._v)
+            v = law.command(e, de, dq, ddqd, self._v)
         else:
             out = self.outputs
-            v = self._law(e[out], de[out], dq[out], ddqd[out], dt, self._t, self._v)
+            v = law.command(e[out], de[out], dq[out], ddqd[out], self._v)
         u = self.actuation(q, dq, v, dq if self._coulomb_measured else dqd)
+        # A NaN or inf in any input reaches u (every term is a sum, product or sign of them):
+        # one check on the output replaces five on the inputs, and comes before any state
+        # is advanced.
+        if not math.isfinite(u.dot(u)):  # BLAS: no floating-point warnings
+            _raise_non_finite(q=q, dq=dq, qd=qd, dqd=dqd, ddqd=ddqd)
         if self.saturate:
             np.greater(np.abs(u), self.effort_limit, out=self._saturated)
             np.clip(u, -self.effort_limit, self.effort_limit, out=u)
+        law.commit(dt, self._t)
         self._t += dt
         self._steps += 1
         return u
@@ -345,7 +361,10 @@ def _raise_non_finite(**arrays: np.ndarray) -> None:
                 raise InvalidInputError(
                     name, "values are finite but too large to be a robot state (they overflow)"
                 )
-    raise InvalidInputError("q", "the inputs overflow when combined")
+    raise NumericalError(
+        "the controller produced a non-finite output from finite inputs (gains or model too "
+        "large?)"
+    )
 
 
 def _check_dt(dt) -> float:

@@ -120,6 +120,10 @@ class UnknownJointError(TsmcError, LookupError):
         )
 
 
+class NumericalError(TsmcError, FloatingPointError):
+    """A control step whose output is not finite although its inputs are (an overflow)."""
+
+
 class ActuationError(TsmcError, ValueError):
     """An actuation setup that cannot work (outputs and actuated joints of different sizes)."""
 
@@ -150,6 +154,7 @@ __all__ = [
     "InvalidGainError",
     "InvalidInputError",
     "InvalidModelError",
+    "NumericalError",
     "RobotNotFoundError",
     "TsmcError",
     "TsmcWarning",

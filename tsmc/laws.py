@@ -365,6 +365,17 @@ class SlidingModeLaw:
     :math:`\hat D` the adaptive estimate, replaced per coordinate by the PSD barrier gain once
     that coordinate has switched (Remark 3).
 
+    A step is two calls: :meth:`command` computes v from the state of the law and changes
+    nothing but scratch buffers; :meth:`commit` then advances the state (adaptation, the
+    super-twisting integral, the barrier latch). The controller commits only once the torque
+    is known to be finite, so a NaN input never corrupts :math:`\hat D`.
+
+    The hot path is written for small vectors, where each numpy call costs far more than its
+    arithmetic: the terminal term's :math:`|s|^r` and the adaptation's :math:`|s|^p` come
+    from one ``np.power`` call on a (2, n) buffer, and
+    :math:`k\,\mathrm{sig}(s)^r + \hat D\operatorname{sgn}(s)` is computed as
+    :math:`(k|s|^r + \hat D)\operatorname{sgn}(s)`.
+
     Args:
         surface: the sliding surface (eq. 4).
         reaching: ρ(s), or None.
@@ -394,38 +405,93 @@ class SlidingModeLaw:
         self.sign_robust = sign_robust
         self.reaching_after_switch = reaching_after_switch
         self.printed_lambda = printed_lambda
+        self.lam = surface.lam
         size = np.shape(surface.lam)
         self.s = np.zeros(size)
         self._term = np.zeros(size)
         self._gain = np.zeros(size)
         self._psd = np.zeros(size)
         self._sign = np.zeros(size)
+        # One np.power call for |s|^r (terminal term) and |s|^p (adaptation).
+        self._power_rate = isinstance(reaching, PowerRate)
+        exponents = []
+        if self._power_rate:
+            exponents.append(reaching.r)
+        if adaptation is not None:
+            exponents.append(adaptation.exponent)
+        self._exponents = np.array(exponents, dtype=float).reshape(len(exponents), *size)
+        self._powers = np.zeros_like(self._exponents)
+        self._abs_s_r = self._powers[0] if self._power_rate else None
+        self._abs_s_p = self._powers[-1] if adaptation is not None else None
+        self._dt = None
+        self._psi_dt = None
+
+    def command(self, e, de, dq, ddqd, out: np.ndarray) -> np.ndarray:
+        """Write the commanded acceleration v into ``out``; change no state."""
+        s, term, sign = self.s, self._term, self._sign
+        np.multiply(self.lam, e, out=s)
+        s += de
+        np.multiply(self.lam, dq if self.printed_lambda else de, out=out)
+        np.subtract(ddqd, out, out=out)  # q̈_d − λė
+        barrier = self.barrier
+        if barrier is not None and barrier.all_switched and not self.reaching_after_switch:
+            # Eq. 34 on every coordinate: v = q̈_d − λė − D̂_psd sgn(s), nothing else to compute.
+            np.sign(s, out=sign)
+            np.multiply(barrier.gain(s, self._psd), sign, out=term)
+            out -= term
+            return out
+        if len(self._powers):
+            np.abs(s, out=self._powers)  # broadcast into every row
+            np.power(self._powers, self._exponents, out=self._powers)
+        np.sign(s, out=sign)
+        switched = barrier is not None and barrier.any_switched
+        adaptation = self.adaptation
+        if self._power_rate:
+            np.multiply(self.reaching.k, self._abs_s_r, out=term)
+            if adaptation is not None and self.sign_robust and not switched:
+                term += adaptation.value  # (k|s|^r + D̂) sgn(s): theorem2's fast path
+                term *= sign
+                out -= term
+                return out
+            term *= sign
+            if switched and not self.reaching_after_switch:
+                np.copyto(term, 0.0, where=barrier.switched)  # eq. 34: no terminal term
+            out -= term
+        elif self.reaching is not None:
+            out -= self.reaching(s, term)
+        if adaptation is not None:
+            gain = adaptation.value
+            if switched:
+                gain = self._gain
+                np.copyto(gain, adaptation.value)
+                np.copyto(gain, barrier.gain(s, self._psd), where=barrier.switched)
+            if self.sign_robust:
+                np.multiply(gain, sign, out=self._gain)
+                gain = self._gain
+            out -= gain
+        return out
+
+    def commit(self, dt: float, t: float) -> None:
+        """Advance the state by one period ``dt`` ending a step that started at time ``t``."""
+        adaptation = self.adaptation
+        barrier = self.barrier
+        if adaptation is not None and not (barrier is not None and barrier.all_switched):
+            if dt != self._dt:
+                self._dt, self._psi_dt = dt, adaptation.psi * dt
+            increment = self._abs_s_p
+            increment *= self._psi_dt
+            if barrier is not None and barrier.any_switched:
+                np.copyto(increment, 0.0, where=barrier.switched)  # D̂_a frozen after t̄
+            adaptation.add(increment)
+        if self.reaching is not None and not self._power_rate:
+            self.reaching.commit(self.s, dt)
+        if barrier is not None:
+            barrier.latch(self.s, t)
 
     def __call__(self, e, de, dq, ddqd, dt: float, t: float, out: np.ndarray) -> np.ndarray:
-        """Write the commanded acceleration v into ``out``, then advance the law's state."""
-        s = self.surface(e, de, out=self.s)
-        np.subtract(
-            ddqd, self.surface.damping_term(de, dq, self.printed_lambda, self._term), out=out
-        )
-        barrier = self.barrier
-        if self.reaching is not None:
-            rho = self.reaching(s, dt, self._term)
-            if barrier is not None and not self.reaching_after_switch and barrier.switched.any():
-                rho[barrier.switched] = 0.0
-            out -= rho
-        if self.adaptation is not None:
-            gain = self._gain
-            gain[:] = self.adaptation.value
-            if barrier is not None:
-                psd = barrier.gain(s, self._psd)
-                np.copyto(gain, psd, where=barrier.switched)
-            if self.sign_robust:
-                gain *= np.sign(s, out=self._sign)
-            out -= gain
-            frozen = None if barrier is None else ~barrier.switched
-            self.adaptation.update(s, dt, mask=frozen)
-        if barrier is not None:
-            barrier.latch(s, t)
+        """One whole step: :meth:`command`, then :meth:`commit`."""
+        self.command(e, de, dq, ddqd, out)
+        self.commit(dt, t)
         return out
 
     @property
@@ -464,13 +530,20 @@ class ComputedTorqueLaw:
         self._term = np.zeros(np.shape(kp))
         self._lam = kp / kd
 
-    def __call__(self, e, de, dq, ddqd, dt: float, t: float, out: np.ndarray) -> np.ndarray:
+    def command(self, e, de, dq, ddqd, out: np.ndarray) -> np.ndarray:
         """Write v into ``out``."""
         np.multiply(self._lam, e, out=self.s)
         self.s += de
         np.multiply(self.kd, self.s, out=self._term)  # kd ė + kp e
         np.subtract(ddqd, self._term, out=out)
         return out
+
+    def commit(self, dt: float, t: float) -> None:
+        """Stateless: nothing to advance."""
+
+    def __call__(self, e, de, dq, ddqd, dt: float, t: float, out: np.ndarray) -> np.ndarray:
+        """One whole step."""
+        return self.command(e, de, dq, ddqd, out)
 
     def reset(self) -> None:
         """Stateless but for the reported s."""

@@ -3,7 +3,8 @@ r"""Reaching terms: what drives the sliding variable s to zero.
 Every law commands :math:`v = \ddot q_d - \lambda \dot e - \rho(s) - \dots`, so that on the nominal
 model :math:`\dot s = -\rho(s) + d`. A reaching term is the :math:`\rho(s)` of one law; each class
 here is one term, with the equation it comes from. A new reaching law is one more class with
-``__call__(s, dt, out)`` and ``reset()``.
+``__call__(s, out)`` (the term, no state change), ``commit(s, dt)`` (advance its state, if
+any, once the step's torque is accepted) and ``reset()``.
 
 ``sig(s, p) = |s|^p sgn(s)`` is the real, sign-keeping reading of the paper's powers of s with
 odd-integer ratios (``np.power`` of a negative base would give NaN).
@@ -42,11 +43,14 @@ class PowerRate:
         self.k = k
         self.r = r
 
-    def __call__(self, s: np.ndarray, dt: float, out: np.ndarray) -> np.ndarray:
+    def __call__(self, s: np.ndarray, out: np.ndarray) -> np.ndarray:
         """Write ρ(s) into ``out`` and return it."""
         sig(s, self.r, out=out)
         out *= self.k
         return out
+
+    def commit(self, s: np.ndarray, dt: float) -> None:
+        """Stateless: nothing to advance."""
 
     def reset(self) -> None:
         """Stateless: nothing to reset."""
@@ -62,11 +66,14 @@ class Sign:
     def __init__(self, K: np.ndarray) -> None:
         self.K = K
 
-    def __call__(self, s: np.ndarray, dt: float, out: np.ndarray) -> np.ndarray:
+    def __call__(self, s: np.ndarray, out: np.ndarray) -> np.ndarray:
         """Write ρ(s) into ``out`` and return it."""
         np.sign(s, out=out)
         out *= self.K
         return out
+
+    def commit(self, s: np.ndarray, dt: float) -> None:
+        """Stateless: nothing to advance."""
 
     def reset(self) -> None:
         """Stateless: nothing to reset."""
@@ -87,12 +94,15 @@ class Saturation:
         self.K = K
         self.phi = phi
 
-    def __call__(self, s: np.ndarray, dt: float, out: np.ndarray) -> np.ndarray:
+    def __call__(self, s: np.ndarray, out: np.ndarray) -> np.ndarray:
         """Write ρ(s) into ``out`` and return it."""
         np.divide(s, self.phi, out=out)
         np.clip(out, -1.0, 1.0, out=out)
         out *= self.K
         return out
+
+    def commit(self, s: np.ndarray, dt: float) -> None:
+        """Stateless: nothing to advance."""
 
     def reset(self) -> None:
         """Stateless: nothing to reset."""
@@ -120,15 +130,19 @@ class SuperTwisting:
         self.z = np.zeros(np.shape(k1))
         self._sign = np.zeros(np.shape(k1))
 
-    def __call__(self, s: np.ndarray, dt: float, out: np.ndarray) -> np.ndarray:
-        """Write ρ(s) into ``out`` (using z of this sample), then advance z by ``dt``."""
+    def __call__(self, s: np.ndarray, out: np.ndarray) -> np.ndarray:
+        """Write ρ(s) into ``out``, with the z of this sample."""
         sig(s, 0.5, out=out)
         out *= self.k1
         out -= self.z
-        np.sign(s, out=self._sign)
-        self._sign *= self.k2 * dt
-        self.z -= self._sign
         return out
+
+    def commit(self, s: np.ndarray, dt: float) -> None:
+        r"""Advance z by ``dt``: :math:`z \mathrel{-}= dt\,k_2 \operatorname{sgn}(s)`."""
+        np.sign(s, out=self._sign)
+        self._sign *= self.k2
+        self._sign *= dt
+        self.z -= self._sign
 
     def reset(self) -> None:
         """Set the integral state z back to zero."""

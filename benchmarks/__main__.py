@@ -1,0 +1,96 @@
+"""``python -m benchmarks [--quick] [--write-docs]``: run every benchmark and print the tables."""
+
+from __future__ import annotations
+
+import argparse
+import os
+import platform
+from pathlib import Path
+
+import numpy as np
+import pinocchio as pin
+
+import tsmc
+
+from . import latency, scaling, simulation
+
+DOCS = Path(__file__).resolve().parents[1] / "docs"
+
+
+def machine() -> str:
+    """One line describing where the numbers were taken."""
+    cpu = platform.processor() or platform.machine()
+    try:
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            if line.startswith("model name"):
+                cpu = line.split(":", 1)[1].strip()
+                break
+    except OSError:
+        pass
+    return (
+        f"{cpu}, {os.cpu_count()} cores, Python {platform.python_version()}, numpy "
+        f"{np.__version__}, pinocchio {pin.__version__}, tsmc {tsmc.__version__}"
+    )
+
+
+def main() -> None:
+    """Run the benchmarks; print markdown tables (and write docs/benchmarks.md if asked)."""
+    parser = argparse.ArgumentParser(description=__doc__)
+    parser.add_argument("--quick", action="store_true", help="few repetitions (smoke test)")
+    parser.add_argument("--write-docs", action="store_true", help="write docs/benchmarks.md")
+    args = parser.parse_args()
+    number, repeat = (200, 3) if args.quick else (2000, 15)
+    robots = ["panda", "mobayen2021_3dof"] if args.quick else latency.ROBOTS
+    laws = ["theorem2", "barrier"] if args.quick else list(tsmc.LAWS)
+
+    out = [f"Machine: {machine()}.", ""]
+    fa = latency.fully_actuated(robots, laws, number, repeat)
+    out.append("### compute() / one pin.rnea, fully actuated (median [quartiles])")
+    out.append("")
+    out.append("| law | " + " | ".join(robots) + " |")
+    out.append("|---" * (len(robots) + 1) + "|")
+    for law in laws:
+        out.append(f"| `{law}` | " + " | ".join(fa[r][law].cell() for r in robots) + " |")
+    out.append(
+        "| rnea [µs] | " + " | ".join(f"{fa[r][laws[0]].b_us:.2f}" for r in robots) + " |"
+    )
+    out.append("")
+    ua = latency.underactuated(laws, number, repeat)
+    out.append("### compute() / one pin.rnea, underactuated pendulum (PFL)")
+    out.append("")
+    out.append("| law | ratio | compute [µs] |")
+    out.append("|---|---|---|")
+    for law, r in ua.items():
+        out.append(f"| `{law}` | {r.cell()} | {r.a_us:.1f} |")
+    out.append("")
+    sim = simulation.per_period(
+        steps=300 if args.quick else 2000, repeat=3 if args.quick else 7
+    )
+    out.append("### simulate() per control period / bare RK4 loop (theorem2, 1 substep)")
+    out.append("")
+    out.append("| scenario | ratio | simulate [µs/period] | bare [µs/period] |")
+    out.append("|---|---|---|---|")
+    for name, r in sim.items():
+        out.append(f"| {name} | {r.cell()} | {r.a_us:.1f} | {r.b_us:.1f} |")
+    out.append("")
+    sizes = (2, 8, 16) if args.quick else (2, 4, 6, 8, 12, 16, 20, 25, 30)
+    rows = scaling.grow(sizes, ("theorem2", "barrier"), 200 if args.quick else 2000)
+    out.append("### Growth with the number of joints (best of 5, µs per call)")
+    out.append("")
+    out.append("| robot | nv | rnea | theorem2 | barrier | theorem2 − rnea |")
+    out.append("|---|---|---|---|---|---|")
+    for name, nv, rnea, costs in rows:
+        out.append(
+            f"| {name} | {nv} | {rnea:.2f} | {costs['theorem2']:.2f} | {costs['barrier']:.2f} "
+            f"| {costs['theorem2'] - rnea:.2f} |"
+        )
+    text = "\n".join(out)
+    print(text)
+    if args.write_docs:
+        scaling.plot(rows, DOCS / "figures" / "benchmark_scaling.png")
+        (DOCS / "benchmarks.generated.md").write_text(text + "\n")
+        print(f"wrote {DOCS / 'benchmarks.generated.md'}")
+
+
+if __name__ == "__main__":
+    main()

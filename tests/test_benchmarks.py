@@ -1,0 +1,95 @@
+"""Structural facts behind the benchmarks (never wall-clock time) and the scripts' shape."""
+
+from __future__ import annotations
+
+import math
+import sys
+from pathlib import Path
+
+import numpy as np
+import pinocchio as pin
+import pytest
+
+import tsmc
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+from benchmarks import latency, scaling, timing
+
+COUNTED = ["rnea", "crba", "aba", "computeMinverse", "nonLinearEffects", "difference"]
+
+
+@pytest.fixture
+def calls(monkeypatch):
+    """Count calls of Pinocchio's dynamics functions made through the ``pin`` module."""
+    counts = dict.fromkeys(COUNTED, 0)
+    for name in COUNTED:
+        original = getattr(pin, name)
+
+        def counted(*args, _name=name, _original=original, **kwargs):
+            counts[_name] += 1
+            return _original(*args, **kwargs)
+
+        monkeypatch.setattr(pin, name, counted)
+    return counts
+
+
+@pytest.mark.parametrize("law", tsmc.LAWS)
+@pytest.mark.parametrize("robot", ["panda", "mobayen2021_3dof", "ur5"])
+def test_fully_actuated_step_is_one_rnea_and_nothing_else(robot, law, calls):
+    r = tsmc.load_robot(robot)
+    controller = tsmc.TSMCController(r, law)
+    q, dq, qd, dqd, ddqd = latency.state(r)
+    for name in calls:
+        calls[name] = 0
+    controller.compute(q, dq, qd, dqd, ddqd)
+    assert calls == {
+        "rnea": 1,
+        "crba": 0,
+        "aba": 0,
+        "computeMinverse": 0,
+        "nonLinearEffects": 0,
+        "difference": 0,
+    }
+
+
+def test_continuous_joints_add_one_difference_and_no_other_call(calls):
+    r = tsmc.load_robot("kinova")
+    controller = tsmc.TSMCController(r, "theorem2")
+    q, dq, qd, dqd, ddqd = latency.state(r)
+    for name in calls:
+        calls[name] = 0
+    controller.compute(q, dq, qd, dqd, ddqd)
+    assert calls["rnea"] == 1 and calls["difference"] == 1
+    assert calls["crba"] == calls["aba"] == calls["computeMinverse"] == 0
+
+
+def test_underactuated_step_is_one_rnea_and_one_minverse(calls):
+    controller = tsmc.TSMCController(
+        "mobayen2021_pendulum", "theorem2", actuated=["arm_joint"], outputs=["pendulum_joint"]
+    )
+    for name in calls:
+        calls[name] = 0
+    controller.compute(np.array([0.1, 0.2]), np.zeros(2), np.zeros(2))
+    assert calls["rnea"] == 1 and calls["computeMinverse"] == 1
+    assert calls["crba"] == calls["aba"] == 0
+
+
+def test_ratio_reports_median_and_quartiles_of_interleaved_repetitions():
+    r = timing.ratio(lambda: sum(range(200)), lambda: sum(range(20)), number=50, repeat=5)
+    assert r.q1 <= r.median <= r.q3
+    assert all(math.isfinite(x) and x > 0 for x in (r.median, r.a_us, r.b_us))
+    assert r.cell().count("[") == 1
+
+
+def test_latency_table_has_a_ratio_per_robot_and_law():
+    table = latency.fully_actuated(["mobayen2021_3dof"], ["theorem2", "smc"], number=20, repeat=2)
+    assert set(table["mobayen2021_3dof"]) == {"theorem2", "smc"}
+    assert all(isinstance(r, timing.Ratio) for r in table["mobayen2021_3dof"].values())
+
+
+def test_generated_chain_has_n_joints_and_loads_cleanly():
+    for n in (2, 7, 30):
+        robot = tsmc.load_robot(scaling.chain_urdf(n))
+        assert robot.nq == robot.nv == n
+        tau = pin.rnea(robot.model, robot.data(), robot.neutral(), np.zeros(n), np.zeros(n))
+        assert np.all(np.isfinite(tau))
