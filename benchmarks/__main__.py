@@ -51,9 +51,7 @@ def main() -> None:
     out.append("|---" * (len(robots) + 1) + "|")
     for law in laws:
         out.append(f"| `{law}` | " + " | ".join(fa[r][law].cell() for r in robots) + " |")
-    out.append(
-        "| rnea [µs] | " + " | ".join(f"{fa[r][laws[0]].b_us:.2f}" for r in robots) + " |"
-    )
+    out.append("| rnea [µs] | " + " | ".join(f"{fa[r][laws[0]].b_us:.2f}" for r in robots) + " |")
     out.append("")
     ua = latency.underactuated(laws, number, repeat)
     out.append("### compute() / one pin.rnea, underactuated pendulum (PFL)")
@@ -63,9 +61,7 @@ def main() -> None:
     for law, r in ua.items():
         out.append(f"| `{law}` | {r.cell()} | {r.a_us:.1f} |")
     out.append("")
-    sim = simulation.per_period(
-        steps=300 if args.quick else 2000, repeat=3 if args.quick else 7
-    )
+    sim = simulation.per_period(steps=300 if args.quick else 2000, repeat=3 if args.quick else 7)
     out.append("### simulate() per control period / bare RK4 loop (theorem2, 1 substep)")
     out.append("")
     out.append("| scenario | ratio | simulate [µs/period] | bare [µs/period] |")

@@ -362,8 +362,7 @@ def _raise_non_finite(**arrays: np.ndarray) -> None:
                     name, "values are finite but too large to be a robot state (they overflow)"
                 )
     raise NumericalError(
-        "the controller produced a non-finite output from finite inputs (gains or model too "
-        "large?)"
+        "the controller produced a non-finite output from finite inputs (gains or model too large?)"
     )
 
 
