@@ -262,6 +262,9 @@ def _run(args, parser) -> int:
     laws = list(dict.fromkeys(args.law or LAWS))
     duration = args.duration or sc.duration
     rate = args.rate or sc.control_rate
+    if sc.window_start >= duration:
+        # A short run: measure over its second half rather than report empty windows.
+        sc = sc.with_options(window_start=duration / 2)
     out, note = _output_directory(args.out, parser)
     try:
         out.parent.mkdir(parents=True, exist_ok=True)
