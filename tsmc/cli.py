@@ -15,6 +15,7 @@ import os
 import shutil
 import sys
 import tempfile
+import zipfile
 from collections.abc import Sequence
 from pathlib import Path
 
@@ -222,9 +223,14 @@ def _snapshot(args, parser) -> int:
 
     if not args.result.is_file():
         parser.error(f"argument RESULT.npz: no such file: {args.result}")
+    if args.out.exists():
+        parser.error(
+            f"argument --out: {args.out} already exists; tsmc never overwrites (choose another "
+            "file or remove it)"
+        )
     try:
         result = SimulationResult.from_npz(args.result)
-    except (OSError, ValueError, KeyError) as exc:
+    except (OSError, ValueError, KeyError, TypeError, zipfile.BadZipFile) as exc:
         parser.error(f"argument RESULT.npz: not a tsmc result ({exc})")
     path = write_snapshot(result, args.out, geometry=args.geometry)
     print(f"wrote {path} ({path.stat().st_size / 1e6:.1f} MB)")
@@ -276,16 +282,45 @@ def _run(args, parser) -> int:
     try:
         results = _simulate_all(sc, laws, duration, rate, quiet=args.quiet)
         _write_outputs(staging, sc, results, args)
-        os.rename(staging, out)  # all or nothing: the directory appears complete
-    except BaseException:
+        umask = os.umask(0)
+        os.umask(umask)
+        os.chmod(staging, 0o777 & ~umask)  # mkdtemp makes it 0700
+        out = _move_into_place(staging, out, explicit=args.out is not None, quiet=args.quiet)
+    except BaseException as exc:
         shutil.rmtree(staging, ignore_errors=True)
-        if not args.quiet:
+        if not args.quiet and not isinstance(exc, TsmcError):  # a TsmcError says it itself
             print(f"nothing written: {out} was not created", file=sys.stderr)
         raise
     if not args.quiet:
         _print_table(sc.name, rate, sc.window_start, results)
     print(f"wrote {out}/ (metrics.json, results/, " + _written(args) + ")")
     return 0
+
+
+def _move_into_place(staging: Path, out: Path, explicit: bool, quiet: bool) -> Path:
+    """Rename the finished staging directory to ``out`` (all or nothing).
+
+    If another run took ``out`` meanwhile: the default directory moves on to the next free
+    ``tsmc-out-N`` (and says so); an explicit ``--out`` is an error.
+    """
+    while True:
+        try:
+            os.rename(staging, out)
+            return out
+        except OSError:
+            if explicit or not out.exists():
+                raise TsmcError(
+                    f"cannot create {out}: "
+                    + (
+                        "it was created by another process meanwhile"
+                        if out.exists()
+                        else "rename failed"
+                    )
+                    + "; nothing written"
+                ) from None
+            taken, (out, _) = out, _output_directory(None, None)
+            if not quiet:
+                print(f"{taken} was created meanwhile by another run; writing to {out} instead")
 
 
 def _written(args) -> str:

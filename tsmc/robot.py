@@ -336,7 +336,7 @@ def _from_model(model: pin.Model, name: str | None = None, source: str = "<pin.M
                 f"{source}: the body of joint {model.names[j]!r} has mass {mass} kg; masses "
                 "must be finite and non-negative"
             )
-    return Robot(name=name or model.name, model=model, source=source)
+    return Robot(name=name or model.name or "robot", model=model, source=source)
 
 
 def _parse_urdf(text: str, source: str) -> ET.Element:

@@ -135,6 +135,8 @@ def write_snapshot(
     geom_model = None if geometry == "skeleton" else _geometry_models(robot, geometry)
     if geom_model is not None and geom_model.ngeoms == 0:
         geom_model = None
+    if geom_model is None:
+        geometry = "skeleton"  # no URDF geometry: say what is actually drawn
     if ghost is None:
         ghost = geom_model is None or geometry_size(robot, geometry) <= GHOST_LIMIT
 
@@ -303,14 +305,17 @@ def _set_camera(viewer, points: np.ndarray) -> None:
 
 def _caption(result: SimulationResult, geometry: str, ghost: bool) -> str:
     err = result.max_error()
+    window = f"after {result.window_start:g} s"
+    if not np.isfinite(err).any():  # a run shorter than the window: the whole run
+        err, window = result.max_error(window_start=-np.inf), "over the run"
     worst = float(np.nanmax(err)) if np.isfinite(err).any() else float("nan")
     parts = [
         f"<b>{result.scenario}</b> — law <b>{result.law}</b> on {result.robot}",
         f"{result.t[-1] if len(result.t) else 0:.3g} s at {result.control_rate:g} Hz, "
         f"status {result.status}",
-        f"max |e| after {result.window_start:g} s: {worst:.3g} rad",
-        "black: robot and its tool path; red: reference path"
-        + ("; blue ghost: reference" if ghost else ""),
+        f"max |e| {window}: {worst:.3g} rad",
+        "robot in its URDF colours; black line: its tool path; red line: the reference's"
+        + ("; translucent blue: the reference pose" if ghost else ""),
         f"geometry: {geometry}",
     ]
     return "<br>".join(parts)

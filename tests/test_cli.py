@@ -1,0 +1,658 @@
+"""The ``tsmc`` command: outputs of a run, argument errors, never overwriting, all-or-nothing."""
+
+from __future__ import annotations
+
+import contextlib
+import io
+import json
+import math
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import tsmc
+import tsmc.cli
+from tsmc import LAWS, SCENARIOS, SimulationResult
+from tsmc.cli import DEFAULT_SCENARIO, get_argument_parser, main
+
+PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
+FIGURE_KINDS = ("tracking", "sliding", "control", "adaptation")
+STABLE_KEYS = {"scenario", "control_rate_hz", "window_start_s", "laws"}
+LAW_KEYS = {
+    "rms_error",
+    "max_error",
+    "tv_per_s",
+    "hf_fraction",
+    "max_abs_u",
+    "final_Dhat",
+    "settle_time",
+}
+QUICK = ["--law", "smc", "--duration", "0.01", "--no-figures", "--no-snapshot"]
+
+
+def cli(argv, capsys):
+    """Run ``tsmc argv`` in-process: (exit status, stdout, stderr)."""
+    try:
+        code = main(argv)
+    except SystemExit as exc:  # argparse errors, --help and --version exit
+        code = exc.code
+    captured = capsys.readouterr()
+    return code, captured.out, captured.err
+
+
+def assert_one_line_error(err: str) -> str:
+    lines = err.splitlines()
+    assert len(lines) == 1, err
+    assert lines[0].startswith(("tsmc run: error:", "tsmc: error:")), err
+    return lines[0]
+
+
+def listing(directory: Path) -> dict[str, bytes]:
+    """Every file under ``directory`` (relative path -> content), directories as b"/"."""
+    return {
+        str(p.relative_to(directory)): (b"/" if p.is_dir() else p.read_bytes())
+        for p in sorted(directory.rglob("*"))
+    }
+
+
+def clean(values):
+    """Metric values as metrics.json holds them: floats, NaN as None."""
+    if values is None:
+        return None
+    array = np.asarray(values, dtype=float)
+    out = [None if not math.isfinite(v) else float(v) for v in array.ravel()]
+    return out[0] if array.ndim == 0 else out
+
+
+# --- tsmc run: what a run writes --------------------------------------------------------------
+
+RUN_LAWS = ("barrier", "smc")  # an adaptive law (D̂) and one without adaptation
+
+
+@pytest.fixture(scope="module")
+def paper_run(tmp_path_factory):
+    """``tsmc run paper-3dof --law barrier smc --duration 2.5 --out DIR`` (past the window)."""
+    out = tmp_path_factory.mktemp("run") / "out"
+    stdout, stderr = io.StringIO(), io.StringIO()
+    with contextlib.redirect_stdout(stdout), contextlib.redirect_stderr(stderr):
+        code = main(
+            ["run", "paper-3dof", "--law", *RUN_LAWS, "--duration", "2.5", "--out", str(out)]
+        )
+    return code, out, stdout.getvalue(), stderr.getvalue()
+
+
+def test_run_exits_zero_and_creates_the_requested_directory(paper_run):
+    code, out, stdout, _ = paper_run
+    assert code == 0
+    assert out.is_dir()
+    assert f"wrote {out}/" in stdout
+    assert sorted(p.name for p in out.iterdir()) == [
+        "figures",
+        "metrics.json",
+        "results",
+        "snapshot.html",
+    ]
+    assert not any(".partial" in p.name for p in out.parent.iterdir())
+
+
+def test_metrics_json_has_the_stable_keys_and_every_measure_per_law(paper_run):
+    _, out, _, _ = paper_run
+    metrics = json.loads((out / "metrics.json").read_text())
+    assert set(metrics) >= STABLE_KEYS
+    assert metrics["scenario"] == "paper-3dof"
+    assert metrics["control_rate_hz"] == 1000.0
+    assert metrics["window_start_s"] == 2.0
+    assert list(metrics["laws"]) == list(RUN_LAWS)
+    for law, entry in metrics["laws"].items():
+        assert set(entry) >= LAW_KEYS, law
+        for key in ("rms_error", "max_error", "tv_per_s", "hf_fraction", "max_abs_u"):
+            assert isinstance(entry[key], list) and len(entry[key]) == 3, (law, key)
+            assert all(isinstance(v, float) for v in entry[key]), (law, key)  # past the window
+        assert entry["settle_time"] is None or isinstance(entry["settle_time"], float)
+    assert len(metrics["laws"]["barrier"]["final_Dhat"]) == 3
+    assert metrics["laws"]["smc"]["final_Dhat"] is None  # no adaptation
+
+
+def test_metrics_json_values_are_those_recomputed_from_the_saved_results(paper_run):
+    _, out, _, _ = paper_run
+    metrics = json.loads((out / "metrics.json").read_text())
+    for law in RUN_LAWS:
+        result = SimulationResult.from_npz(out / "results" / f"{law}.npz")
+        assert result.law == law and result.scenario == "paper-3dof"
+        assert result.t[-1] == pytest.approx(2.499)
+        entry = metrics["laws"][law]
+        assert entry["rms_error"] == clean(result.rms_error())
+        assert entry["max_error"] == clean(result.max_error())
+        assert entry["tv_per_s"] == clean(result.tv_per_s())
+        assert entry["hf_fraction"] == clean(result.hf_fraction())
+        assert entry["max_abs_u"] == clean(result.max_abs_u())
+        assert entry["final_Dhat"] == clean(result.final_dhat())
+        assert entry["settle_time"] == clean(result.settle_time())
+
+
+def test_results_holds_one_npz_per_law(paper_run):
+    _, out, _, _ = paper_run
+    assert sorted(p.name for p in (out / "results").iterdir()) == sorted(
+        f"{law}.npz" for law in RUN_LAWS
+    )
+
+
+def test_figures_are_four_pngs_per_law_and_a_comparison(paper_run):
+    _, out, _, _ = paper_run
+    expected = {f"{law}_{kind}.png" for law in RUN_LAWS for kind in FIGURE_KINDS}
+    expected.add("comparison.png")
+    figures = out / "figures"
+    assert {p.name for p in figures.iterdir()} == expected
+    for name in expected:
+        assert (figures / name).read_bytes()[:8] == PNG_SIGNATURE, name
+
+
+def test_snapshot_html_is_written_with_the_replay(paper_run):
+    _, out, _, _ = paper_run
+    html = (out / "snapshot.html").read_text()
+    assert html.startswith("<!DOCTYPE html>")
+    assert "tsmcCommand(" in html
+    assert "law <b>barrier</b>" in html  # the featured law
+
+
+def test_printed_table_has_one_row_per_law_in_order(paper_run):
+    _, _, stdout, _ = paper_run
+    lines = stdout.splitlines()
+    header = next(i for i, line in enumerate(lines) if line.startswith("law "))
+    assert set(lines[header + 1]) == {"-"}
+    rows = [line.split()[0] for line in lines[header + 2 :] if line and line.split()[0] in LAWS]
+    assert rows == list(RUN_LAWS)
+    assert all(" ok " in lines[header + 2 + i] for i in range(len(RUN_LAWS)))
+
+
+def test_output_directory_permissions_follow_the_umask(paper_run):
+    _, out, _, _ = paper_run
+    umask = os.umask(0)
+    os.umask(umask)
+    assert out.stat().st_mode & 0o777 == 0o777 & ~umask
+
+
+def test_no_figures_and_no_snapshot_write_only_metrics_and_results(tmp_path, capsys):
+    out = tmp_path / "quick"
+    code, stdout, _ = cli(["run", *QUICK, "--out", str(out)], capsys)
+    assert code == 0
+    assert sorted(p.name for p in out.iterdir()) == ["metrics.json", "results"]
+    assert [p.name for p in (out / "results").iterdir()] == ["smc.npz"]
+    assert "no figures" in stdout
+
+
+def test_rate_and_duration_reach_the_simulation(tmp_path, capsys):
+    out = tmp_path / "rate"
+    code, _, _ = cli(
+        ["run", *QUICK, "--rate", "250", "--duration", "0.02", "--out", str(out)], capsys
+    )
+    assert code == 0
+    metrics = json.loads((out / "metrics.json").read_text())
+    assert metrics["control_rate_hz"] == 250.0
+    result = SimulationResult.from_npz(out / "results" / "smc.npz")
+    np.testing.assert_allclose(result.t, [0.0, 0.004, 0.008, 0.012, 0.016])
+
+
+def test_run_shorter_than_the_window_is_measured_over_its_second_half(tmp_path, capsys):
+    out = tmp_path / "short"
+    argv = ["run", "--law", "smc", "--duration", "0.5", "--no-figures", "--no-snapshot"]
+    code, stdout, _ = cli([*argv, "--out", str(out)], capsys)
+    assert code == 0
+    metrics = json.loads((out / "metrics.json").read_text())
+    assert metrics["window_start_s"] == 0.25  # paper-3dof's window starts at 2 s
+    entry = metrics["laws"]["smc"]
+    result = SimulationResult.from_npz(out / "results" / "smc.npz")
+    assert result.window_start == 0.25
+    assert entry["rms_error"] == clean(result.rms_error(0.25))
+    assert all(isinstance(v, float) for v in entry["rms_error"])
+    assert "metrics over t >= 0.25 s" in stdout
+
+
+def test_run_on_a_robot_gives_its_default_tracking_scenario(tmp_path, capsys):
+    out = tmp_path / "ur5"
+    argv = ["run", "--robot", "ur5", "--law", "theorem2", "--duration", "0.5"]
+    code, _, _ = cli([*argv, "--no-figures", "--no-snapshot", "--out", str(out)], capsys)
+    assert code == 0
+    metrics = json.loads((out / "metrics.json").read_text())
+    assert metrics["scenario"] == "ur5-tracking"
+    assert list(metrics["laws"]) == ["theorem2"]
+    assert len(metrics["laws"]["theorem2"]["final_Dhat"]) == 6
+
+
+# --- the default command ----------------------------------------------------------------------
+
+
+def test_run_without_arguments_parses_to_the_defaults():
+    args = get_argument_parser().parse_args(["run"])
+    assert args.command == "run"
+    assert args.scenario is None and args.law is None and args.robot is None
+    assert args.out is None and args.duration is None and args.rate is None
+    assert args.geometry == "auto"
+    assert not (args.no_figures or args.no_snapshot or args.quiet)
+
+
+def test_no_command_parses_to_none_and_prints_the_help(capsys):
+    assert get_argument_parser().parse_args([]).command is None
+    code, stdout, _ = cli([], capsys)
+    assert code == 2
+    for command in ("run", "robots", "scenarios", "laws", "snapshot"):
+        assert command in stdout
+
+
+class _StopError(Exception):
+    pass
+
+
+def test_run_without_arguments_simulates_the_paper_example_with_every_law(
+    tmp_path, monkeypatch, capsys
+):
+    monkeypatch.chdir(tmp_path)
+    seen = {}
+
+    def record(sc, laws, duration, rate, quiet):
+        seen.update(scenario=sc.name, laws=laws, duration=duration, rate=rate)
+        raise _StopError
+
+    monkeypatch.setattr(tsmc.cli, "_simulate_all", record)
+    with pytest.raises(_StopError):
+        main(["run"])
+    assert seen == {
+        "scenario": DEFAULT_SCENARIO,
+        "laws": list(LAWS),
+        "duration": 20.0,
+        "rate": 1000.0,
+    }
+    assert DEFAULT_SCENARIO == "paper-3dof"
+    assert list(tmp_path.iterdir()) == []  # the staging directory went with the failure
+
+
+@pytest.mark.slow
+def test_default_run_of_every_law_writes_every_output(tmp_path, monkeypatch, capsys):
+    monkeypatch.chdir(tmp_path)
+    code, stdout, _ = cli(["run", "--no-snapshot", "--duration", "2"], capsys)
+    assert code == 0
+    out = tmp_path / "tsmc-out"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["tsmc-out"]
+    metrics = json.loads((out / "metrics.json").read_text())
+    assert metrics["scenario"] == "paper-3dof"
+    assert list(metrics["laws"]) == list(LAWS)
+    assert {p.name for p in (out / "results").iterdir()} == {f"{law}.npz" for law in LAWS}
+    assert len(list((out / "figures").iterdir())) == 4 * len(LAWS) + 1
+    assert not (out / "snapshot.html").exists()
+    rows = [line.split()[0] for line in stdout.splitlines() if line and line.split()[0] in LAWS]
+    assert rows == list(LAWS)
+
+
+# --- never overwrites -------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("existing", ["directory", "file"])
+def test_existing_out_is_refused_and_left_untouched(tmp_path, capsys, existing):
+    out = tmp_path / "earlier"
+    if existing == "directory":
+        out.mkdir()
+        (out / "metrics.json").write_text('{"from": "an earlier run"}')
+    else:
+        out.write_text("not a directory")
+    before = listing(tmp_path)
+    code, _, err = cli(["run", *QUICK, "--out", str(out)], capsys)
+    assert code == 2
+    assert "already exists" in assert_one_line_error(err)
+    assert listing(tmp_path) == before
+
+
+def test_default_output_directory_is_never_reused(tmp_path, monkeypatch, capsys):
+    monkeypatch.chdir(tmp_path)
+    code, stdout, _ = cli(["run", *QUICK], capsys)
+    assert code == 0 and "instead" not in stdout
+    first = listing(tmp_path / "tsmc-out")
+    for n in (2, 3):
+        code, stdout, _ = cli(["run", *QUICK], capsys)
+        assert code == 0
+        note = stdout.splitlines()[0]
+        assert "tsmc-out exists" in note and f"tsmc-out-{n}" in note
+        assert f"wrote tsmc-out-{n}/" in stdout
+        assert (tmp_path / f"tsmc-out-{n}" / "metrics.json").is_file()
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["tsmc-out", "tsmc-out-2", "tsmc-out-3"]
+    assert listing(tmp_path / "tsmc-out") == first
+
+
+def test_existing_out_exits_two_as_a_process(tmp_path):
+    (tmp_path / "out").mkdir()
+    proc = subprocess.run(
+        [sys.executable, "-m", "tsmc", "run", *QUICK, "--out", "out"],
+        cwd=tmp_path,
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
+    assert proc.returncode == 2
+    assert "already exists" in assert_one_line_error(proc.stderr)
+    assert list((tmp_path / "out").iterdir()) == []
+
+
+def test_default_directory_taken_meanwhile_moves_on_to_the_next_free_name(
+    tmp_path, monkeypatch, capsys
+):
+    """Regression: a concurrent run taking tsmc-out used to end in a traceback."""
+    monkeypatch.chdir(tmp_path)
+    write = tsmc.cli._write_outputs
+
+    def concurrent_run_finishes_first(directory, sc, results, args):
+        write(directory, sc, results, args)
+        (tmp_path / "tsmc-out").mkdir()
+        (tmp_path / "tsmc-out" / "metrics.json").write_text("{}")
+
+    monkeypatch.setattr(tsmc.cli, "_write_outputs", concurrent_run_finishes_first)
+    code, out, _ = cli(["run", *QUICK], capsys)
+    assert code == 0
+    assert (tmp_path / "tsmc-out" / "metrics.json").read_text() == "{}"  # theirs, untouched
+    assert json.loads((tmp_path / "tsmc-out-2" / "metrics.json").read_text())["laws"]
+    assert "created meanwhile by another run; writing to tsmc-out-2" in out
+    assert not [p for p in tmp_path.iterdir() if ".partial" in p.name]
+
+
+def test_explicit_directory_taken_meanwhile_is_a_one_line_error(tmp_path, monkeypatch, capsys):
+    monkeypatch.chdir(tmp_path)
+    write = tsmc.cli._write_outputs
+    target = tmp_path / "mine"
+
+    def concurrent_run_finishes_first(directory, sc, results, args):
+        write(directory, sc, results, args)
+        target.mkdir()
+        (target / "metrics.json").write_text("{}")
+
+    monkeypatch.setattr(tsmc.cli, "_write_outputs", concurrent_run_finishes_first)
+    code, _, err = cli(["run", *QUICK, "--out", str(target)], capsys)
+    assert code == 1
+    assert "created by another process meanwhile" in assert_one_line_error(err)
+    assert (target / "metrics.json").read_text() == "{}"
+    assert not [p for p in tmp_path.iterdir() if ".partial" in p.name]
+
+
+# --- interrupted or failed runs leave nothing -------------------------------------------------
+
+
+def test_interrupt_during_simulation_exits_130_and_leaves_nothing(tmp_path, monkeypatch, capsys):
+    monkeypatch.chdir(tmp_path)
+    real = tsmc.cli.simulate
+    calls = []
+
+    def interrupted_on_second_law(*args, **kwargs):
+        calls.append(args[1])
+        if len(calls) == 2:
+            raise KeyboardInterrupt
+        return real(*args, **kwargs)
+
+    monkeypatch.setattr(tsmc.cli, "simulate", interrupted_on_second_law)
+    code, _, err = cli(["run", "--law", "smc", "barrier", "--duration", "0.05"], capsys)
+    assert code == 130
+    assert calls == ["smc", "barrier"]
+    assert "interrupted" in err and "nothing written" in err
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_interrupt_while_writing_exits_130_and_leaves_nothing(tmp_path, monkeypatch, capsys):
+    write = tsmc.cli._write_outputs
+    written = []
+
+    def interrupted_after_writing(directory, sc, results, args):
+        write(directory, sc, results, args)
+        written.extend(p.name for p in directory.iterdir())
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(tsmc.cli, "_write_outputs", interrupted_after_writing)
+    code, _, _ = cli(["run", *QUICK, "--out", str(tmp_path / "out")], capsys)
+    assert code == 130
+    assert sorted(written) == ["metrics.json", "results"]  # it had written everything
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_exception_while_writing_propagates_and_leaves_nothing(tmp_path, monkeypatch, capsys):
+    def broken(directory, sc, results, args):
+        (directory / "results").mkdir()
+        (directory / "metrics.json").write_text("{}")
+        raise RuntimeError("disk on fire")
+
+    monkeypatch.setattr(tsmc.cli, "_write_outputs", broken)
+    with pytest.raises(RuntimeError, match="disk on fire"):
+        main(["run", *QUICK, "--out", str(tmp_path / "out")])
+    assert "nothing written" in capsys.readouterr().err
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_snapshot_error_while_writing_exits_one_and_leaves_nothing(tmp_path, monkeypatch, capsys):
+    import tsmc.snapshot
+
+    def no_html(commands, caption):
+        raise tsmc.snapshot.SnapshotError("no room for the replay")
+
+    monkeypatch.setattr(tsmc.snapshot, "_html", no_html)
+    argv = ["run", "--law", "smc", "--duration", "0.01", "--no-figures"]
+    code, _, err = cli([*argv, "--out", str(tmp_path / "out")], capsys)
+    assert code == 1
+    assert "tsmc: error: no room for the replay" in err.splitlines()
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_sigint_to_a_running_process_exits_130_and_leaves_nothing(tmp_path):
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "tsmc", "run", "--duration", "20", "--no-figures", "--out", "out"],
+        cwd=tmp_path,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+    try:
+        # Wait until it is simulating (the staging directory exists), then interrupt it.
+        deadline = time.monotonic() + 60
+        while not any(tmp_path.glob(".out.partial-*")) and proc.poll() is None:
+            assert time.monotonic() < deadline, "the run never started"
+            time.sleep(0.02)
+        assert proc.poll() is None, proc.communicate()
+        proc.send_signal(signal.SIGINT)
+        _, err = proc.communicate(timeout=60)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+            proc.communicate()
+    assert proc.returncode == 130, err
+    assert "interrupted" in err
+    assert list(tmp_path.iterdir()) == []
+
+
+# --- bad arguments ----------------------------------------------------------------------------
+
+BAD_ARGUMENTS = {
+    "unknown scenario": (["run", "paper-4dof"], ["unknown scenario", *SCENARIOS]),
+    "unknown law": (["run", "--law", "barrier", "pid"], ["unknown law", *LAWS]),
+    "unknown robot": (["run", "--robot", "r2d2"], ["unknown robot", "ur5", "panda"]),
+    "negative rate": (["run", "--rate", "-5"], ["--rate", "> 0"]),
+    "zero rate": (["run", "--rate", "0"], ["--rate", "> 0"]),
+    "NaN rate": (["run", "--rate", "nan"], ["--rate", "> 0"]),
+    "infinite rate": (["run", "--rate", "inf"], ["--rate", "> 0"]),
+    "word rate": (["run", "--rate", "fast"], ["--rate", "expected a number"]),
+    "negative duration": (["run", "--duration", "-1"], ["--duration", "> 0"]),
+    "zero duration": (["run", "--duration", "0"], ["--duration", "> 0"]),
+    "negative armature": (["run", "--robot", "ur5", "--armature", "-1"], ["--armature", ">= 0"]),
+    "scenario and robot": (["run", "paper-3dof", "--robot", "ur5"], ["SCENARIO or --robot"]),
+    "armature without robot": (["run", "--armature", "0.1"], ["--armature", "only with --robot"]),
+    "unknown geometry": (["run", "--geometry", "wire"], ["auto", "visual", "collision"]),
+    "unknown command": (["fly"], ["run", "robots", "scenarios", "laws", "snapshot"]),
+    "law without a name": (["run", "--law"], ["--law"]),
+}
+
+
+@pytest.mark.parametrize("case", BAD_ARGUMENTS)
+def test_bad_argument_is_a_one_line_error_with_exit_status_two(tmp_path, monkeypatch, capsys, case):
+    monkeypatch.chdir(tmp_path)
+    argv, expected = BAD_ARGUMENTS[case]
+    code, stdout, err = cli(argv, capsys)
+    assert code == 2
+    line = assert_one_line_error(err)
+    for text in expected:
+        assert text in line, (text, line)
+    assert stdout == ""
+    assert list(tmp_path.iterdir()) == []  # nothing created
+
+
+def test_out_under_a_regular_file_is_a_one_line_error(tmp_path, capsys):
+    (tmp_path / "file").write_text("a regular file")
+    code, _, err = cli(["run", *QUICK, "--out", str(tmp_path / "file" / "out")], capsys)
+    assert code == 2
+    assert "cannot write" in assert_one_line_error(err)
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["file"]
+
+
+@pytest.mark.skipif(not Path("/proc").is_dir(), reason="needs /proc")
+def test_out_in_an_uncreatable_place_is_a_one_line_error(capsys):
+    code, _, err = cli(["run", *QUICK, "--out", "/proc/tsmc_x/out"], capsys)
+    assert code == 2
+    assert "--out" in assert_one_line_error(err)
+
+
+# --- listings, help, version ------------------------------------------------------------------
+
+
+def test_robots_lists_the_arms_with_nq_and_nv(capsys):
+    code, stdout, _ = cli(["robots"], capsys)
+    assert code == 0
+    rows = {}
+    for line in stdout.splitlines()[1:]:
+        name, nq, nv = line.split()[:3]
+        rows[name] = (nq, nv)
+    assert rows["mobayen2021_3dof"] == ("3", "3")
+    assert rows["mobayen2021_pendulum"] == ("2", "2")
+    assert rows["panda"] == ("9", "9")
+    assert rows["kinova"] == ("9", "6")  # continuous joints: (cos, sin) each
+    assert rows["ur5"] == ("6", "6")
+    assert "cannot load" not in stdout
+    from example_robot_data.robots_loader import ROBOTS
+
+    for floating in ("talos", "anymal"):
+        assert floating in ROBOTS  # example-robot-data has it ...
+        assert floating not in rows  # ... but it has a floating base
+
+
+def test_laws_lists_every_law(capsys):
+    code, stdout, _ = cli(["laws"], capsys)
+    assert code == 0
+    assert [line.split()[0] for line in stdout.splitlines()] == list(LAWS)
+
+
+def test_scenarios_lists_every_scenario(capsys):
+    code, stdout, _ = cli(["scenarios"], capsys)
+    assert code == 0
+    assert [line.split()[0] for line in stdout.splitlines()] == list(SCENARIOS)
+
+
+def test_help_names_the_subcommands(capsys):
+    code, stdout, _ = cli(["--help"], capsys)
+    assert code == 0
+    for command in ("run", "robots", "scenarios", "laws", "snapshot", "--version"):
+        assert command in stdout
+
+
+def test_run_help_names_the_options(capsys):
+    code, stdout, _ = cli(["run", "--help"], capsys)
+    assert code == 0
+    for option in (
+        "SCENARIO",
+        "--law",
+        "--robot",
+        "--armature",
+        "--out",
+        "--duration",
+        "--rate",
+        "--geometry",
+        "--no-snapshot",
+        "--no-figures",
+        "--quiet",
+    ):
+        assert option in stdout, option
+
+
+def test_version_prints_the_package_version(capsys):
+    code, stdout, _ = cli(["--version"], capsys)
+    assert code == 0
+    assert stdout.strip() == f"tsmc {tsmc.__version__}"
+
+
+def test_python_m_tsmc_version_as_a_process():
+    proc = subprocess.run(
+        [sys.executable, "-m", "tsmc", "--version"], capture_output=True, text=True, timeout=120
+    )
+    assert proc.returncode == 0
+    assert proc.stdout.strip() == f"tsmc {tsmc.__version__}"
+
+
+# --- tsmc snapshot ----------------------------------------------------------------------------
+
+
+def test_snapshot_command_writes_the_replay_of_a_saved_result(paper_run, tmp_path, capsys):
+    _, out, _, _ = paper_run
+    html = tmp_path / "replay" / "smc.html"
+    argv = ["snapshot", str(out / "results" / "smc.npz"), "--out", str(html)]
+    code, stdout, _ = cli([*argv, "--geometry", "collision"], capsys)
+    assert code == 0
+    assert stdout.startswith(f"wrote {html} (")
+    text = html.read_text()
+    assert text.startswith("<!DOCTYPE html>")
+    assert "law <b>smc</b>" in text and "geometry: collision" in text
+    assert sorted(p.name for p in html.parent.iterdir()) == ["smc.html"]  # no temp file
+
+
+def _not_npz(path: Path) -> None:
+    path.write_text("t,q\n0,1\n")
+
+
+def _npz_without_meta(path: Path) -> None:
+    with path.open("wb") as f:
+        np.savez(f, q=np.zeros(3))
+
+
+@pytest.mark.parametrize(
+    ("make", "message"),
+    [(None, "no such file"), (_not_npz, "not a tsmc result"), (_npz_without_meta, "not a tsmc")],
+    ids=["missing", "text file", "npz without metadata"],
+)
+def test_snapshot_of_a_missing_or_foreign_file_is_a_one_line_error(tmp_path, capsys, make, message):
+    source = tmp_path / "result.npz"
+    if make is not None:
+        make(source)
+    code, _, err = cli(["snapshot", str(source), "--out", str(tmp_path / "x.html")], capsys)
+    assert code == 2
+    assert message in assert_one_line_error(err)
+    assert not (tmp_path / "x.html").exists()
+
+
+def test_snapshot_of_a_truncated_npz_is_a_one_line_error(paper_run, tmp_path, capsys):
+    _, out, _, _ = paper_run
+    source = tmp_path / "truncated.npz"
+    source.write_bytes((out / "results" / "smc.npz").read_bytes()[:300])
+    code, _, err = cli(["snapshot", str(source), "--out", str(tmp_path / "x.html")], capsys)
+    assert code == 2
+    assert "not a tsmc result" in assert_one_line_error(err)
+
+
+@pytest.mark.parametrize("existing", ["adir", "old.html"])
+def test_snapshot_never_overwrites_an_existing_path(paper_run, tmp_path, capsys, existing):
+    _, out, _, _ = paper_run
+    target = tmp_path / existing
+    if existing == "adir":
+        target.mkdir()
+    else:
+        target.write_text("an earlier replay")
+    argv = ["snapshot", str(out / "results" / "smc.npz"), "--out", str(target)]
+    code, _, err = cli([*argv, "--geometry", "collision"], capsys)
+    assert code == 2
+    assert "already exists" in assert_one_line_error(err)
+    assert sorted(p.name for p in tmp_path.iterdir()) == [existing]  # no temp file
+    if existing == "old.html":
+        assert target.read_text() == "an earlier replay"

@@ -1,0 +1,534 @@
+"""write_snapshot: a self-contained meshcat replay, animated last, true to the trajectory."""
+
+from __future__ import annotations
+
+import base64
+import os
+import re
+import shutil
+import subprocess
+from pathlib import Path
+
+import numpy as np
+import pinocchio as pin
+import pytest
+import umsgpack
+
+import tsmc
+import tsmc.snapshot
+from tsmc import Scenario, load_robot, scenario, simulate
+from tsmc.scenarios import robot_tracking
+from tsmc.snapshot import (
+    AUTO_VISUAL_LIMIT,
+    GEOMETRY_CHOICES,
+    SnapshotError,
+    _ghost_configurations,
+    geometry_size,
+    write_snapshot,
+)
+
+# The shipped 3-DOF arm's links: URDF rgba 0.95 0.5 0.1.
+ORANGE = 0xF27F19
+
+
+def commands(html: str) -> list[dict]:
+    """The meshcat commands of a snapshot, decoded, in the order the page runs them."""
+    payloads = re.findall(r'tsmcCommand\("([A-Za-z0-9+/=]*)"\);', html)
+    return [umsgpack.unpackb(base64.b64decode(p)) for p in payloads]
+
+
+def objects(cmds: list[dict], root: str = "") -> dict[str, dict]:
+    """The set_object commands by path (those under /meshcat/root if given)."""
+    prefix = f"/meshcat/{root}/" if root else "/meshcat/"
+    return {
+        c["path"]: c for c in cmds if c["type"] == "set_object" and c["path"].startswith(prefix)
+    }
+
+
+def tracks(cmds: list[dict]) -> dict[str, dict]:
+    """The animation, path -> {"fps", "times", "position": (F, 3), "quaternion": (F, 4)}."""
+    (animation,) = [c for c in cmds if c["type"] == "set_animation"]
+    out = {}
+    for entry in animation["animations"]:
+        clip = entry["clip"]
+        item = {"fps": clip["fps"]}
+        for track in clip["tracks"]:
+            item["times"] = [k["time"] for k in track["keys"]]
+            item[track["name"].lstrip(".")] = np.array([k["value"] for k in track["keys"]])
+        out[entry["path"]] = item
+    return out
+
+
+def rotation(js_quaternion) -> np.ndarray:
+    x, y, z, w = js_quaternion
+    return pin.Quaternion(w, x, y, z).toRotationMatrix()
+
+
+@pytest.fixture(scope="module")
+def arm_result():
+    """One second of the paper's Example 1 under the barrier law."""
+    return simulate(scenario("paper-3dof"), "barrier", duration=1.0)
+
+
+@pytest.fixture(scope="module")
+def arm_html(arm_result, tmp_path_factory):
+    path = tmp_path_factory.mktemp("snap") / "snapshot.html"
+    assert write_snapshot(arm_result, path) == path
+    return path.read_text()
+
+
+@pytest.fixture(scope="module")
+def bare_robot():
+    """A two-link arm given as a pin.Model: no URDF, no geometry."""
+    model = pin.Model()
+    inertia = pin.Inertia(1.0, np.array([0.25, 0.0, 0.0]), np.diag([0.01, 0.05, 0.05]))
+    j1 = model.addJoint(0, pin.JointModelRY(), pin.SE3(np.eye(3), np.array([0, 0, 0.2])), "j1")
+    model.appendBodyToJoint(j1, inertia, pin.SE3.Identity())
+    j2 = model.addJoint(j1, pin.JointModelRY(), pin.SE3(np.eye(3), np.array([0.5, 0, 0])), "j2")
+    model.appendBodyToJoint(j2, inertia, pin.SE3.Identity())
+    return load_robot(model)
+
+
+@pytest.fixture(scope="module")
+def bare_result(bare_robot):
+    sc = Scenario(name="bare", robot=bare_robot, q0=np.array([0.3, -0.2]), duration=0.5)
+    return simulate(sc, "theorem2")
+
+
+# --- a self-contained file, animated last ---------------------------------------------------
+
+
+def test_snapshot_loads_no_resource_from_the_network(arm_html):
+    assert re.search(r"<script[^>]*\bsrc\s*=", arm_html) is None
+    assert re.search(r"<link\b", arm_html) is None
+    assert re.search(r"""\b(?:src|href)\s*=\s*["']?\s*(?:https?:)?//""", arm_html) is None
+    assert re.search(r"""url\(\s*["']?\s*(?:https?:)?//""", arm_html) is None
+    assert "@import" not in arm_html
+    # The only absolute URL is the XHTML namespace name inside the viewer's code.
+    assert set(re.findall(r"https?://[^\s\"'<>)]*", arm_html)) <= {"http://www.w3.org/1999/xhtml"}
+
+
+def test_snapshot_embeds_the_meshcat_viewer_javascript(arm_html):
+    import meshcat
+
+    viewer = (Path(meshcat.__file__).parent / "viewer" / "dist" / "main.min.js").read_text()
+    assert viewer.replace("</script>", "<\\/script>") in arm_html
+    assert "new MeshCat.Viewer(" in arm_html
+
+
+def test_animation_is_the_single_last_command_after_every_object(arm_html):
+    types = [c["type"] for c in commands(arm_html)]
+    assert types.count("set_animation") == 1
+    assert types[-1] == "set_animation"
+    last_object = max(i for i, t in enumerate(types) if t == "set_object")
+    assert last_object < len(types) - 1
+    assert types.count("set_object") >= 7  # the arm's visuals (and the ghost's, and traces)
+
+
+def test_every_drawn_robot_object_is_animated(arm_html):
+    cmds = commands(arm_html)
+    drawn = set(objects(cmds, "robot")) | set(objects(cmds, "reference"))
+    assert len(drawn) == 14  # 7 visuals each: base, and a bar and a motor per link
+    assert set(tracks(cmds)) == drawn
+
+
+def test_animation_is_played_and_repeated(arm_html):
+    animation = commands(arm_html)[-1]
+    assert animation["options"]["play"] is True
+    assert animation["options"]["repetitions"] > 1
+
+
+# --- the animation follows the trajectory ---------------------------------------------------
+
+
+@pytest.mark.parametrize("fps", [30.0, 12.0])
+def test_animation_has_one_frame_per_frame_period_of_simulated_time(arm_result, tmp_path, fps):
+    path = write_snapshot(arm_result, tmp_path / "s.html", fps=fps, geometry="collision")
+    n_frames = int(np.floor(arm_result.t[-1] * fps)) + 1  # t[-1] = 0.999 s
+    assert n_frames == (30 if fps == 30 else 12)
+    for item in tracks(commands(path.read_text())).values():
+        assert item["fps"] == fps
+        assert item["times"] == list(range(n_frames))
+        assert item["position"].shape == (n_frames, 3)
+        assert item["quaternion"].shape == (n_frames, 4)
+
+
+def _placements(robot, q_all, name):
+    """Placements (oMg) of the visual geometry ``name`` at every configuration of q_all."""
+    geom = pin.buildGeomFromUrdfString(
+        robot.model, robot.urdf, pin.GeometryType.VISUAL, package_dirs=list(robot.package_dirs)
+    )
+    data, gdata = robot.model.createData(), geom.createData()
+    gid = geom.getGeometryId(name)
+    out = []
+    for q in q_all:
+        pin.forwardKinematics(robot.model, data, q)
+        pin.updateGeometryPlacements(robot.model, data, geom, gdata)
+        out.append(gdata.oMg[gid].copy())
+    return out
+
+
+@pytest.mark.parametrize(("actor", "trajectory"), [("robot", "q"), ("reference", "qd")])
+def test_animated_link_follows_forward_kinematics_at_the_frame_times(
+    arm_result, arm_html, actor, trajectory
+):
+    """The tip link of the arm (and of the ghost) is where FK puts it at t = k / fps."""
+    robot = load_robot("mobayen2021_3dof")
+    item = tracks(commands(arm_html))[f"/meshcat/{actor}/visuals/link3_0"]
+    fps, rate = item["fps"], arm_result.control_rate
+    q_all = getattr(arm_result, trajectory)
+    placements = _placements(robot, q_all, "link3_0")
+    for k in item["times"]:
+        # the sample at the frame's time (within one control period)
+        near = np.flatnonzero(np.abs(arm_result.t - k / fps) <= 1.0 / rate + 1e-12)
+        errors = [
+            np.linalg.norm(placements[i].translation - item["position"][k])
+            + np.linalg.norm(placements[i].rotation - rotation(item["quaternion"][k]))
+            for i in near
+        ]
+        assert min(errors) < 1e-9, (k, min(errors))
+    # and it moves: the tip link travels over the second
+    assert np.ptp(item["position"], axis=0).max() > 0.1
+
+
+def test_animated_link_is_not_frozen_at_the_initial_pose(arm_result, arm_html):
+    item = tracks(commands(arm_html))["/meshcat/robot/visuals/link3_0"]
+    robot = load_robot("mobayen2021_3dof")
+    (initial,) = _placements(robot, arm_result.q[:1], "link3_0")
+    assert np.linalg.norm(item["position"][-1] - initial.translation) > 0.1
+
+
+# --- geometry choices -----------------------------------------------------------------------
+
+
+def _caption_geometry(html: str) -> str:
+    return re.search(r"geometry: (\w+)", html).group(1)
+
+
+@pytest.mark.parametrize(
+    ("geometry", "n_drawn", "kind"),
+    [("visual", 7, "BoxGeometry"), ("collision", 3, "BoxGeometry")],
+)
+def test_visual_and_collision_draw_their_own_urdf_geometry(
+    arm_result, tmp_path, geometry, n_drawn, kind
+):
+    html = write_snapshot(arm_result, tmp_path / "s.html", geometry=geometry).read_text()
+    cmds = commands(html)
+    drawn = objects(cmds, "robot")
+    assert len(drawn) == n_drawn  # visual: base, bars and motors; collision: the three bars
+    assert all(p.startswith("/meshcat/robot/visuals/") for p in drawn)
+    kinds = {c["object"]["geometries"][0]["type"] for c in drawn.values()}
+    assert kind in kinds and ("CylinderGeometry" in kinds) == (geometry == "visual")
+    assert _caption_geometry(html) == geometry
+
+
+def test_visual_geometry_keeps_the_urdf_colours_and_the_ghost_is_translucent(arm_html):
+    cmds = commands(arm_html)
+    bar = objects(cmds, "robot")["/meshcat/robot/visuals/link1_0"]["object"]["materials"][0]
+    assert bar["color"] == ORANGE
+    ghost = objects(cmds, "reference")["/meshcat/reference/visuals/link1_0"]
+    material = ghost["object"]["materials"][0]
+    assert material["color"] != ORANGE
+    assert material["transparent"] and material["opacity"] == pytest.approx(0.3)
+
+
+def test_skeleton_draws_a_sphere_per_joint_and_a_bar_per_link(arm_result, tmp_path):
+    html = write_snapshot(arm_result, tmp_path / "s.html", geometry="skeleton").read_text()
+    cmds = commands(html)
+    drawn = objects(cmds, "robot")
+    kinds = [c["object"]["geometries"][0]["type"] for c in drawn.values()]
+    spheres, bars = kinds.count("SphereGeometry"), kinds.count("CylinderGeometry")
+    assert spheres == 4 and bars == 3  # universe + 3 joints, 3 links
+    assert len(drawn) == 7
+    assert _caption_geometry(html) == "skeleton"
+    assert set(tracks(cmds)) == set(drawn) | set(objects(cmds, "reference"))
+
+
+def test_skeleton_of_a_robot_without_urdf_follows_its_joints(bare_robot, bare_result, tmp_path):
+    assert bare_robot.urdf is None and bare_result.ok
+    path = write_snapshot(bare_result, tmp_path / "s.html", robot=bare_robot, geometry="skeleton")
+    item = tracks(commands(path.read_text()))
+    model, data = bare_robot.model, bare_robot.model.createData()
+    joint2 = item["/meshcat/robot/joint2"]
+    for k in joint2["times"]:
+        i = int(np.searchsorted(bare_result.t, k / joint2["fps"]))
+        pin.forwardKinematics(model, data, bare_result.q[i])
+        np.testing.assert_allclose(joint2["position"][k], data.oMi[2].translation, atol=1e-12)
+        # the bar of link 2 runs from joint 1 to joint 2: its centre is their midpoint
+        middle = (data.oMi[1].translation + data.oMi[2].translation) / 2
+        np.testing.assert_allclose(item["/meshcat/robot/link2"]["position"][k], middle, atol=1e-12)
+        # and it is along the segment (the cylinder's axis is its y axis)
+        axis = rotation(item["/meshcat/robot/link2"]["quaternion"][k])[:, 1]
+        segment = data.oMi[2].translation - data.oMi[1].translation
+        assert abs(axis @ segment) == pytest.approx(np.linalg.norm(segment), abs=1e-9)
+
+
+def test_result_of_a_robot_without_urdf_needs_the_robot_argument(bare_result, tmp_path):
+    with pytest.raises(SnapshotError, match="robot="):
+        write_snapshot(bare_result, tmp_path / "s.html")
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_unknown_geometry_is_a_snapshot_error_naming_the_choices(arm_result, tmp_path):
+    with pytest.raises(SnapshotError) as info:
+        write_snapshot(arm_result, tmp_path / "s.html", geometry="wireframe")
+    assert isinstance(info.value, tsmc.TsmcError)
+    for choice in GEOMETRY_CHOICES:
+        assert choice in str(info.value)
+    assert "wireframe" in str(info.value)
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_panda_auto_embeds_the_collision_meshes_and_visual_is_larger(tmp_path):
+    robot = load_robot("panda")
+    assert geometry_size(robot, "visual") > AUTO_VISUAL_LIMIT > geometry_size(robot, "collision")
+    result = simulate(robot_tracking(robot), "theorem2", duration=0.05)
+    auto = write_snapshot(result, tmp_path / "auto.html", robot=robot)
+    visual = write_snapshot(result, tmp_path / "visual.html", robot=robot, geometry="visual")
+    assert auto.stat().st_size < 4_000_000
+    assert visual.stat().st_size > 10_000_000
+    auto_html, visual_html = auto.read_text(), visual.read_text()
+    assert _caption_geometry(auto_html) == "collision"
+    assert _caption_geometry(visual_html) == "visual"
+    # the large visual meshes are embedded once: no ghost
+    assert objects(commands(auto_html), "reference")
+    assert not objects(commands(visual_html), "reference")
+    assert "translucent blue" in auto_html and "translucent blue" not in visual_html
+
+
+def test_ghost_false_draws_no_reference_robot_but_both_traces(arm_result, tmp_path):
+    html = write_snapshot(arm_result, tmp_path / "s.html", ghost=False).read_text()
+    cmds = commands(html)
+    assert not objects(cmds, "reference")
+    assert set(objects(cmds, "traces")) == {"/meshcat/traces/actual", "/meshcat/traces/reference"}
+    assert all(p.startswith("/meshcat/robot/") for p in tracks(cmds))
+
+
+def test_traces_are_the_tool_paths_of_the_run_and_of_the_reference(arm_result, arm_html):
+    robot = load_robot("mobayen2021_3dof")
+    data, tool = robot.model.createData(), robot.model.getFrameId("tool")
+    traces = objects(commands(arm_html), "traces")
+    assert set(traces) == {"/meshcat/traces/actual", "/meshcat/traces/reference"}
+    for name, q_all in (("actual", arm_result.q), ("reference", arm_result.qd)):
+        geometry = traces[f"/meshcat/traces/{name}"]["object"]["geometries"][0]
+        array = geometry["data"]["attributes"]["position"]["array"]
+        points = np.frombuffer(array.data, "<f4").reshape(-1, 3)
+        assert len(points) == len(q_all)
+        for i in (0, len(q_all) // 2, len(q_all) - 1):
+            pin.framesForwardKinematics(robot.model, data, q_all[i])
+            np.testing.assert_allclose(points[i], data.oMf[tool].translation, atol=1e-5)
+
+
+# --- nothing started, nothing left behind ---------------------------------------------------
+
+
+def _children() -> set[int]:
+    """The live child processes of this process."""
+    children = set()
+    for entry in os.listdir("/proc"):
+        if not entry.isdigit():
+            continue
+        try:
+            stat = Path("/proc", entry, "stat").read_text()
+        except OSError:
+            continue
+        fields = stat[stat.rindex(")") + 2 :].split()
+        if int(fields[1]) == os.getpid() and fields[0] != "Z":
+            children.add(int(entry))
+    return children
+
+
+@pytest.mark.skipif(not Path("/proc/self/stat").exists(), reason="needs /proc")
+def test_write_snapshot_starts_no_process_and_no_server(arm_result, tmp_path, monkeypatch):
+    import meshcat.visualizer
+
+    def forbidden(*args, **kwargs):
+        raise AssertionError("write_snapshot must not start a process or a server")
+
+    monkeypatch.setattr(subprocess, "Popen", forbidden)
+    monkeypatch.setattr(meshcat.visualizer, "ViewerWindow", forbidden)
+    before = _children()
+    path = write_snapshot(arm_result, tmp_path / "s.html")
+    assert _children() == before
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["s.html"]  # no temp file
+    assert path.stat().st_size > 100_000
+
+
+def test_location_under_a_regular_file_is_a_snapshot_error_leaving_nothing(arm_result, tmp_path):
+    (tmp_path / "file").write_text("a regular file")
+    with pytest.raises(SnapshotError, match="cannot write"):
+        write_snapshot(arm_result, tmp_path / "file" / "s.html")
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["file"]
+    assert (tmp_path / "file").read_text() == "a regular file"
+
+
+def test_failure_while_building_leaves_no_file_and_keeps_an_earlier_one(
+    arm_result, tmp_path, monkeypatch
+):
+    (tmp_path / "s.html").write_text("earlier")
+
+    def broken(commands, caption):
+        raise RuntimeError("out of memory")
+
+    monkeypatch.setattr(tsmc.snapshot, "_html", broken)
+    with pytest.raises(RuntimeError, match="out of memory"):
+        write_snapshot(arm_result, tmp_path / "s.html")
+    with pytest.raises(RuntimeError):
+        write_snapshot(arm_result, tmp_path / "new.html")
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["s.html"]
+    assert (tmp_path / "s.html").read_text() == "earlier"
+
+
+def test_failure_in_the_middle_of_writing_leaves_no_temp_file_and_keeps_an_earlier_one(
+    arm_result, tmp_path, monkeypatch
+):
+    (tmp_path / "s.html").write_text("earlier")
+    # Half a megabyte of page, then a character UTF-8 cannot encode: the write fails midway.
+    monkeypatch.setattr(tsmc.snapshot, "_html", lambda commands, caption: "x" * 500_000 + "\ud800")
+    with pytest.raises((UnicodeError, SnapshotError)):
+        write_snapshot(arm_result, tmp_path / "s.html")
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["s.html"]
+    assert (tmp_path / "s.html").read_text() == "earlier"
+
+
+def test_path_that_is_a_directory_is_a_snapshot_error_leaving_no_temp_file(arm_result, tmp_path):
+    """The whole page is written, then cannot be put in place: the temporary file goes."""
+    (tmp_path / "adir").mkdir()
+    with pytest.raises(SnapshotError, match="cannot write"):
+        write_snapshot(arm_result, tmp_path / "adir", geometry="collision")
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["adir"]
+    assert list((tmp_path / "adir").iterdir()) == []
+
+
+def test_snapshot_file_permissions_follow_the_umask(arm_result, tmp_path):
+    path = write_snapshot(arm_result, tmp_path / "s.html", geometry="collision")
+    umask = os.umask(0)
+    os.umask(umask)
+    assert path.stat().st_mode & 0o777 == 0o666 & ~umask
+
+
+def test_path_may_be_a_string_and_parents_are_created(arm_result, tmp_path):
+    path = write_snapshot(arm_result, str(tmp_path / "a" / "b" / "s.html"), geometry="collision")
+    assert path == tmp_path / "a" / "b" / "s.html"
+    assert path.read_text().startswith("<!DOCTYPE html>")
+
+
+# --- the ghost of an underactuated run ------------------------------------------------------
+
+
+@pytest.fixture(scope="module")
+def pendulum_result():
+    return simulate(scenario("paper-pendulum-hanging"), "barrier", duration=0.5)
+
+
+def test_ghost_of_an_underactuated_run_has_the_actual_arm_and_the_pendulum_reference(
+    pendulum_result,
+):
+    robot = load_robot("mobayen2021_pendulum")
+    arm, pendulum = (robot.model.getJointId(n) - 1 for n in ("arm_joint", "pendulum_joint"))
+    ghost = _ghost_configurations(pendulum_result, robot.model)
+    assert ghost.shape == pendulum_result.q.shape
+    np.testing.assert_array_equal(ghost[:, arm], pendulum_result.q[:, arm])
+    np.testing.assert_array_equal(ghost[:, pendulum], pendulum_result.qd[:, pendulum])
+    # the arm has no reference (qd's arm entry is a placeholder): the ghost does not use it
+    assert np.abs(pendulum_result.q[:, arm] - pendulum_result.qd[:, arm]).max() > 1.0
+    assert np.abs(ghost[:, pendulum] - pendulum_result.q[:, pendulum]).max() > 1e-3
+
+
+def test_ghost_of_a_fully_actuated_run_is_the_reference(arm_result):
+    robot = load_robot("mobayen2021_3dof")
+    np.testing.assert_array_equal(_ghost_configurations(arm_result, robot.model), arm_result.qd)
+
+
+def test_pendulum_ghost_swings_its_pendulum_on_the_robots_arm(pendulum_result, tmp_path):
+    html = write_snapshot(pendulum_result, tmp_path / "s.html").read_text()
+    item = tracks(commands(html))
+    np.testing.assert_allclose(
+        item["/meshcat/reference/visuals/arm_0"]["position"],
+        item["/meshcat/robot/visuals/arm_0"]["position"],
+        atol=1e-12,
+    )
+    np.testing.assert_allclose(
+        item["/meshcat/reference/visuals/arm_0"]["quaternion"],
+        item["/meshcat/robot/visuals/arm_0"]["quaternion"],
+        atol=1e-12,
+    )
+    ghost = item["/meshcat/reference/visuals/pendulum_0"]["quaternion"]
+    actual = item["/meshcat/robot/visuals/pendulum_0"]["quaternion"]
+    assert np.abs(ghost - actual).max() > 1e-3
+
+
+# --- in a real browser ----------------------------------------------------------------------
+
+
+def _chromium() -> str:
+    chromium = shutil.which("chromium")
+    if chromium is None:
+        pytest.skip("Chromium not installed: apt-get install chromium (CI installs it)")
+    return chromium
+
+
+def _screenshot(chromium: str, html: Path, t: float, tmp_path: Path, name: str) -> np.ndarray:
+    from matplotlib.image import imread
+
+    png = tmp_path / f"{name}.png"
+    profile = tmp_path / f"profile-{name}"
+    profile.mkdir()
+    proc = subprocess.run(
+        [
+            chromium,
+            "--headless",
+            "--no-sandbox",
+            "--disable-gpu",
+            "--enable-unsafe-swiftshader",
+            "--disable-quic",
+            "--no-first-run",
+            "--disable-background-networking",
+            "--disable-component-update",
+            "--disable-sync",
+            f"--user-data-dir={profile}",
+            "--window-size=800,600",
+            "--virtual-time-budget=4000",
+            f"--screenshot={png}",
+            f"{html.resolve().as_uri()}#t={t}",
+        ],
+        capture_output=True,
+        text=True,
+        timeout=90,
+    )
+    assert png.is_file(), proc.stderr[-2000:]
+    return imread(png)[..., :3]
+
+
+def _orange(image: np.ndarray) -> np.ndarray:
+    """Pixels of the arm's orange, under the viewer's lighting."""
+    r, g, b = image[..., 0], image[..., 1], image[..., 2]
+    return (r > 0.6) & (g > 0.25) & (g < 0.65) & (b < 0.3)
+
+
+@pytest.mark.slow
+def test_chromium_draws_the_arm_and_it_moves_between_two_times(tmp_path):
+    chromium = _chromium()
+    result = simulate(scenario("paper-3dof"), "barrier", duration=4.0)
+    html = write_snapshot(result, tmp_path / "snapshot.html")
+    early = _orange(_screenshot(chromium, html, 0.5, tmp_path, "early"))
+    late = _orange(_screenshot(chromium, html, 3.0, tmp_path, "late"))
+    assert early.sum() > 200 and late.sum() > 200, (early.sum(), late.sum())
+    moved = (early ^ late).sum() / (early | late).sum()
+    assert moved > 0.3, moved
+
+
+@pytest.mark.slow
+def test_chromium_draws_the_skeleton_of_a_robot_without_urdf(bare_robot, bare_result, tmp_path):
+    chromium = _chromium()
+    html = write_snapshot(
+        bare_result, tmp_path / "s.html", robot=bare_robot, geometry="skeleton", ghost=False
+    )
+    drawn = _orange(_screenshot(chromium, html, 0.2, tmp_path, "skeleton"))
+    # the same page without its scene: only the viewer (grid, background, caption)
+    text = html.read_text()
+    empty = tmp_path / "empty.html"
+    empty.write_text(re.sub(r'tsmcCommand\("[^"]*"\);', "", text))
+    blank = _orange(_screenshot(chromium, empty, 0.2, tmp_path, "blank"))
+    assert blank.sum() < 20, blank.sum()
+    assert drawn.sum() > 1000, drawn.sum()  # (the ghost would tint it: ghost=False)
