@@ -118,10 +118,12 @@ def write_snapshot(
     Raises:
         SnapshotError: unknown ``geometry``, no robot, or the file cannot be written.
     """
-    import meshcat
-    import meshcat.geometry as mg
-    from meshcat.animation import Animation
-    from pinocchio.visualize import MeshcatVisualizer
+    with warnings.catch_warnings():  # meshcat 0.3.2 imports a deprecated pyzmq module
+        warnings.simplefilter("ignore", DeprecationWarning)
+        import meshcat
+        import meshcat.geometry as mg
+        from meshcat.animation import Animation
+        from pinocchio.visualize import MeshcatVisualizer
 
     if geometry not in GEOMETRY_CHOICES:
         raise SnapshotError(
