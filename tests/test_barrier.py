@@ -284,13 +284,15 @@ def test_psd_latch_switches_each_coordinate_once_and_guard_counts_only_switched_
     barrier.latch(np.array([0.5, 0.9]), 0.0)  # only the second is within its ε
     np.testing.assert_array_equal(barrier.switched, [False, True])
     np.testing.assert_array_equal(barrier.switch_time, [np.nan, 0.0])
-    psd_gain(barrier, [0.5, 1.5])  # the first is outside but not switched: no event
+    assert psd_gain(barrier, [0.5, 1.5])[1] == pytest.approx(barrier.cap)
+    np.testing.assert_array_equal(barrier.guard_events, [0, 0])  # gain() changes no state
+    barrier.count_guard(np.array([0.5, 1.5]))  # the first is outside but not switched
     np.testing.assert_array_equal(barrier.guard_events, [0, 1])
     barrier.latch(np.array([-0.1, 0.1]), 2.0)  # the first switches now, the second stays
     np.testing.assert_array_equal(barrier.switch_time, [2.0, 0.0])
     barrier.latch(np.array([0.0, 0.0]), 3.0)
     np.testing.assert_array_equal(barrier.switch_time, [2.0, 0.0])
-    psd_gain(barrier, [0.1, -1.0])  # both at |s| = ε: both events
+    barrier.count_guard(np.array([0.1, -1.0]))  # both at |s| = ε: both events
     np.testing.assert_array_equal(barrier.guard_events, [1, 2])
     barrier.reset()
     np.testing.assert_array_equal(barrier.switched, [False, False])

@@ -45,7 +45,8 @@ def known_terms(known: Iterable[str] | None) -> frozenset[str]:
     unknown = terms - KNOWN_TERMS
     if unknown:
         raise InvalidInputError(
-            "known", f"unknown term(s) {sorted(unknown)}; choose from {sorted(KNOWN_TERMS)}"
+            "known",
+            f"unknown term(s) {sorted(unknown, key=repr)}; choose from {sorted(KNOWN_TERMS)}",
         )
     return terms
 
@@ -102,6 +103,7 @@ class FullyActuated(_KnownDynamics):
         self.outputs = np.arange(model.nv)
         self.singular = False
         self.singular_events = 0
+        self.needs_commit = False  # nothing to commit: the map is never singular
 
     def __call__(self, q, dq, v, direction) -> np.ndarray:
         """The joint torques (nv,) that realise the acceleration ``v`` on the nominal model.
@@ -111,6 +113,9 @@ class FullyActuated(_KnownDynamics):
         tau = pin.rnea(self.model, self.data, q, dq if self.coriolis else self._zero, v)
         self.add_friction(dq, tau, direction)
         return tau
+
+    def commit(self) -> None:
+        """Nothing to record (kept for symmetry with the underactuated map)."""
 
     def reset(self) -> None:
         """Nothing to reset (kept for symmetry with the underactuated map)."""
@@ -154,9 +159,19 @@ class PartialFeedbackLinearization(_KnownDynamics):
         if tol is None:
             H0 = self._H(pin.neutral(model))
             tol = 0.01 * float(np.linalg.svd(H0, compute_uv=False)[-1])
-        self.tol = tol
+        elif (
+            isinstance(tol, bool)
+            or not isinstance(tol, int | float | np.floating)
+            or not (np.isfinite(tol) and tol > 0)
+        ):
+            raise InvalidInputError(
+                "singular_tol", f"expected a finite number > 0 (or None), got {tol!r}"
+            )
+        self.tol = float(tol)
         self.singular = False
         self.singular_events = 0
+        self.needs_commit = True
+        self._singular_now = False
 
     def _H(self, q: np.ndarray) -> np.ndarray:
         Minv = pin.computeMinverse(self.model, self.data, q)
@@ -172,19 +187,25 @@ class PartialFeedbackLinearization(_KnownDynamics):
         H = Minv[self._rows_cols]
         if H.shape == (1, 1):  # one output, one input (the rotary pendulum): no SVD needed
             h = float(H[0, 0])
-            self.singular = abs(h) < self.tol
-            if not self.singular:
+            self._singular_now = abs(h) < self.tol
+            if not self._singular_now:
                 return rhs / h
-            self.singular_events += 1
             return rhs * (h / self.tol**2)  # σ/(σ² + ρ²) with ρ² = tol² − σ²
+        if not np.all(np.isfinite(H)):  # a NaN state: let the controller name the input
+            self._singular_now = False
+            return np.full(len(self.actuated), np.nan)
         U, sigma, Vt = np.linalg.svd(H)
-        if sigma[-1] >= self.tol:
-            self.singular = False
+        self._singular_now = sigma[-1] < self.tol
+        if not self._singular_now:
             return np.linalg.solve(H, rhs)
-        self.singular = True
-        self.singular_events += 1
         rho2 = (1.0 - (sigma[-1] / self.tol) ** 2) * self.tol**2
         return Vt.T @ ((sigma / (sigma**2 + rho2)) * (U.T @ rhs))
+
+    def commit(self) -> None:
+        """Record the accepted step's singularity flag (and count it)."""
+        self.singular = self._singular_now
+        if self.singular:
+            self.singular_events += 1
 
     def reset(self) -> None:
         """Clear the singularity flag and count."""

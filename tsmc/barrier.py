@@ -23,7 +23,8 @@ gain would push s *away* from the surface). tsmc's policy: the gain is capped at
 which is continuous in :math:`|s|`, never divides by a non-positive number, never changes sign,
 and keeps pushing s back towards the surface with the largest gain the barrier allows. Every
 sample with :math:`|s_i| \ge \varepsilon_i` after the switch is counted in
-:attr:`PSDBarrier.guard_events` (per coordinate): a non-zero count means the barrier's
+:attr:`PSDBarrier.guard_events` (per coordinate, by :meth:`PSDBarrier.count_guard`, when the
+step is committed): a non-zero count means the barrier's
 invariance premise was broken and the ε-accuracy claim does not hold for that run.
 """
 
@@ -49,6 +50,7 @@ class PSDBarrier:
         self.delta = delta
         self.cap = (1.0 - delta) / delta
         self._knee = (1.0 - delta) * eps
+        self._floor = delta * eps
         size = np.shape(eps)
         self.switched = np.zeros(size, dtype=bool)
         # switched.any() and switched.all(), kept up to date by latch() and reset().
@@ -77,20 +79,24 @@ class PSDBarrier:
             self.all_switched = bool(self.switched.all())
 
     def gain(self, s: np.ndarray, out: np.ndarray) -> np.ndarray:
-        """Write the guarded PSD gain into ``out`` and count guard events; return ``out``.
-
-        Only coordinates that have switched count events; the gain is computed for all.
-        """
+        """Write the guarded PSD gain into ``out`` and return it (no state change)."""
         a = np.abs(s, out=self._abs)
-        np.greater_equal(a, self.eps, out=self._outside)
+        np.minimum(a, self._knee, out=a)  # beyond the knee, the gain is the cap
+        np.subtract(self.eps, a, out=self._den)
+        # ε − min(|s|, (1−δ)ε) ≥ δε in exact arithmetic; the floor keeps it so when (1−δ)ε
+        # rounds to ε (a tiny δ): never a division by a non-positive number.
+        np.maximum(self._den, self._floor, out=self._den)
+        np.divide(a, self._den, out=out)
+        return out
+
+    def count_guard(self, s: np.ndarray) -> None:
+        """Count a guard event for every switched coordinate with |s| ≥ ε (once per step)."""
+        np.abs(s, out=self._abs)
+        np.greater_equal(self._abs, self.eps, out=self._outside)
         if not self.all_switched:
             self._outside &= self.switched
         if self._outside.any():
             self.guard_events += self._outside
-        np.minimum(a, self._knee, out=a)  # beyond the knee, the gain is the cap
-        np.subtract(self.eps, a, out=self._den)  # >= δ ε > 0: never a division by <= 0
-        np.divide(a, self._den, out=out)
-        return out
 
     def reset(self) -> None:
         """Back to phase 1 everywhere, with no switch time and no events."""

@@ -186,6 +186,7 @@ class TSMCController:
         self.n_outputs = len(self.outputs)
         self.n_inputs = len(self.actuated)
         self._fully_actuated = isinstance(self.actuation, FullyActuated)
+        self._commit_actuation = self.actuation.needs_commit
         self._law = REGISTRY[law].build(self.gains.arrays(self.n_outputs), self.printed_lambda)
         self.saturate = bool(saturate)
         limits = self.robot.effort_limit[self.actuated]
@@ -268,12 +269,19 @@ class TSMCController:
         # A NaN or inf in any input reaches u (every term is a sum, product or sign of them):
         # one check on the output replaces five on the inputs, and comes before any state
         # is advanced.
-        if not math.isfinite(u.dot(u)):  # BLAS: no floating-point warnings
+        # s too: a law whose terms are bounded in s (sgn, sat, the capped barrier) can turn an
+        # infinite error into a finite torque.
+        s = law.s
+        if not (math.isfinite(u.dot(u)) and math.isfinite(s.dot(s))) and not (
+            np.isfinite(u).all() and np.isfinite(s).all()  # only huge, not inf (dot overflow)
+        ):
             _raise_non_finite(q=q, dq=dq, qd=qd, dqd=dqd, ddqd=ddqd)
         if self.saturate:
             np.greater(np.abs(u), self.effort_limit, out=self._saturated)
             np.clip(u, -self.effort_limit, self.effort_limit, out=u)
         law.commit(dt, self._t)
+        if self._commit_actuation:
+            self.actuation.commit()
         self._t += dt
         self._steps += 1
         return u
@@ -381,6 +389,10 @@ def _check_dt(dt) -> float:
 def _velocity_indices(model: pin.Model, argument: str, names: Sequence[str]) -> np.ndarray:
     if isinstance(names, str):
         names = [names]
+    try:
+        names = list(names)
+    except TypeError:
+        raise ActuationError(f"{argument}: expected a list of joint names, got {names!r}") from None
     joints = list(model.names[1:])
     indices: list[int] = []
     for name in names:

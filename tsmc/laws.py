@@ -293,6 +293,15 @@ class BarrierGains(Theorem2Gains):
         "delta": _fraction,
     }
 
+    def __post_init__(self) -> None:
+        super().__post_init__()
+        if not np.all(np.asarray(self.eps, dtype=float) * self.delta > 0):
+            raise InvalidGainError(
+                "eps",
+                f"eps * delta underflows to 0 (eps = {_show(self.eps)}, delta = "
+                f"{self.delta}): the barrier's guard needs a representable δε",
+            )
+
 
 @dataclass(frozen=True)
 class ComputedTorqueGains(_Gains):
@@ -411,6 +420,7 @@ class SlidingModeLaw:
         self._term = np.zeros(size)
         self._gain = np.zeros(size)
         self._psd = np.zeros(size)
+        self._psd_used = np.zeros(size)  # the barrier gain of the last committed step
         self._sign = np.zeros(size)
         # One np.power call for |s|^r (terminal term) and |s|^p (adaptation).
         self._power_rate = isinstance(reaching, PowerRate)
@@ -486,6 +496,9 @@ class SlidingModeLaw:
         if self.reaching is not None and not self._power_rate:
             self.reaching.commit(self.s, dt)
         if barrier is not None:
+            if barrier.any_switched:
+                barrier.count_guard(self.s)
+                np.copyto(self._psd_used, self._psd)
             barrier.latch(self.s, t)
 
     def __call__(self, e, de, dq, ddqd, dt: float, t: float, out: np.ndarray) -> np.ndarray:
@@ -501,13 +514,14 @@ class SlidingModeLaw:
             return None
         gain = self.adaptation.value.copy()
         if self.barrier is not None:
-            np.copyto(gain, self._psd, where=self.barrier.switched)
+            np.copyto(gain, self._psd_used, where=self.barrier.switched)
         return gain
 
     def reset(self) -> None:
         """Back to the state of a freshly built law."""
         self.s[:] = 0.0
         self._psd[:] = 0.0
+        self._psd_used[:] = 0.0
         for part in (self.reaching, self.adaptation, self.barrier):
             if part is not None:
                 part.reset()
