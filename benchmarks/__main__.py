@@ -15,6 +15,7 @@ import tsmc
 from . import latency, scaling, simulation
 
 DOCS = Path(__file__).resolve().parents[1] / "docs"
+BEGIN, END = "<!-- begin: python -m benchmarks --write-docs -->", "<!-- end -->"
 
 
 def machine() -> str:
@@ -71,21 +72,26 @@ def main() -> None:
     out.append("")
     sizes = (2, 8, 16) if args.quick else (2, 4, 6, 8, 12, 16, 20, 25, 30)
     rows = scaling.grow(sizes, ("theorem2", "barrier"), 200 if args.quick else 2000)
-    out.append("### Growth with the number of joints (best of 5, µs per call)")
+    out.append("### Growth with the number of joints (best of 5 per robot, side by side)")
     out.append("")
-    out.append("| robot | nv | rnea | theorem2 | barrier | theorem2 − rnea |")
+    out.append(
+        "| robot | nv | rnea [µs] | theorem2 / rnea | barrier / rnea | theorem2 − rnea [µs] |"
+    )
     out.append("|---|---|---|---|---|---|")
     for name, nv, rnea, costs in rows:
         out.append(
-            f"| {name} | {nv} | {rnea:.2f} | {costs['theorem2']:.2f} | {costs['barrier']:.2f} "
-            f"| {costs['theorem2'] - rnea:.2f} |"
+            f"| {name} | {nv} | {rnea:.2f} | {costs['theorem2'] / rnea:.2f} | "
+            f"{costs['barrier'] / rnea:.2f} | {costs['theorem2'] - rnea:.2f} |"
         )
     text = "\n".join(out)
     print(text)
     if args.write_docs:
         scaling.plot(rows, DOCS / "figures" / "benchmark_scaling.png")
-        (DOCS / "benchmarks.generated.md").write_text(text + "\n")
-        print(f"wrote {DOCS / 'benchmarks.generated.md'}")
+        page = DOCS / "benchmarks.md"
+        before, rest = page.read_text().split(BEGIN, 1)
+        _, after = rest.split(END, 1)
+        page.write_text(f"{before}{BEGIN}\n{text}\n{END}{after}")
+        print(f"wrote the tables of {page}")
 
 
 if __name__ == "__main__":
