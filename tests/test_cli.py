@@ -382,18 +382,16 @@ def test_explicit_directory_taken_meanwhile_is_a_one_line_error(tmp_path, monkey
 def test_interrupt_during_simulation_exits_130_and_leaves_nothing(tmp_path, monkeypatch, capsys):
     monkeypatch.chdir(tmp_path)
     real = tsmc.cli.simulate
-    calls = []
 
-    def interrupted_on_second_law(*args, **kwargs):
-        calls.append(args[1])
-        if len(calls) == 2:
+    def interrupted_on_the_barrier_law(sc, law, **kwargs):
+        # (the laws may run in forked processes: decide by the law, not by a call count)
+        if law == "barrier":
             raise KeyboardInterrupt
-        return real(*args, **kwargs)
+        return real(sc, law, **kwargs)
 
-    monkeypatch.setattr(tsmc.cli, "simulate", interrupted_on_second_law)
+    monkeypatch.setattr(tsmc.cli, "simulate", interrupted_on_the_barrier_law)
     code, _, err = cli(["run", "--law", "smc", "barrier", "--duration", "0.05"], capsys)
     assert code == 130
-    assert calls == ["smc", "barrier"]
     assert "interrupted" in err and "nothing written" in err
     assert list(tmp_path.iterdir()) == []
 

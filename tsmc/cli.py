@@ -11,12 +11,15 @@ import argparse
 import contextlib
 import json
 import math
+import multiprocessing
 import os
 import shutil
+import signal
 import sys
 import tempfile
 import zipfile
 from collections.abc import Sequence
+from concurrent.futures import ProcessPoolExecutor, as_completed
 from pathlib import Path
 
 import numpy as np
@@ -338,6 +341,7 @@ def _simulate_all(sc, laws, duration, rate, quiet: bool) -> dict[str, Simulation
     if not quiet:
         from tqdm import tqdm
 
+        tqdm.monitor_interval = 0  # no monitor thread: the laws run in forked processes
         bar = tqdm(
             total=steps * len(laws),
             unit="step",
@@ -348,6 +352,17 @@ def _simulate_all(sc, laws, duration, rate, quiet: bool) -> dict[str, Simulation
         )
     results = {}
     try:
+        if _workers(len(laws)) > 1:
+            # One law per process: the laws are independent, and a run of every law is the
+            # main job (the progress bar then advances law by law).
+            if bar is not None:
+                bar.set_description(f"{sc.name}: {len(laws)} laws")
+            _JOB.update(scenario=sc, duration=duration, rate=rate)
+            for law, result in _in_parallel(_simulate_job, laws):
+                results[law] = result
+                if bar is not None:
+                    bar.update(steps)
+            return {law: results[law] for law in laws}
         for law in laws:
             if bar is not None:
                 bar.set_description(f"{sc.name}: {law}")
@@ -370,7 +385,57 @@ def _simulate_all(sc, laws, duration, rate, quiet: bool) -> dict[str, Simulation
     finally:
         if bar is not None:
             bar.close()
+        _JOB.clear()
     return results
+
+
+# The work of one child process, inherited through fork (scenarios hold closures, which do
+# not pickle): set just before the pool starts, cleared after.
+_JOB: dict = {}
+
+
+def _workers(tasks: int) -> int:
+    """How many processes to use for ``tasks`` independent jobs (1: run them here)."""
+    if tasks < 2 or "fork" not in multiprocessing.get_all_start_methods():
+        return 1
+    return max(1, min(tasks, os.cpu_count() or 1))
+
+
+def _in_parallel(job, items):
+    """Yield ``(item, job(item))`` as they complete, in child processes made by fork."""
+    context = multiprocessing.get_context("fork")
+    # A SIGINT that lands inside os.fork()'s hooks is swallowed by Python ("Exception
+    # ignored in ... _releaseLock"): hold it while the workers are forked, deliver it after.
+    held = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT})
+    try:
+        pool = ProcessPoolExecutor(
+            max_workers=_workers(len(items)), mp_context=context, initializer=_unblock_sigint
+        )
+        futures = {pool.submit(job, item): item for item in items}
+    finally:
+        signal.pthread_sigmask(signal.SIG_SETMASK, held)
+    with pool:
+        try:
+            for future in as_completed(futures):
+                yield futures[future], future.result()
+        except BaseException:
+            pool.shutdown(wait=True, cancel_futures=True)
+            raise
+
+
+def _unblock_sigint() -> None:
+    """In a worker: take Ctrl-C again (the fork inherited the parent's blocked mask)."""
+    signal.pthread_sigmask(signal.SIG_UNBLOCK, {signal.SIGINT})
+
+
+def _simulate_job(law: str) -> SimulationResult:
+    return simulate(_JOB["scenario"], law, duration=_JOB["duration"], control_rate=_JOB["rate"])
+
+
+def _figures_job(law: str) -> None:
+    from .plots import save_figures
+
+    save_figures(_JOB["results"][law], _JOB["figures"], law)
 
 
 def _write_outputs(directory: Path, sc, results: dict[str, SimulationResult], args) -> None:
@@ -393,8 +458,17 @@ def _write_outputs(directory: Path, sc, results: dict[str, SimulationResult], ar
         from .plots import plot_comparison, save_figures
 
         figures = directory / "figures"
-        for law, result in results.items():
-            save_figures(result, figures, law)
+        figures.mkdir()
+        if _workers(len(results)) > 1:
+            _JOB.update(results=results, figures=figures)
+            try:
+                for _ in _in_parallel(_figures_job, list(results)):
+                    pass
+            finally:
+                _JOB.clear()
+        else:
+            for law, result in results.items():
+                save_figures(result, figures, law)
         plot_comparison(results, window_start=0.5).savefig(figures / "comparison.png", dpi=110)
     if not args.no_snapshot:
         from .snapshot import write_snapshot

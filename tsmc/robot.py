@@ -185,6 +185,19 @@ class Robot:
         )
 
 
+def reference_urdf_dir() -> Path:
+    """The folder of the shipped reference URDFs.
+
+    Installed, they are the package data ``tsmc.urdf``; in a source checkout (``tsmc``
+    imported from the repository, e.g. ``python -m tsmc`` run at its root) they are the
+    repository's ``urdf/`` folder next to the package.
+    """
+    try:
+        return Path(str(resources.files("tsmc.urdf")))
+    except ModuleNotFoundError:
+        return Path(__file__).resolve().parent.parent / "urdf"
+
+
 def available_robots() -> dict[str, str]:
     """Every robot name :func:`load_robot` accepts, mapped to where it comes from.
 
@@ -260,7 +273,7 @@ def _load(source, package_dirs, mimic: bool) -> Robot:
     if not text:
         raise URDFError("<URDF string>", "the source is an empty string")
     if text in REFERENCE_ROBOTS:
-        path = Path(str(resources.files("tsmc.urdf").joinpath(f"{text}.urdf")))
+        path = reference_urdf_dir() / f"{text}.urdf"
         robot = _from_file(path, dirs, mimic)
         return _renamed(robot, text, f"tsmc:{text}")
     if text in _erd_loaders():
