@@ -277,3 +277,16 @@ def test_valid_urdf_loads_without_any_warning():
         warnings.simplefilter("error")
         load_robot(TWO_LINK)
         load_robot("mobayen2021_3dof")
+
+
+def test_reference_urdfs_are_found_from_a_source_checkout(monkeypatch):
+    """Regression: `python -m tsmc run` at the repository root after a non-editable install
+    imported tsmc from the checkout, which has no `tsmc.urdf` package: ModuleNotFoundError."""
+    import tsmc.robot as robot_module
+
+    def no_package_data(name):
+        raise ModuleNotFoundError(f"No module named {name!r}")
+
+    monkeypatch.setattr(robot_module.resources, "files", no_package_data)
+    assert robot_module.reference_urdf_dir() == ROOT / "urdf"
+    assert load_robot("mobayen2021_3dof").nv == 3
