@@ -280,8 +280,11 @@ def test_valid_urdf_loads_without_any_warning():
 
 
 def test_reference_urdfs_are_found_from_a_source_checkout(monkeypatch):
-    """Regression: `python -m tsmc run` at the repository root after a non-editable install
-    imported tsmc from the checkout, which has no `tsmc.urdf` package: ModuleNotFoundError."""
+    """Regression: the URDFs were looked up only as the installed `tsmc.urdf` package.
+
+    `python -m tsmc run` at the repository root after a non-editable install imports tsmc
+    from the checkout, which has no `tsmc.urdf`: ModuleNotFoundError.
+    """
     import tsmc.robot as robot_module
 
     def no_package_data(name):
