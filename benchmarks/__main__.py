@@ -11,6 +11,7 @@ import numpy as np
 import pinocchio as pin
 
 import tsmc
+import tsmc.kernel
 
 from . import latency, scaling, simulation
 
@@ -34,6 +35,15 @@ def machine() -> str:
     )
 
 
+def numba_version() -> str:
+    """``, numba X`` if numba is installed, else nothing."""
+    if not tsmc.kernel.available():
+        return ""
+    import numba
+
+    return f", numba {numba.__version__}"
+
+
 def main() -> None:
     """Run the benchmarks; print markdown tables (and write docs/benchmarks.md if asked)."""
     parser = argparse.ArgumentParser(description=__doc__)
@@ -44,16 +54,22 @@ def main() -> None:
     robots = ["panda", "mobayen2021_3dof"] if args.quick else latency.ROBOTS
     laws = ["theorem2", "barrier"] if args.quick else list(tsmc.LAWS)
 
-    out = [f"Machine: {machine()}.", ""]
-    fa = latency.fully_actuated(robots, laws, number, repeat)
-    out.append("### compute() / one pin.rnea, fully actuated (median [quartiles])")
-    out.append("")
-    out.append("| law | " + " | ".join(robots) + " |")
-    out.append("|---" * (len(robots) + 1) + "|")
-    for law in laws:
-        out.append(f"| `{law}` | " + " | ".join(fa[r][law].cell() for r in robots) + " |")
-    out.append("| rnea [µs] | " + " | ".join(f"{fa[r][laws[0]].b_us:.2f}" for r in robots) + " |")
-    out.append("")
+    backends = ["numba", "numpy"] if tsmc.kernel.available() else ["numpy"]
+    out = [f"Machine: {machine()}{numba_version()}.", ""]
+    for backend in backends:
+        fa = latency.fully_actuated(robots, laws, number, repeat, backend)
+        out.append(
+            f"### compute() / one pin.rnea, fully actuated, backend `{backend}` "
+            "(median [quartiles])"
+        )
+        out.append("")
+        out.append("| law | " + " | ".join(robots) + " |")
+        out.append("|---" * (len(robots) + 1) + "|")
+        for law in laws:
+            out.append(f"| `{law}` | " + " | ".join(fa[r][law].cell() for r in robots) + " |")
+        rnea = " | ".join(f"{fa[r][laws[0]].b_us:.2f}" for r in robots)
+        out.append(f"| rnea [µs] | {rnea} |")
+        out.append("")
     ua = latency.underactuated(laws, number, repeat)
     out.append("### compute() / one pin.rnea, underactuated pendulum (PFL)")
     out.append("")
@@ -63,7 +79,10 @@ def main() -> None:
         out.append(f"| `{law}` | {r.cell()} | {r.a_us:.1f} |")
     out.append("")
     sim = simulation.per_period(steps=300 if args.quick else 2000, repeat=3 if args.quick else 7)
-    out.append("### simulate() per control period / bare RK4 loop (theorem2, 1 substep)")
+    out.append(
+        "### simulate() per control period / bare RK4 loop (theorem2, 1 substep, backend "
+        f"`{backends[0]}` in both)"
+    )
     out.append("")
     out.append("| scenario | ratio | simulate [µs/period] | bare [µs/period] |")
     out.append("|---|---|---|---|")
@@ -71,17 +90,26 @@ def main() -> None:
         out.append(f"| {name} | {r.cell()} | {r.a_us:.1f} | {r.b_us:.1f} |")
     out.append("")
     sizes = (2, 8, 16) if args.quick else (2, 4, 6, 8, 12, 16, 20, 25, 30)
-    rows = scaling.grow(sizes, ("theorem2", "barrier"), 200 if args.quick else 2000)
+    laws2 = ("theorem2", "barrier")
+    rows = scaling.grow(sizes, laws2, 200 if args.quick else 2000, backends)
+    columns = [(law, b) for law in laws2 for b in backends]
     out.append("### Growth with the number of joints (best of 5 per robot, side by side)")
     out.append("")
     out.append(
-        "| robot | nv | rnea [µs] | theorem2 / rnea | barrier / rnea | theorem2 − rnea [µs] |"
+        "| robot | nv | rnea [µs] | "
+        + " | ".join(f"{law} {b} / rnea" for law, b in columns)
+        + " | "
+        + " | ".join(f"theorem2 {b} − rnea [µs]" for b in backends)
+        + " |"
     )
-    out.append("|---|---|---|---|---|---|")
+    out.append("|---" * (3 + len(columns) + len(backends)) + "|")
     for name, nv, rnea, costs in rows:
         out.append(
-            f"| {name} | {nv} | {rnea:.2f} | {costs['theorem2'] / rnea:.2f} | "
-            f"{costs['barrier'] / rnea:.2f} | {costs['theorem2'] - rnea:.2f} |"
+            f"| {name} | {nv} | {rnea:.2f} | "
+            + " | ".join(f"{costs[c] / rnea:.2f}" for c in columns)
+            + " | "
+            + " | ".join(f"{costs['theorem2', b] - rnea:.2f}" for b in backends)
+            + " |"
         )
     text = "\n".join(out)
     print(text)

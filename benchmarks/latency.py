@@ -21,8 +21,13 @@ def state(robot: tsmc.Robot, seed: int = 0):
     return q, dq, qd, dqd, ddqd
 
 
-def fully_actuated(robots=ROBOTS, laws=tsmc.LAWS, number=2000, repeat=15) -> dict:
-    """``{robot: {law: Ratio}}``: compute() over rnea, all inputs given (q, dq, qd, dqd, ddqd)."""
+def fully_actuated(
+    robots=ROBOTS, laws=tsmc.LAWS, number=2000, repeat=15, backend: str = "numpy"
+) -> dict:
+    """``{robot: {law: Ratio}}``: compute() over rnea, all inputs given (q, dq, qd, dqd, ddqd).
+
+    ``backend`` is the controller's (``"numpy"``, the reference path, or ``"numba"``).
+    """
     table = {}
     for name in robots:
         robot = tsmc.load_robot(name)
@@ -31,7 +36,7 @@ def fully_actuated(robots=ROBOTS, laws=tsmc.LAWS, number=2000, repeat=15) -> dic
         a = np.zeros(robot.nv)
         table[name] = {}
         for law in laws:
-            controller = tsmc.TSMCController(robot, law)
+            controller = tsmc.TSMCController(robot, law, backend=backend)
             table[name][law] = ratio(
                 lambda c=controller, x=(q, dq, qd, dqd, ddqd): c.compute(*x),
                 lambda m=model, d=data, x=(q, dq, a): pin.rnea(m, d, *x),

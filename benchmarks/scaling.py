@@ -31,8 +31,13 @@ def chain_urdf(n: int) -> str:
     return f'<robot name="chain{n}">{"".join(links)}{"".join(joints)}</robot>'
 
 
-def grow(sizes=(2, 4, 6, 8, 12, 16, 20, 25, 30), laws=("theorem2", "barrier"), number=2000):
-    """Rows ``(name, n, rnea µs, {law: compute µs})`` for chains and the arms."""
+def grow(
+    sizes=(2, 4, 6, 8, 12, 16, 20, 25, 30),
+    laws=("theorem2", "barrier"),
+    number=2000,
+    backends=("numpy",),
+):
+    """Rows ``(name, n, rnea µs, {(law, backend): compute µs})`` for chains and the arms."""
     rows = []
     robots = [(f"chain{n}", tsmc.load_robot(chain_urdf(n))) for n in sizes]
     robots += [(name, tsmc.load_robot(name)) for name in ROBOTS]
@@ -44,9 +49,10 @@ def grow(sizes=(2, 4, 6, 8, 12, 16, 20, 25, 30), laws=("theorem2", "barrier"), n
         rnea = min(per_call(bare, number) for _ in range(5))
         costs = {}
         for law in laws:
-            c = tsmc.TSMCController(robot, law)
-            step = lambda c=c, x=(q, dq, qd, dqd, ddqd): c.compute(*x)  # noqa: E731
-            costs[law] = min(per_call(step, number) for _ in range(5))
+            for backend in backends:
+                c = tsmc.TSMCController(robot, law, backend=backend)
+                step = lambda c=c, x=(q, dq, qd, dqd, ddqd): c.compute(*x)  # noqa: E731
+                costs[law, backend] = min(per_call(step, number) for _ in range(5))
         rows.append((name, robot.nv, rnea * 1e6, {k: v * 1e6 for k, v in costs.items()}))
     return rows
 
@@ -60,8 +66,13 @@ def plot(rows, path) -> None:
     ax = fig.subplots()
     n = [r[1] for r in chains]
     ax.plot(n, [r[2] for r in chains], "k-o", label="pin.rnea")
-    for law in chains[0][3]:
-        ax.plot(n, [r[3][law] for r in chains], "-o", label=f"compute(), {law}")
+    for law, backend in chains[0][3]:
+        ax.plot(
+            n,
+            [r[3][law, backend] for r in chains],
+            "-o" if backend == "numba" else "--s",
+            label=f"compute(), {law}, {backend}",
+        )
     ax.set_xlabel("number of joints n")
     ax.set_ylabel("cost per call [µs]")
     ax.set_ylim(bottom=0)

@@ -11,6 +11,7 @@ import pinocchio as pin
 import pytest
 
 import tsmc
+import tsmc.kernel
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 from benchmarks import latency, scaling, timing
@@ -33,11 +34,15 @@ def calls(monkeypatch):
     return counts
 
 
+BACKENDS = ["numpy", "numba"] if tsmc.kernel.available() else ["numpy"]
+
+
+@pytest.mark.parametrize("backend", BACKENDS)
 @pytest.mark.parametrize("law", tsmc.LAWS)
 @pytest.mark.parametrize("robot", ["panda", "mobayen2021_3dof", "ur5"])
-def test_fully_actuated_step_is_one_rnea_and_nothing_else(robot, law, calls):
+def test_fully_actuated_step_is_one_rnea_and_nothing_else(robot, law, backend, calls):
     r = tsmc.load_robot(robot)
-    controller = tsmc.TSMCController(r, law)
+    controller = tsmc.TSMCController(r, law, backend=backend)
     q, dq, qd, dqd, ddqd = latency.state(r)
     for name in calls:
         calls[name] = 0
@@ -52,9 +57,10 @@ def test_fully_actuated_step_is_one_rnea_and_nothing_else(robot, law, calls):
     }
 
 
-def test_continuous_joints_add_one_difference_and_no_other_call(calls):
+@pytest.mark.parametrize("backend", BACKENDS)
+def test_continuous_joints_add_one_difference_and_no_other_call(backend, calls):
     r = tsmc.load_robot("kinova")
-    controller = tsmc.TSMCController(r, "theorem2")
+    controller = tsmc.TSMCController(r, "theorem2", backend=backend)
     q, dq, qd, dqd, ddqd = latency.state(r)
     for name in calls:
         calls[name] = 0

@@ -71,6 +71,7 @@ class _KnownDynamics:
         self.friction = self.viscous or self.dry
         self._zero = np.zeros(model.nv)
         self._sign = np.zeros(model.nv)
+        self._friction = np.zeros(model.nv)
 
     def add_friction(self, dq: np.ndarray, tau: np.ndarray, direction: np.ndarray) -> None:
         """Add the known friction to ``tau``: viscous on ``dq``, Coulomb on sgn(direction).
@@ -78,10 +79,18 @@ class _KnownDynamics:
         ``direction`` is the measured ``dq`` (the model-based form of the paper) or the
         reference velocity (see ``TSMCController(coulomb_from=...)``); sgn(0) = 0.
         """
-        if self.viscous:
-            np.multiply(self.damping, dq, out=self._sign)
-            tau += self._sign
-        if self.dry:
+        # The friction torque first, then one addition: the order of tsmc.kernel's loop, so
+        # that the two backends round alike.
+        if self.viscous and self.dry:
+            np.multiply(self.damping, dq, out=self._friction)
+            np.sign(direction, out=self._sign)
+            self._sign *= self.coulomb
+            self._friction += self._sign
+            tau += self._friction
+        elif self.viscous:
+            np.multiply(self.damping, dq, out=self._friction)
+            tau += self._friction
+        elif self.dry:
             np.sign(direction, out=self._sign)
             self._sign *= self.coulomb
             tau += self._sign
@@ -110,9 +119,13 @@ class FullyActuated(_KnownDynamics):
 
         ``direction`` is the velocity whose sign the Coulomb compensation uses.
         """
-        tau = pin.rnea(self.model, self.data, q, dq if self.coriolis else self._zero, v)
+        tau = self.rnea(q, dq, v)
         self.add_friction(dq, tau, direction)
         return tau
+
+    def rnea(self, q, dq, v) -> np.ndarray:
+        r"""The torques :math:`M(q) v + n_k(q, \dot q)` without friction (one ``pin.rnea``)."""
+        return pin.rnea(self.model, self.data, q, dq if self.coriolis else self._zero, v)
 
     def commit(self) -> None:
         """Nothing to record (kept for symmetry with the underactuated map)."""

@@ -62,21 +62,26 @@ class PSDBarrier:
         self._den = np.zeros(size)
         self._outside = np.zeros(size, dtype=bool)
 
-    def latch(self, s: np.ndarray, t: float) -> None:
+    def latch(self, s: np.ndarray, t: float) -> np.ndarray | None:
         r"""Switch every coordinate with :math:`|s_i| \le \varepsilon_i` for the first time.
 
         Call once per sample, after this sample's command: the switching sample itself is
         still phase 1 (eq. 31: :math:`\hat D_a` for :math:`t \le \bar t`).
+
+        Returns:
+            The mask of the coordinates that switched at this sample, or None.
         """
         if self.all_switched:
-            return
+            return None
         np.abs(s, out=self._abs)
         new = (self._abs <= self.eps) & ~self.switched
-        if new.any():
-            self.switched |= new
-            self.switch_time[new] = t
-            self.any_switched = True
-            self.all_switched = bool(self.switched.all())
+        if not new.any():
+            return None
+        self.switched |= new
+        self.switch_time[new] = t
+        self.any_switched = True
+        self.all_switched = bool(self.switched.all())
+        return new
 
     def gain(self, s: np.ndarray, out: np.ndarray) -> np.ndarray:
         """Write the guarded PSD gain into ``out`` and return it (no state change)."""

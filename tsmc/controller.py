@@ -25,6 +25,7 @@ import pinocchio as pin
 
 from .actuation import FullyActuated, PartialFeedbackLinearization, known_terms
 from .exceptions import ActuationError, InvalidInputError, NumericalError, UnknownJointError
+from .kernel import CompiledStep, resolve_backend
 from .laws import REGISTRY, make_gains
 from .robot import Robot, load_robot
 
@@ -59,9 +60,9 @@ class ControllerState:
         e: the tracking error :math:`q \ominus q_d` of the last step, per output [rad].
         v: the commanded output acceleration of the last step [rad/s²].
         dhat: per output, :math:`\hat D` after this step's update (the estimate the next
-            command starts from) or, where the barrier law has switched, the barrier gain
-            :math:`\hat D_{psd}` this step's command used; None for laws without adaptation
-            [rad/s²].
+            command starts from) or, where this step's command used the barrier gain
+            (switched before this step), that :math:`\hat D_{psd}`; None for laws without
+            adaptation [rad/s²].
         switched: per output, whether the barrier law has switched to the PSD barrier
             (eq. 31), or None.
         switch_time: :math:`\bar t` per output (NaN until the switch) [s], or None.
@@ -117,6 +118,11 @@ class TSMCController:
             at a finite rate, sgn(q̇) flips back and forth whenever a joint crosses zero
             velocity and can hold it there (stick-slip chattering); the reference's sign does
             not. The two agree at zero tracking error.
+        backend: ``"numba"``: the compiled step of :mod:`tsmc.kernel` (one call for the law's
+            element-wise work; needs ``pin-tsmc[fast]``; fully actuated robots);
+            ``"numpy"``: the reference path; ``"auto"`` (default): numba where it is
+            installed and the robot fully actuated, else numpy. Both compute the same
+            torques (to rounding) and keep the same state.
         **gains: the law's gains, named after the paper's symbols (``lam``, ``mu``, ``eta``,
             ``m``, ``n``, ``b``, ``psi``, ``eps``, ``dhat0``, ``delta``; baselines ``kp``, ``kd``,
             ``K``, ``phi``, ``k1``, ``k2``); scalars or one value per output. Unset gains take
@@ -127,7 +133,7 @@ class TSMCController:
         InvalidGainError: a gain is unknown to the law, out of range, or of the wrong length.
         UnknownJointError: a name in ``actuated`` or ``outputs`` is not a joint of the robot.
         ActuationError: ``actuated`` and ``outputs`` do not have the same number of DoFs.
-        InvalidInputError: ``known`` or ``dt`` is invalid.
+        InvalidInputError: ``known``, ``dt``, ``coulomb_from`` or ``backend`` is invalid.
     """
 
     def __init__(
@@ -143,6 +149,7 @@ class TSMCController:
         printed_lambda: bool = False,
         singular_tol: float | None = None,
         coulomb_from: str = "measured",
+        backend: str = "auto",
         **gains: Any,
     ) -> None:
         self.robot = robot if isinstance(robot, Robot) else load_robot(robot)
@@ -204,6 +211,11 @@ class TSMCController:
         self._saturated = np.zeros(self.n_inputs, dtype=bool)
         self._t = 0.0
         self._steps = 0
+        self.backend = resolve_backend(backend, self._fully_actuated)
+        self._compiled = None
+        if self.backend == "numba":
+            self._compiled = CompiledStep(self._law, self.actuation, self._coulomb_measured)
+            self._v, self._e = self._compiled.v, self._compiled.e  # written by the kernel
 
     # --- the hot path -----------------------------------------------------------------------
 
@@ -254,6 +266,9 @@ class TSMCController:
             ddqd = _vector("ddqd", ddqd, self._nv)
         dt = self.dt if dt is None else _check_dt(dt)
 
+        compiled = self._compiled
+        if compiled is not None:
+            return self._compiled_step(compiled, q, dq, qd, dqd, ddqd, dt)
         e, de, law = self._e, self._de, self._law
         if self._euclidean:
             np.subtract(q, qd, out=e)
@@ -282,6 +297,23 @@ class TSMCController:
         law.commit(dt, self._t)
         if self._commit_actuation:
             self.actuation.commit()
+        self._t += dt
+        self._steps += 1
+        return u
+
+    def _compiled_step(self, compiled: CompiledStep, q, dq, qd, dqd, ddqd, dt) -> np.ndarray:
+        """The rest of :meth:`compute` on the compiled path: the same step, fewer calls."""
+        if self._euclidean:
+            u = compiled.step(q, dq, q, qd, dqd, ddqd, dt, self._t)
+        else:
+            e = self._e
+            e[:] = pin.difference(self.robot.model, qd, q)
+            u = compiled.step(q, dq, e, self._zeros, dqd, ddqd, dt, self._t)
+        if u is None:
+            _raise_non_finite(q=q, dq=dq, qd=qd, dqd=dqd, ddqd=ddqd)
+        if self.saturate:
+            np.greater(np.abs(u), self.effort_limit, out=self._saturated)
+            np.clip(u, -self.effort_limit, self.effort_limit, out=u)
         self._t += dt
         self._steps += 1
         return u

@@ -496,10 +496,25 @@ class SlidingModeLaw:
         if self.reaching is not None and not self._power_rate:
             self.reaching.commit(self.s, dt)
         if barrier is not None:
-            if barrier.any_switched:
+            self.commit_barrier(t, guard=True, latch=True)
+
+    def commit_barrier(self, t: float, guard: bool, latch: bool) -> None:
+        r"""The barrier's part of :meth:`commit`: guard events, the gain in use, the latch.
+
+        ``guard`` and ``latch`` say whether a guard event or a switch is possible at this
+        sample (the compiled step knows; :meth:`commit` tests both). A coordinate that
+        switches at this sample was still in phase 1 for its command, so the gain reported
+        for it (:attr:`dhat`) is its :math:`\hat D_a`; the barrier gain from the next sample.
+        """
+        barrier = self.barrier
+        if barrier.any_switched:
+            if guard:
                 barrier.count_guard(self.s)
-                np.copyto(self._psd_used, self._psd)
-            barrier.latch(self.s, t)
+            np.copyto(self._psd_used, self._psd)
+        if latch:
+            new = barrier.latch(self.s, t)
+            if new is not None:
+                np.copyto(self._psd_used, self.adaptation.value, where=new)
 
     def __call__(self, e, de, dq, ddqd, dt: float, t: float, out: np.ndarray) -> np.ndarray:
         """One whole step: :meth:`command`, then :meth:`commit`."""

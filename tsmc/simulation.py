@@ -423,9 +423,12 @@ class _Plant:
             if self.sticky:
                 # Any stage on the other side of zero: RK4 can straddle q̇ = 0 and come back
                 # with the same sign, so checking the end point alone misses the stop.
-                crossed = (
-                    (dq_new * dq <= 0.0) | (v2 * dq <= 0.0) | (v3 * dq <= 0.0) | (v4 * dq <= 0.0)
-                ) & self.sticky_mask
+                # fmin ignores a NaN stage, as the test of each stage on its own would.
+                product = dq_new * dq
+                np.fmin(product, v2 * dq, out=product)
+                np.fmin(product, v3 * dq, out=product)
+                np.fmin(product, v4 * dq, out=product)
+                crossed = (product <= 0.0) & self.sticky_mask
                 if crossed.any():
                     dq_new = self._stick(ti + h, q, dq_new, tau_act, crossed)
             dq = dq_new
@@ -585,6 +588,8 @@ def simulate(
     rec = _Recorder(n_steps, model.nq, model.nv, n_out, n_in, controller)
     status, message = "ok", f"ran {duration:g} s at {rate:g} Hz"
     tau_full = np.zeros(model.nv)
+    unit_gain = bool(np.all(kappa == 1.0))  # u = torque / κ and κ u are then the torque itself
+    every_joint = n_in == model.nv and bool(np.all(controller.actuated == np.arange(model.nv)))
     for k in range(n_steps):
         t = k * dt
         qd, dqd, ddqd = reference(t)
@@ -599,12 +604,18 @@ def simulate(
             status, message = "diverged", f"controller refused the state at t = {t:.4g} s: {exc}"
             rec.n = k
             break
-        u = torque / kappa
-        applied = kappa * u
+        if unit_gain:
+            u = applied = torque
+        else:
+            u = torque / kappa
+            applied = kappa * u
         if plant.limit is not None:
             applied = np.clip(applied, -plant.limit, plant.limit)
-        tau_full[:] = 0.0
-        tau_full[controller.actuated] = applied
+        if every_joint:
+            tau_full = applied
+        else:
+            tau_full[:] = 0.0
+            tau_full[controller.actuated] = applied
         rec.record(k, t, q, dq, qd, dqd, ddqd, u, tau_full, controller)
         q, dq = plant.rk4(t, q, dq, tau_full, dt, substeps)
         bad = _divergence(q, dq, scenario.max_speed)
@@ -728,7 +739,8 @@ class _Recorder:
 
 def _divergence(q: np.ndarray, dq: np.ndarray, max_speed: float) -> int | None:
     """Index of the first offending DoF (velocity index, or nv + q index), or None."""
-    if np.all(np.isfinite(dq)) and np.all(np.isfinite(q)) and np.max(np.abs(dq)) <= max_speed:
+    # A NaN fails the comparison, an inf exceeds the bound: one test on dq, one on q.
+    if np.abs(dq).max() <= max_speed and np.isfinite(q).all():
         return None
     bad = np.flatnonzero(~np.isfinite(dq) | (np.abs(dq) > max_speed))
     if bad.size:

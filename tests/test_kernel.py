@@ -1,0 +1,220 @@
+"""The compiled step (backend="numba") against the numpy reference path, and its selection.
+
+The rest of the suite checks the default backend against independent derivations; here the
+two backends are fed the same inputs, step by step, and must give the same torques (to
+rounding: numpy's vectorised ``power`` and libm's ``pow`` may differ in the last bit) and the
+same state: D̂, the barrier latch and switch times, guard events, the super-twisting integral.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+import tsmc
+from tsmc import InvalidInputError, TSMCController
+from tsmc import kernel as kernel_module
+
+pytestmark = pytest.mark.skipif(not kernel_module.available(), reason="numba not installed")
+
+RTOL, ATOL = 1e-12, 1e-9  # torques of up to ~1e4 N m
+
+
+def pair(robot, law, **options):
+    """The same controller on each backend."""
+    return tuple(TSMCController(robot, law, backend=b, **options) for b in ("numpy", "numba"))
+
+
+def assert_same_state(a: TSMCController, b: TSMCController) -> None:
+    sa, sb = a.state, b.state
+    assert sa.steps == sb.steps and sa.t == sb.t
+    for name in ("s", "e", "v", "dhat", "z", "switch_time"):
+        x, y = getattr(sa, name), getattr(sb, name)
+        assert (x is None) == (y is None), name
+        if x is not None:
+            np.testing.assert_allclose(y, x, rtol=1e-12, atol=1e-12, err_msg=name)
+    for name in ("switched", "guard_events", "saturated"):
+        x, y = getattr(sa, name), getattr(sb, name)
+        assert (x is None) == (y is None), name
+        if x is not None:
+            np.testing.assert_array_equal(y, x, err_msg=name)
+
+
+def replay(a: TSMCController, b: TSMCController, rows, dt: float) -> int:
+    """Feed both controllers the same (q, dq, qd, dqd, ddqd) rows; compare every output.
+
+    Returns the number of steps at which an output was saturated.
+    """
+    saturated = 0
+    for q, dq, qd, dqd, ddqd in rows:
+        ua = a.compute(q, dq, qd, dqd, ddqd, dt=dt)
+        ub = b.compute(q, dq, qd, dqd, ddqd, dt=dt)
+        np.testing.assert_allclose(ub, ua, rtol=RTOL, atol=ATOL)
+        np.testing.assert_array_equal(b.state.saturated, a.state.saturated)
+        saturated += bool(a.state.saturated.any())
+    assert_same_state(a, b)
+    return saturated
+
+
+def rows_of(result: tsmc.SimulationResult):
+    return zip(result.q, result.dq, result.qd, result.dqd, result.ddqd, strict=True)
+
+
+@pytest.fixture(scope="module")
+def paper_runs():
+    """Two seconds of every law on the paper's Example 1 (friction, gravity unknown)."""
+    sc = tsmc.scenario("paper-3dof")
+    runs = {}
+    for law in tsmc.LAWS:
+        numpy_controller = TSMCController(
+            sc.robot, law, known=sc.known, backend="numpy", **sc.gains_for(law)
+        )
+        runs[law] = tsmc.simulate(sc, law, duration=2.0, controller=numpy_controller)
+    return sc, runs
+
+
+@pytest.mark.parametrize("law", tsmc.LAWS)
+def test_backends_agree_step_by_step_along_a_closed_loop_run_of_example1(law, paper_runs):
+    sc, runs = paper_runs
+    a, b = pair(sc.robot, law, known=sc.known, **sc.gains_for(law))
+    replay(a, b, rows_of(runs[law]), dt=1.0 / sc.control_rate)
+    if law.startswith("barrier"):
+        assert a.state.switched.all()  # the run exercised both phases
+
+
+@pytest.mark.parametrize("law", ["theorem2", "barrier", "barrier_tsmc", "super_twisting"])
+def test_backends_agree_through_latch_guard_events_and_saturation(law):
+    # Errors shrink geometrically (every joint latches at its own sample), then jump out of
+    # the barrier every 40 samples (guard events); large reference accelerations hit the
+    # 2000 N m effort limits. On the 3-DOF arm, with friction.
+    robot = tsmc.load_robot("mobayen2021_3dof")
+    gains = {"eps": 0.05} if law.startswith("barrier") else {}
+    a, b = pair(robot, law, saturate=True, coulomb_from="reference", **gains)
+    rng = np.random.default_rng(3)
+    rows = []
+    for k in range(400):
+        scale = 0.5 * 0.97**k * (1 + 40 * (k % 40 == 39)) * np.array([1.0, 3.0, 9.0])
+        q = rng.uniform(-1, 1, 3)
+        qd = q - scale * rng.uniform(-1, 1, 3)
+        dq = rng.uniform(-2, 2, 3)
+        ddqd = rng.uniform(-5, 5, 3) * (1 + 200 * (k % 25 == 0))
+        rows.append((q, dq, qd, dq - scale * rng.uniform(-1, 1, 3), ddqd))
+    saturated = replay(a, b, rows, dt=1e-3)
+    if law.startswith("barrier"):
+        assert a.state.switched.all() and a.state.guard_events.sum() > 0
+    assert saturated > 0
+
+
+@pytest.mark.parametrize("robot", ["kinova", "panda", "ur5"])
+@pytest.mark.parametrize("law", tsmc.LAWS)
+def test_backends_agree_on_example_robot_data_arms_including_continuous_joints(robot, law):
+    r = tsmc.load_robot(robot)
+    a, b = pair(r, law)
+    rng = np.random.default_rng(0)
+    rows = [
+        (
+            r.random_configuration(rng),
+            rng.uniform(-1, 1, r.nv),
+            r.random_configuration(rng),
+            rng.uniform(-1, 1, r.nv),
+            rng.uniform(-1, 1, r.nv),
+        )
+        for _ in range(50)
+    ]
+    replay(a, b, rows, dt=1e-3)
+
+
+@pytest.mark.parametrize(
+    "options",
+    [
+        {"printed_lambda": True},
+        {"known": {"coriolis"}},
+        {"known": {"gravity", "friction"}},
+        {"coulomb_from": "reference"},
+    ],
+    ids=["printed_lambda", "coriolis-only", "no-coriolis", "coulomb-from-reference"],
+)
+@pytest.mark.parametrize("law", ["theorem2", "theorem2_printed", "barrier", "smc"])
+def test_backends_agree_under_every_controller_option(law, options):
+    robot = tsmc.load_robot("mobayen2021_3dof")
+    a, b = pair(robot, law, **options)
+    rng = np.random.default_rng(7)
+    rows = [tuple(rng.uniform(-1, 1, 3) for _ in range(5)) for _ in range(100)]
+    replay(a, b, rows, dt=2e-3)
+
+
+@settings(max_examples=60, deadline=None)
+@given(
+    law=st.sampled_from(tsmc.LAWS),
+    lam=st.floats(0.1, 50),
+    scale=st.floats(1e-6, 10),
+    seed=st.integers(0, 2**32 - 1),
+)
+def test_backends_agree_for_random_gains_and_states(law, lam, scale, seed):
+    robot = tsmc.load_robot("mobayen2021_3dof")
+    gains = {} if law == "computed_torque" else {"lam": lam}
+    a, b = pair(robot, law, **gains)
+    rng = np.random.default_rng(seed)
+    rows = [tuple(scale * rng.standard_normal(3) for _ in range(5)) for _ in range(5)]
+    replay(a, b, rows, dt=1e-3)
+
+
+def test_readonly_and_strided_inputs_give_the_numpy_torque():
+    a, b = pair("panda", "theorem2")
+    rng = np.random.default_rng(1)
+    x = rng.uniform(-1, 1, (5, 18))
+    strided = [row[::2] for row in x]  # views with a stride of two
+    readonly = [row.copy() for row in strided]
+    for row in readonly:
+        row.flags.writeable = False
+    np.testing.assert_allclose(b.compute(*strided), a.compute(*strided), rtol=RTOL, atol=ATOL)
+    np.testing.assert_allclose(b.compute(*readonly), a.compute(*readonly), rtol=RTOL, atol=ATOL)
+    assert_same_state(a, b)
+
+
+@pytest.mark.parametrize("argument", ["q", "dq", "qd", "dqd", "ddqd"])
+@pytest.mark.parametrize("bad", [np.nan, np.inf])
+def test_compiled_step_names_the_non_finite_argument_and_advances_nothing(argument, bad):
+    controller = TSMCController("mobayen2021_3dof", "barrier", backend="numba")
+    inputs = dict.fromkeys(["q", "dq", "qd", "dqd", "ddqd"], np.full(3, 0.1))
+    controller.compute(**inputs)
+    before = controller.state
+    inputs[argument] = np.array([0.1, bad, 0.1])
+    with pytest.raises(InvalidInputError, match=rf"^{argument}: contains NaN or inf at index 1"):
+        controller.compute(**inputs)
+    after = controller.state
+    assert after.steps == before.steps
+    np.testing.assert_array_equal(after.dhat, before.dhat)
+
+
+def test_auto_backend_is_numba_when_installed_and_fully_actuated():
+    assert TSMCController("panda", "theorem2").backend == "numba"
+    pendulum = TSMCController(
+        "mobayen2021_pendulum", "theorem2", actuated=["arm_joint"], outputs=["pendulum_joint"]
+    )
+    assert pendulum.backend == "numpy"
+
+
+def test_unknown_backend_is_refused_with_the_choices():
+    with pytest.raises(InvalidInputError, match=r"^backend: expected one of \['auto', 'numpy'"):
+        TSMCController("panda", backend="cuda")
+
+
+def test_numba_backend_on_an_underactuated_robot_is_refused():
+    with pytest.raises(InvalidInputError, match=r"^backend: the compiled step covers fully"):
+        TSMCController(
+            "mobayen2021_pendulum",
+            "theorem2",
+            actuated=["arm_joint"],
+            outputs=["pendulum_joint"],
+            backend="numba",
+        )
+
+
+def test_without_numba_auto_falls_back_to_numpy_and_numba_says_how_to_install(monkeypatch):
+    monkeypatch.setattr(kernel_module, "available", lambda: False)
+    assert TSMCController("panda", "theorem2").backend == "numpy"
+    with pytest.raises(InvalidInputError, match=r"pip install 'pin-tsmc\[fast\]'"):
+        TSMCController("panda", "theorem2", backend="numba")
