@@ -218,3 +218,32 @@ def test_without_numba_auto_falls_back_to_numpy_and_numba_says_how_to_install(mo
     assert TSMCController("panda", "theorem2").backend == "numpy"
     with pytest.raises(InvalidInputError, match=r"pip install 'pin-tsmc\[fast\]'"):
         TSMCController("panda", "theorem2", backend="numba")
+
+
+def test_a_numba_that_cannot_compile_falls_back_to_numpy_with_a_warning(monkeypatch):
+    def broken():
+        raise RuntimeError("LLVM says no")
+
+    monkeypatch.setattr(kernel_module, "_compiled", None)
+    monkeypatch.setattr(kernel_module, "_failure", None)
+    monkeypatch.setattr(kernel_module, "_compile", broken)
+    with pytest.warns(tsmc.TsmcWarning, match="using numpy instead: LLVM says no"):
+        assert TSMCController("panda", "theorem2").backend == "numpy"
+    with pytest.raises(InvalidInputError, match=r"^backend: numba cannot compile.*LLVM says no"):
+        TSMCController("panda", "theorem2", backend="numba")
+
+
+@pytest.mark.parametrize("law", ["barrier", "super_twisting", "theorem2"])
+def test_reset_on_the_compiled_path_gives_the_steps_of_a_new_controller(law):
+    rng = np.random.default_rng(5)
+    rows = [tuple(0.01 * rng.standard_normal(3) for _ in range(5)) for _ in range(30)]
+    used = TSMCController("mobayen2021_3dof", law, backend="numba")
+    for row in rows:
+        used.compute(*row)
+    used.reset()
+    fresh = TSMCController("mobayen2021_3dof", law, backend="numba")
+    for row in rows:
+        np.testing.assert_array_equal(used.compute(*row), fresh.compute(*row))
+    assert_same_state(used, fresh)
+    if law == "barrier":
+        assert fresh.state.switched.any()  # the rows reached the barrier phase

@@ -267,8 +267,26 @@ class TSMCController:
         dt = self.dt if dt is None else _check_dt(dt)
 
         compiled = self._compiled
-        if compiled is not None:
-            return self._compiled_step(compiled, q, dq, qd, dqd, ddqd, dt)
+        if compiled is None:
+            u = self._numpy_step(q, dq, qd, dqd, ddqd, dt)
+        else:
+            if self._euclidean:
+                u = compiled.step(q, dq, q, qd, dqd, ddqd, dt, self._t)
+            else:
+                e = self._e
+                e[:] = pin.difference(self.robot.model, qd, q)
+                u = compiled.step(q, dq, e, self._zeros, dqd, ddqd, dt, self._t)
+            if u is None:  # a NaN or inf in s, v or u; nothing was committed
+                _raise_non_finite(q=q, dq=dq, qd=qd, dqd=dqd, ddqd=ddqd)
+        if self.saturate:
+            np.greater(np.abs(u), self.effort_limit, out=self._saturated)
+            np.clip(u, -self.effort_limit, self.effort_limit, out=u)
+        self._t += dt
+        self._steps += 1
+        return u
+
+    def _numpy_step(self, q, dq, qd, dqd, ddqd, dt: float) -> np.ndarray:
+        """The step on the numpy path: error, law, actuation, check, commit; returns u."""
         e, de, law = self._e, self._de, self._law
         if self._euclidean:
             np.subtract(q, qd, out=e)
@@ -291,31 +309,9 @@ class TSMCController:
             np.isfinite(u).all() and np.isfinite(s).all()  # only huge, not inf (dot overflow)
         ):
             _raise_non_finite(q=q, dq=dq, qd=qd, dqd=dqd, ddqd=ddqd)
-        if self.saturate:
-            np.greater(np.abs(u), self.effort_limit, out=self._saturated)
-            np.clip(u, -self.effort_limit, self.effort_limit, out=u)
         law.commit(dt, self._t)
         if self._commit_actuation:
             self.actuation.commit()
-        self._t += dt
-        self._steps += 1
-        return u
-
-    def _compiled_step(self, compiled: CompiledStep, q, dq, qd, dqd, ddqd, dt) -> np.ndarray:
-        """The rest of :meth:`compute` on the compiled path: the same step, fewer calls."""
-        if self._euclidean:
-            u = compiled.step(q, dq, q, qd, dqd, ddqd, dt, self._t)
-        else:
-            e = self._e
-            e[:] = pin.difference(self.robot.model, qd, q)
-            u = compiled.step(q, dq, e, self._zeros, dqd, ddqd, dt, self._t)
-        if u is None:
-            _raise_non_finite(q=q, dq=dq, qd=qd, dqd=dqd, ddqd=ddqd)
-        if self.saturate:
-            np.greater(np.abs(u), self.effort_limit, out=self._saturated)
-            np.clip(u, -self.effort_limit, self.effort_limit, out=u)
-        self._t += dt
-        self._steps += 1
         return u
 
     # --- state ------------------------------------------------------------------------------

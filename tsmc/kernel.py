@@ -31,8 +31,9 @@ import importlib.util
 import math
 
 import numpy as np
+import pinocchio as pin
 
-from .exceptions import InvalidInputError
+from .exceptions import InvalidInputError, TsmcWarning, warn
 from .laws import ComputedTorqueLaw, SlidingModeLaw
 from .reaching import PowerRate, Saturation, Sign, SuperTwisting
 
@@ -42,18 +43,20 @@ BACKENDS = ("auto", "numpy", "numba")
 """``TSMCController(backend=...)``: ``"numba"`` (the compiled step), ``"numpy"`` (the
 reference path), or ``"auto"``: numba if it is installed and the robot fully actuated."""
 
-# The reaching term ρ(s) (or the whole law, for computed torque): the argument ``kind``.
+# The argument ``mode``: the reaching term ρ(s) (or the whole law, for computed torque) in its
+# low three bits, then one bit per option.
 NONE, POWER, SIGN, SATURATION, SUPER_TWISTING, COMPUTED_TORQUE = range(6)
-# The argument ``flags``.
+KIND = 7
 ADAPTIVE, BARRIER, SIGN_ROBUST, KEEP_REACHING, PRINTED_LAMBDA, VISCOUS, DRY, COULOMB_MEASURED = (
-    1 << i for i in range(8)
+    1 << i for i in range(3, 11)
 )
 # The returned status.
 NON_FINITE, LATCH, GUARD = 1, 2, 4
-# Rows of the parameter matrix P.
+# Rows of the parameter matrix P (read only).
 LAM, K, R, P_EXP, PSI, EPS, KNEE, FLOOR, DAMPING, COULOMB = range(10)
-# Rows of the work matrix W.
-V, E, PENDING, FRICTION = range(4)
+# Rows of the block B: what the kernel writes (v, e, the pending increment, the friction
+# torque, s, the barrier gain) and the law's state it reads (D̂, the super-twisting z).
+V, E, PENDING, FRICTION, S, PSD, DHAT, Z = range(8)
 
 
 def available() -> bool:
@@ -62,11 +65,22 @@ def available() -> bool:
 
 
 def resolve_backend(backend: str, fully_actuated: bool) -> str:
-    """``"numpy"`` or ``"numba"`` for a ``backend`` argument, or a clear error."""
+    """``"numpy"`` or ``"numba"`` for a ``backend`` argument, or a clear error.
+
+    ``"auto"`` falls back to numpy, with a warning, if numba is installed but cannot compile
+    the step (an incompatible numba release).
+    """
     if backend not in BACKENDS:
         raise InvalidInputError("backend", f"expected one of {list(BACKENDS)}, got {backend!r}")
     if backend == "auto":
-        return "numba" if fully_actuated and available() else "numpy"
+        if not (fully_actuated and available()):
+            return "numpy"
+        try:
+            _kernel()
+        except Exception as exc:  # whatever numba raises, numpy still works
+            warn(f"numba cannot compile tsmc's step, using numpy instead: {exc}", TsmcWarning)
+            return "numpy"
+        return "numba"
     if backend == "numba":
         if not fully_actuated:
             raise InvalidInputError(
@@ -76,27 +90,36 @@ def resolve_backend(backend: str, fully_actuated: bool) -> str:
             )
         if not available():
             raise InvalidInputError("backend", "'numba' needs numba: pip install 'pin-tsmc[fast]'")
+        try:
+            _kernel()
+        except Exception as exc:
+            raise InvalidInputError("backend", f"numba cannot compile tsmc's step: {exc}") from exc
     return backend
 
 
-def _step(q, dq, qd, dqd, ddqd, P, W, s, psd, dhat, z, switched, kind, flags, dt):
-    """One step's element-wise work (see the module docstring); returns the status bits."""
-    adaptive = (flags & ADAPTIVE) != 0
-    barrier = (flags & BARRIER) != 0
-    sign_robust = (flags & SIGN_ROBUST) != 0
-    keep_reaching = (flags & KEEP_REACHING) != 0
-    printed = (flags & PRINTED_LAMBDA) != 0
-    viscous = (flags & VISCOUS) != 0
-    dry = (flags & DRY) != 0
-    coulomb_measured = (flags & COULOMB_MEASURED) != 0
+def _step(x, dq, xd, dqd, ddqd, P, B, switched, mode, dt):
+    """One step's element-wise work (see the module docstring); returns the status bits.
+
+    The error is ``x − xd``; ``dq``, ``dqd``, ``ddqd`` are the velocities and the reference
+    acceleration; ``P`` and ``B`` are laid out as the row constants above say.
+    """
+    kind = mode & KIND
+    adaptive = (mode & ADAPTIVE) != 0
+    barrier = (mode & BARRIER) != 0
+    sign_robust = (mode & SIGN_ROBUST) != 0
+    keep_reaching = (mode & KEEP_REACHING) != 0
+    printed = (mode & PRINTED_LAMBDA) != 0
+    viscous = (mode & VISCOUS) != 0
+    dry = (mode & DRY) != 0
+    coulomb_measured = (mode & COULOMB_MEASURED) != 0
     status = 0
-    for i in range(q.shape[0]):
-        e = q[i] - qd[i]
+    for i in range(x.shape[0]):
+        e = x[i] - xd[i]
         de = dq[i] - dqd[i]
         lam = P[LAM, i]
         si = lam * e + de
-        W[E, i] = e
-        s[i] = si
+        B[E, i] = e
+        B[S, i] = si
         a = abs(si)
         sg = 1.0 if si > 0.0 else (-1.0 if si < 0.0 else 0.0)
         if kind == COMPUTED_TORQUE:
@@ -107,17 +130,17 @@ def _step(q, dq, qd, dqd, ddqd, P, W, s, psd, dhat, z, switched, kind, flags, dt
         pending = 0.0
         if kind == POWER:
             if adaptive and sign_robust and not on_barrier:
-                v -= (P[K, i] * a ** P[R, i] + dhat[i]) * sg  # theorem2's (k|s|^r + D̂) sgn(s)
+                v -= (P[K, i] * a ** P[R, i] + B[DHAT, i]) * sg  # theorem2's (k|s|^r + D̂) sgn(s)
             elif keep_reaching or not on_barrier:
                 v -= P[K, i] * a ** P[R, i] * sg
         elif kind == SIGN:
             v -= P[K, i] * sg
         elif kind == SATURATION:
-            x = si / P[R, i]
-            x = 1.0 if x > 1.0 else (-1.0 if x < -1.0 else x)
-            v -= P[K, i] * x
+            y = si / P[R, i]
+            y = 1.0 if y > 1.0 else (-1.0 if y < -1.0 else y)
+            v -= P[K, i] * y
         elif kind == SUPER_TWISTING:
-            v -= P[K, i] * math.sqrt(a) * sg - z[i]  # numpy's power(·, 0.5) is sqrt
+            v -= P[K, i] * math.sqrt(a) * sg - B[Z, i]  # numpy's power(·, 0.5) is sqrt
             pending = sg * P[R, i] * dt
         if adaptive:
             if on_barrier:
@@ -127,18 +150,18 @@ def _step(q, dq, qd, dqd, ddqd, P, W, s, psd, dhat, z, switched, kind, flags, dt
                 if den < P[FLOOR, i]:
                     den = P[FLOOR, i]
                 gain = c / den
-                psd[i] = gain
+                B[PSD, i] = gain
                 v -= gain * sg
                 if a >= P[EPS, i]:
                     status |= GUARD
             else:
                 if not (kind == POWER and sign_robust):
-                    v -= dhat[i] * sg if sign_robust else dhat[i]
+                    v -= B[DHAT, i] * sg if sign_robust else B[DHAT, i]
                 pending = P[PSI, i] * dt * a ** P[P_EXP, i]
                 if barrier and a <= P[EPS, i]:
                     status |= LATCH
-        W[V, i] = v
-        W[PENDING, i] = pending
+        B[V, i] = v
+        B[PENDING, i] = pending
         if viscous or dry:
             f = 0.0
             if viscous:
@@ -146,38 +169,53 @@ def _step(q, dq, qd, dqd, ddqd, P, W, s, psd, dhat, z, switched, kind, flags, dt
             if dry:
                 d = dq[i] if coulomb_measured else dqd[i]
                 f += P[COULOMB, i] * (1.0 if d > 0.0 else (-1.0 if d < 0.0 else 0.0))
-            W[FRICTION, i] = f
+            B[FRICTION, i] = f
         if not (math.isfinite(si) and math.isfinite(v)):
             status |= NON_FINITE
     return status
 
 
 _compiled = None
+_failure: Exception | None = None
 
 
 def _kernel():
-    """The numba-compiled :func:`_step`, compiled (or loaded from numba's cache) once."""
-    global _compiled
-    if _compiled is None:
-        import numba
+    """The numba-compiled :func:`_step`, compiled (or loaded from numba's cache) once.
 
-        vector, out = numba.float64[:], numba.float64[::1]
-        signature = numba.int64(
-            vector, vector, vector, vector, vector,  # q, dq, qd, dqd, ddqd (any layout)
-            numba.float64[:, ::1], numba.float64[:, ::1],  # P, W
-            out, out, out, out, numba.boolean[::1],  # s, psd, dhat, z, switched
-            numba.int64, numba.int64, numba.float64,  # kind, flags, dt
-        )  # fmt: skip
-        _compiled = numba.njit(signature, cache=True, nogil=True)(_step)
+    A failure is remembered and raised again (compiling takes about a second).
+    """
+    global _compiled, _failure
+    if _failure is not None:
+        raise _failure
+    if _compiled is None:
+        try:
+            _compiled = _compile()
+        except Exception as exc:
+            _failure = exc
+            raise
     return _compiled
 
 
+def _compile():
+    """Compile :func:`_step` for its one signature (numba's on-disk cache makes it fast)."""
+    import numba
+
+    vector, matrix = numba.float64[:], numba.float64[:, ::1]
+    signature = numba.int64(
+        vector, vector, vector, vector, vector,  # x, dq, xd, dqd, ddqd (any layout)
+        matrix, matrix, numba.boolean[::1],  # P, B, switched
+        numba.int64, numba.float64,  # mode, dt
+    )  # fmt: skip
+    return numba.njit(signature, cache=True, nogil=True)(_step)
+
+
 class CompiledStep:
-    r"""The compiled step of one controller: its law's parameters, flags and buffers.
+    r"""The compiled step of one controller: its law's parameters, mode and one block of buffers.
 
     The law object keeps its state (:math:`\hat D`, the barrier latch, the super-twisting
-    integral) and its reporting; this object writes into the same arrays, so
-    ``TSMCController.state`` and the numpy path see the same thing.
+    integral) and its reporting, but its vectors s, :math:`\hat D_{psd}`, :math:`\hat D` and z
+    become rows of one block ``B`` (their values kept), so that one argument passes them all
+    and ``TSMCController.state`` and the numpy path see what the kernel wrote.
 
     Args:
         law: the controller's law (:class:`~tsmc.laws.SlidingModeLaw` or
@@ -192,57 +230,63 @@ class CompiledStep:
         self.law = law
         self.kernel = _kernel()
         P = np.zeros((10, n))
-        flags = 0
+        B = np.zeros((8, n))
+        mode = 0
+        self.adaptation = self.barrier = self.super_twisting = None
         if isinstance(law, ComputedTorqueLaw):
-            kind = COMPUTED_TORQUE
+            mode = COMPUTED_TORQUE
             P[LAM], P[K] = law._lam, law.kd
-        else:
-            if not isinstance(law, SlidingModeLaw):
-                raise TypeError(f"no compiled step for {type(law).__name__}")
+        elif isinstance(law, SlidingModeLaw):
             P[LAM] = law.lam
             reaching = law.reaching
             if reaching is None:
-                kind = NONE
+                mode = NONE
             elif isinstance(reaching, PowerRate):
-                kind, P[K], P[R] = POWER, reaching.k, reaching.r
+                mode, P[K], P[R] = POWER, reaching.k, reaching.r
             elif isinstance(reaching, Sign):
-                kind, P[K] = SIGN, reaching.K
+                mode, P[K] = SIGN, reaching.K
             elif isinstance(reaching, Saturation):
-                kind, P[K], P[R] = SATURATION, reaching.K, reaching.phi
+                mode, P[K], P[R] = SATURATION, reaching.K, reaching.phi
             elif isinstance(reaching, SuperTwisting):
-                kind, P[K], P[R] = SUPER_TWISTING, reaching.k1, reaching.k2
+                mode, P[K], P[R] = SUPER_TWISTING, reaching.k1, reaching.k2
+                self.super_twisting = reaching
+                B[Z] = reaching.z
+                reaching.z = B[Z]
             else:
                 raise TypeError(f"no compiled step for {type(reaching).__name__}")
             if law.adaptation is not None:
-                flags |= ADAPTIVE
+                self.adaptation = law.adaptation
+                mode |= ADAPTIVE
                 P[P_EXP], P[PSI] = law.adaptation.exponent, law.adaptation.psi
+                B[DHAT] = law.adaptation.value
+                law.adaptation.value = B[DHAT]
             if law.barrier is not None:
-                flags |= BARRIER
+                self.barrier = law.barrier
+                mode |= BARRIER
                 P[EPS], P[KNEE], P[FLOOR] = law.barrier.eps, law.barrier._knee, law.barrier._floor
-            flags |= SIGN_ROBUST if law.sign_robust else 0
-            flags |= KEEP_REACHING if law.reaching_after_switch else 0
-            flags |= PRINTED_LAMBDA if law.printed_lambda else 0
+            mode |= SIGN_ROBUST if law.sign_robust else 0
+            mode |= KEEP_REACHING if law.reaching_after_switch else 0
+            mode |= PRINTED_LAMBDA if law.printed_lambda else 0
+            B[PSD] = law._psd
+            law._psd = B[PSD]
+        else:
+            raise TypeError(f"no compiled step for {type(law).__name__}")
+        B[S] = law.s
+        law.s = B[S]
         if actuation.viscous:
-            flags |= VISCOUS
+            mode |= VISCOUS
             P[DAMPING] = actuation.damping
         if actuation.dry:
-            flags |= DRY
+            mode |= DRY
             P[COULOMB] = actuation.coulomb
-        flags |= COULOMB_MEASURED if coulomb_measured else 0
-        self.P, self.kind, self.flags = P, kind, flags
-        self.friction = bool(flags & (VISCOUS | DRY))
-        self.W = np.zeros((4, n))
-        self.v, self.e, self.pending, self.friction_torque = self.W
-        self.adaptation = getattr(law, "adaptation", None)
-        self.barrier = getattr(law, "barrier", None)
-        self.super_twisting = law.reaching if kind == SUPER_TWISTING else None
-        unused = np.zeros(n)
-        self._psd = law._psd if self.barrier is not None else unused
-        self._dhat = self.adaptation.value if self.adaptation is not None else unused
-        self._z = self.super_twisting.z if self.super_twisting is not None else unused
-        self._switched = self.barrier.switched if self.barrier is not None else np.zeros(n, bool)
-        self._adaptive_only = self.adaptation is not None and self.barrier is None
-        self.rnea = actuation.rnea
+        mode |= COULOMB_MEASURED if coulomb_measured else 0
+        self.P, self.B, self.mode = P, B, mode
+        self.friction = bool(mode & (VISCOUS | DRY))
+        self.v, self.e, self.pending, self.friction_torque = B[V], B[E], B[PENDING], B[FRICTION]
+        self._dhat, self._z = B[DHAT], B[Z]
+        self._switched = np.zeros(n, bool) if self.barrier is None else self.barrier.switched
+        self.model, self.data = actuation.model, actuation.data
+        self.coriolis, self.zero = actuation.coriolis, actuation._zero
 
     def step(self, q, dq, x, xd, dqd, ddqd, dt: float, t: float) -> np.ndarray | None:
         """One whole step: the torques, or None (and no state change) if any is not finite.
@@ -254,35 +298,30 @@ class CompiledStep:
         """
         try:
             status = self.kernel(
-                x, dq, xd, dqd, ddqd, self.P, self.W, self.law.s, self._psd, self._dhat,
-                self._z, self._switched, self.kind, self.flags, dt,
-            )  # fmt: skip
+                x, dq, xd, dqd, ddqd, self.P, self.B, self._switched, self.mode, dt
+            )
         except TypeError:
             # Read-only inputs do not match the compiled signature: copy them.
+            x, dq, xd, dqd, ddqd = (np.array(a, dtype=np.float64) for a in (x, dq, xd, dqd, ddqd))
             status = self.kernel(
-                *(np.array(a, dtype=np.float64) for a in (x, dq, xd, dqd, ddqd)), self.P,
-                self.W, self.law.s, self._psd, self._dhat, self._z, self._switched, self.kind,
-                self.flags, dt,
-            )  # fmt: skip
-        u = self.rnea(q, dq, self.v)
+                x, dq, xd, dqd, ddqd, self.P, self.B, self._switched, self.mode, dt
+            )
+        u = pin.rnea(self.model, self.data, q, dq if self.coriolis else self.zero, self.v)
         if self.friction:
             u += self.friction_torque
         if (status & NON_FINITE or not math.isfinite(u.dot(u))) and (
             status & NON_FINITE or not np.isfinite(u).all()
         ):
             return None
-        if self._adaptive_only:
-            self._dhat += self.pending
-        else:
-            self._commit(status, t)
-        return u
-
-    def _commit(self, status: int, t: float) -> None:
-        """Apply the pending increment and the barrier's latch: the law's ``commit``."""
+        # The law's commit, from the kernel's pending increment and status bits.
         barrier = self.barrier
-        if self.adaptation is not None and not (barrier is not None and barrier.all_switched):
-            self.adaptation.add(self.pending)
-        elif self.super_twisting is not None:
-            self.super_twisting.z -= self.pending
-        if barrier is not None:
-            self.law.commit_barrier(t, guard=bool(status & GUARD), latch=bool(status & LATCH))
+        if barrier is None or not (barrier.any_switched or status):
+            if self.adaptation is not None:
+                self._dhat += self.pending  # D̂ += dt ψ|s|^p
+            elif self.super_twisting is not None:
+                self._z -= self.pending  # z −= dt k₂ sgn(s)
+            return u
+        if not barrier.all_switched:
+            self._dhat += self.pending  # zero where switched
+        self.law.commit_barrier(t, guard=bool(status & GUARD), latch=bool(status & LATCH))
+        return u
