@@ -43,6 +43,8 @@ def main() -> None:
     args = parser.parse_args()
 
     robot = tsmc.load_robot(args.urdf or TWO_LINK)
+    # Built before the loop: with numba installed (pin-tsmc[fast]) the first controller
+    # compiles or loads the compiled step, which must not happen inside a tick.
     controller = tsmc.TSMCController(robot, "theorem2", lam=10.0, saturate=True)
     reference = tsmc.JointSinusoid(robot.model, robot.neutral(), np.full(robot.nv, 0.3), 2.0)
 
@@ -82,7 +84,7 @@ def main() -> None:
     ticks = len(compute_times)
     print(f"{robot.name}: {ticks} ticks in {args.seconds:g} s (target {args.rate:g} Hz)")
     print(
-        f"compute(): median {np.median(compute_times) * 1e6:.1f} us, "
+        f"compute() ({controller.backend}): median {np.median(compute_times) * 1e6:.1f} us, "
         f"max {np.max(compute_times) * 1e6:.1f} us"
     )
     print(f"late ticks: {sum(x > 0.2 * period for x in lateness)} of {ticks}")

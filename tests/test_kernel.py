@@ -247,3 +247,39 @@ def test_reset_on_the_compiled_path_gives_the_steps_of_a_new_controller(law):
     assert_same_state(used, fresh)
     if law == "barrier":
         assert fresh.state.switched.any()  # the rows reached the barrier phase
+
+
+class Cubic:
+    """A reaching term the kernel does not know: ρ(s) = s³."""
+
+    def __call__(self, s, out):
+        np.power(s, 3, out=out)
+        return out
+
+    def commit(self, s, dt):
+        """Stateless."""
+
+    def reset(self):
+        """Stateless."""
+
+
+@pytest.fixture
+def cubic_law(monkeypatch):
+    from tsmc.laws import REGISTRY, LawSpec, SignGains, SlidingModeLaw
+    from tsmc.surface import LinearSurface
+
+    def build(g, printed_lambda):
+        return SlidingModeLaw(LinearSurface(g["lam"]), Cubic(), printed_lambda=printed_lambda)
+
+    monkeypatch.setitem(REGISTRY, "cubic", LawSpec("cubic", SignGains, build, "-", "s³"))
+    return "cubic"
+
+
+def test_a_law_with_a_new_reaching_term_runs_on_numpy_under_auto(cubic_law):
+    controller = TSMCController("mobayen2021_3dof", cubic_law, lam=2.0)
+    assert controller.backend == "numpy"
+    e = np.array([0.1, -0.2, 0.3])
+    controller.compute(np.zeros(3), np.zeros(3), -e)
+    np.testing.assert_allclose(controller.state.v, -((2.0 * e) ** 3))  # v = −ρ(λe), ė = 0
+    with pytest.raises(InvalidInputError, match=r"^backend: the compiled step does not know"):
+        TSMCController("mobayen2021_3dof", cubic_law, backend="numba")

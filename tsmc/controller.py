@@ -211,7 +211,7 @@ class TSMCController:
         self._saturated = np.zeros(self.n_inputs, dtype=bool)
         self._t = 0.0
         self._steps = 0
-        self.backend = resolve_backend(backend, self._fully_actuated)
+        self.backend = resolve_backend(backend, self._fully_actuated, self._law)
         self._compiled = None
         if self.backend == "numba":
             self._compiled = CompiledStep(self._law, self.actuation, self._coulomb_measured)

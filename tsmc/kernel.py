@@ -33,11 +33,13 @@ import math
 import numpy as np
 import pinocchio as pin
 
+from .adaptation import AdaptiveGain
+from .barrier import PSDBarrier
 from .exceptions import InvalidInputError, TsmcWarning, warn
 from .laws import ComputedTorqueLaw, SlidingModeLaw
 from .reaching import PowerRate, Saturation, Sign, SuperTwisting
 
-__all__ = ["BACKENDS", "CompiledStep", "available", "resolve_backend"]
+__all__ = ["BACKENDS", "CompiledStep", "available", "resolve_backend", "supports"]
 
 BACKENDS = ("auto", "numpy", "numba")
 """``TSMCController(backend=...)``: ``"numba"`` (the compiled step), ``"numpy"`` (the
@@ -59,21 +61,37 @@ LAM, K, R, P_EXP, PSI, EPS, KNEE, FLOOR, DAMPING, COULOMB = range(10)
 V, E, PENDING, FRICTION, S, PSD, DHAT, Z = range(8)
 
 
+_REACHING = (PowerRate, Sign, Saturation, SuperTwisting)
+
+
 def available() -> bool:
     """Whether numba is installed (the compiled step can be used)."""
     return importlib.util.find_spec("numba") is not None
 
 
-def resolve_backend(backend: str, fully_actuated: bool) -> str:
+def supports(law) -> bool:
+    """Whether the compiled step knows ``law``'s pieces (a law built of new ones runs on numpy)."""
+    if type(law) is ComputedTorqueLaw:
+        return True
+    return (
+        type(law) is SlidingModeLaw
+        and (law.reaching is None or type(law.reaching) in _REACHING)
+        and (law.adaptation is None or type(law.adaptation) is AdaptiveGain)
+        and (law.barrier is None or type(law.barrier) is PSDBarrier)
+    )
+
+
+def resolve_backend(backend: str, fully_actuated: bool, law) -> str:
     """``"numpy"`` or ``"numba"`` for a ``backend`` argument, or a clear error.
 
-    ``"auto"`` falls back to numpy, with a warning, if numba is installed but cannot compile
-    the step (an incompatible numba release).
+    ``"auto"`` is numba where it can be used: numba installed, a fully actuated robot, a law
+    the kernel knows; it falls back to numpy, with a warning, if numba is installed but cannot
+    compile the step (an incompatible numba release).
     """
     if backend not in BACKENDS:
         raise InvalidInputError("backend", f"expected one of {list(BACKENDS)}, got {backend!r}")
     if backend == "auto":
-        if not (fully_actuated and available()):
+        if not (fully_actuated and supports(law) and available()):
             return "numpy"
         try:
             _kernel()
@@ -87,6 +105,10 @@ def resolve_backend(backend: str, fully_actuated: bool) -> str:
                 "backend",
                 "the compiled step covers fully actuated robots; use 'numpy' (or 'auto') with "
                 "actuated/outputs",
+            )
+        if not supports(law):
+            raise InvalidInputError(
+                "backend", "the compiled step does not know this law's pieces; use 'numpy'"
             )
         if not available():
             raise InvalidInputError("backend", "'numba' needs numba: pip install 'pin-tsmc[fast]'")
