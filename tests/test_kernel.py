@@ -283,3 +283,60 @@ def test_a_law_with_a_new_reaching_term_runs_on_numpy_under_auto(cubic_law):
     np.testing.assert_allclose(controller.state.v, -((2.0 * e) ** 3))  # v = −ρ(λe), ė = 0
     with pytest.raises(InvalidInputError, match=r"^backend: the compiled step does not know"):
         TSMCController("mobayen2021_3dof", cubic_law, backend="numba")
+
+
+@pytest.mark.parametrize("copy", ["pickle", "deepcopy"])
+@pytest.mark.parametrize("backend", ["numpy", "numba"])
+@pytest.mark.parametrize("law", tsmc.LAWS)
+def test_a_copied_controller_continues_exactly_as_the_original(law, backend, copy):
+    import copy as copy_module
+    import pickle
+
+    rng = np.random.default_rng(11)
+    rows = [tuple(0.05 * rng.standard_normal(3) for _ in range(5)) for _ in range(60)]
+    original = TSMCController("mobayen2021_3dof", law, backend=backend)
+    for row in rows[:30]:
+        original.compute(*row)
+    if copy == "pickle":
+        twin = pickle.loads(pickle.dumps(original))
+    else:
+        twin = copy_module.deepcopy(original)
+    assert twin.backend == backend
+    for row in rows[30:]:
+        np.testing.assert_array_equal(twin.compute(*row), original.compute(*row))
+        assert_same_state(twin, original)
+    reference = TSMCController("mobayen2021_3dof", law, backend="numpy")
+    for row in rows:
+        reference.compute(*row)
+    np.testing.assert_allclose(twin.state.v, reference.state.v, rtol=1e-12, atol=1e-9)
+
+
+@pytest.mark.parametrize("copy", ["pickle", "deepcopy"])
+def test_a_copied_underactuated_controller_continues_exactly_as_the_original(copy):
+    import copy as copy_module
+    import pickle
+
+    options = {"actuated": ["arm_joint"], "outputs": ["pendulum_joint"]}
+    original = TSMCController("mobayen2021_pendulum", "theorem2", **options)
+    q, dq, qd = np.array([0.1, 0.2]), np.array([0.0, 0.1]), np.zeros(2)
+    for _ in range(10):
+        original.compute(q, dq, qd)
+    twin = (
+        pickle.loads(pickle.dumps(original)) if copy == "pickle" else copy_module.deepcopy(original)
+    )
+    for k in range(10):
+        x = q * (1 + 0.1 * k)
+        np.testing.assert_array_equal(twin.compute(x, dq, qd), original.compute(x, dq, qd))
+    assert_same_state(twin, original)
+
+
+@pytest.mark.parametrize("law", ["smc", "theorem1", "barrier", "theorem2"])
+def test_a_rejected_step_leaves_the_same_scratch_values_on_both_backends(law):
+    a, b = pair("mobayen2021_3dof", law)
+    z = np.zeros(3)
+    for c in (a, b):
+        with pytest.raises(InvalidInputError, match=r"^q: contains NaN"):
+            c.compute(np.array([np.nan, 0.1, 0.2]), z, z)
+    np.testing.assert_array_equal(b.state.v, a.state.v)  # NaN where sgn(s) is NaN
+    np.testing.assert_array_equal(b.state.s, a.state.s)
+    assert a.state.steps == b.state.steps == 0

@@ -314,6 +314,12 @@ class TSMCController:
             self.actuation.commit()
         return u
 
+    def __setstate__(self, state: dict) -> None:
+        # A copy (pickle, deepcopy): v and e are the compiled step's rows again.
+        self.__dict__.update(state)
+        if self._compiled is not None:
+            self._v, self._e = self._compiled.v, self._compiled.e
+
     # --- state ------------------------------------------------------------------------------
 
     @property

@@ -7,7 +7,8 @@ the same arithmetic in one loop over the joints, compiled by numba (the optional
 ``pin-tsmc[fast]``), so that a step costs one RNEA plus a few calls of overhead.
 
 The numpy path stays the reference: the compiled step computes the same quantities in the
-same order (tests compare the two, law by law, step by step), and it changes no state of its
+same order (tests compare the two, law by law, step by step; they differ at most where numpy's
+vectorised ``power`` and libm's ``pow`` round differently), and it changes no state of its
 own. :func:`_step` writes
 
 * the error e, the sliding variable s (eq. 4), the commanded acceleration v (every law of
@@ -135,6 +136,13 @@ def _step(x, dq, xd, dqd, ddqd, P, B, switched, mode, dt):
     dry = (mode & DRY) != 0
     coulomb_measured = (mode & COULOMB_MEASURED) != 0
     status = 0
+    # As the numpy path: (k|s|^r + D̂) sgn(s) in one product only while no joint has switched.
+    fused = adaptive and sign_robust
+    if barrier:
+        for i in range(x.shape[0]):
+            if switched[i]:
+                fused = False
+                break
     for i in range(x.shape[0]):
         e = x[i] - xd[i]
         de = dq[i] - dqd[i]
@@ -143,7 +151,7 @@ def _step(x, dq, xd, dqd, ddqd, P, B, switched, mode, dt):
         B[E, i] = e
         B[S, i] = si
         a = abs(si)
-        sg = 1.0 if si > 0.0 else (-1.0 if si < 0.0 else 0.0)
+        sg = 1.0 if si > 0.0 else (-1.0 if si < 0.0 else si * 0.0)  # np.sign: 0, or NaN
         if kind == COMPUTED_TORQUE:
             v = ddqd[i] - P[K, i] * si  # kd ė + kp e = kd s
         else:
@@ -151,7 +159,7 @@ def _step(x, dq, xd, dqd, ddqd, P, B, switched, mode, dt):
         on_barrier = barrier and switched[i]
         pending = 0.0
         if kind == POWER:
-            if adaptive and sign_robust and not on_barrier:
+            if fused:
                 v -= (P[K, i] * a ** P[R, i] + B[DHAT, i]) * sg  # theorem2's (k|s|^r + D̂) sgn(s)
             elif keep_reaching or not on_barrier:
                 v -= P[K, i] * a ** P[R, i] * sg
@@ -177,7 +185,7 @@ def _step(x, dq, xd, dqd, ddqd, P, B, switched, mode, dt):
                 if a >= P[EPS, i]:
                     status |= GUARD
             else:
-                if not (kind == POWER and sign_robust):
+                if not (kind == POWER and fused):
                     v -= B[DHAT, i] * sg if sign_robust else B[DHAT, i]
                 pending = P[PSI, i] * dt * a ** P[P_EXP, i]
                 if barrier and a <= P[EPS, i]:
@@ -272,16 +280,12 @@ class CompiledStep:
             elif isinstance(reaching, SuperTwisting):
                 mode, P[K], P[R] = SUPER_TWISTING, reaching.k1, reaching.k2
                 self.super_twisting = reaching
-                B[Z] = reaching.z
-                reaching.z = B[Z]
             else:
                 raise TypeError(f"no compiled step for {type(reaching).__name__}")
             if law.adaptation is not None:
                 self.adaptation = law.adaptation
                 mode |= ADAPTIVE
                 P[P_EXP], P[PSI] = law.adaptation.exponent, law.adaptation.psi
-                B[DHAT] = law.adaptation.value
-                law.adaptation.value = B[DHAT]
             if law.barrier is not None:
                 self.barrier = law.barrier
                 mode |= BARRIER
@@ -289,12 +293,8 @@ class CompiledStep:
             mode |= SIGN_ROBUST if law.sign_robust else 0
             mode |= KEEP_REACHING if law.reaching_after_switch else 0
             mode |= PRINTED_LAMBDA if law.printed_lambda else 0
-            B[PSD] = law._psd
-            law._psd = B[PSD]
         else:
             raise TypeError(f"no compiled step for {type(law).__name__}")
-        B[S] = law.s
-        law.s = B[S]
         if actuation.viscous:
             mode |= VISCOUS
             P[DAMPING] = actuation.damping
@@ -302,13 +302,43 @@ class CompiledStep:
             mode |= DRY
             P[COULOMB] = actuation.coulomb
         mode |= COULOMB_MEASURED if coulomb_measured else 0
-        self.P, self.B, self.mode = P, B, mode
+        self.P, self.mode = P, mode
         self.friction = bool(mode & (VISCOUS | DRY))
-        self.v, self.e, self.pending, self.friction_torque = B[V], B[E], B[PENDING], B[FRICTION]
-        self._dhat, self._z = B[DHAT], B[Z]
-        self._switched = np.zeros(n, bool) if self.barrier is None else self.barrier.switched
+        self.B = B
+        self.v, self.e = B[V], B[E]
+        self._bind()
         self.model, self.data = actuation.model, actuation.data
         self.coriolis, self.zero = actuation.coriolis, actuation._zero
+
+    def _bind(self) -> None:
+        """Make the law's vectors and this object's buffers rows of ``B``, values kept."""
+        B, law = self.B, self.law
+        B[V], B[E], B[S] = self.v, self.e, law.s
+        self.v, self.e, self.pending, self.friction_torque = B[V], B[E], B[PENDING], B[FRICTION]
+        law.s = B[S]
+        if isinstance(law, SlidingModeLaw):
+            B[PSD] = law._psd
+            law._psd = B[PSD]
+        if self.adaptation is not None:
+            B[DHAT] = self.adaptation.value
+            self.adaptation.value = B[DHAT]
+        if self.super_twisting is not None:
+            B[Z] = self.super_twisting.z
+            self.super_twisting.z = B[Z]
+        self._dhat, self._z = B[DHAT], B[Z]
+        n = B.shape[1]
+        self._switched = np.zeros(n, bool) if self.barrier is None else self.barrier.switched
+
+    def __getstate__(self) -> dict:
+        state = self.__dict__.copy()
+        del state["kernel"]  # compiled code: found again on the other side
+        return state
+
+    def __setstate__(self, state: dict) -> None:
+        # A copy (pickle, deepcopy) gives every array its own memory: bind the rows again.
+        self.__dict__.update(state)
+        self.kernel = _kernel()
+        self._bind()
 
     def step(self, q, dq, x, xd, dqd, ddqd, dt: float, t: float) -> np.ndarray | None:
         """One whole step: the torques, or None (and no state change) if any is not finite.

@@ -431,10 +431,19 @@ class SlidingModeLaw:
             exponents.append(adaptation.exponent)
         self._exponents = np.array(exponents, dtype=float).reshape(len(exponents), *size)
         self._powers = np.zeros_like(self._exponents)
-        self._abs_s_r = self._powers[0] if self._power_rate else None
-        self._abs_s_p = self._powers[-1] if adaptation is not None else None
+        self._view_powers()
         self._dt = None
         self._psi_dt = None
+
+    def _view_powers(self) -> None:
+        """|s|^r and |s|^p as the rows of ``_powers`` that one ``np.power`` call fills."""
+        self._abs_s_r = self._powers[0] if self._power_rate else None
+        self._abs_s_p = self._powers[-1] if self.adaptation is not None else None
+
+    def __setstate__(self, state: dict) -> None:
+        # A copy (pickle, deepcopy) gives every array its own memory: view the rows again.
+        self.__dict__.update(state)
+        self._view_powers()
 
     def command(self, e, de, dq, ddqd, out: np.ndarray) -> np.ndarray:
         """Write the commanded acceleration v into ``out``; change no state."""
