@@ -121,8 +121,9 @@ class TSMCController:
         backend: ``"numba"``: the compiled step of :mod:`tsmc.kernel` (one call for the law's
             element-wise work; needs ``pin-tsmc[fast]``; fully actuated robots);
             ``"numpy"``: the reference path; ``"auto"`` (default): numba where it is
-            installed and the robot fully actuated, else numpy. Both compute the same
-            torques (to rounding) and keep the same state.
+            installed, the robot fully actuated and the law built of the pieces the kernel
+            knows (every law of :data:`tsmc.LAWS`), else numpy. Both compute the same torques
+            (to rounding) and keep the same state.
         **gains: the law's gains, named after the paper's symbols (``lam``, ``mu``, ``eta``,
             ``m``, ``n``, ``b``, ``psi``, ``eps``, ``dhat0``, ``delta``; baselines ``kp``, ``kd``,
             ``K``, ``phi``, ``k1``, ``k2``); scalars or one value per output. Unset gains take

@@ -32,7 +32,6 @@ import importlib.util
 import math
 
 import numpy as np
-import pinocchio as pin
 
 from .adaptation import AdaptiveGain
 from .barrier import PSDBarrier
@@ -44,7 +43,8 @@ __all__ = ["BACKENDS", "CompiledStep", "available", "resolve_backend", "supports
 
 BACKENDS = ("auto", "numpy", "numba")
 """``TSMCController(backend=...)``: ``"numba"`` (the compiled step), ``"numpy"`` (the
-reference path), or ``"auto"``: numba if it is installed and the robot fully actuated."""
+reference path), or ``"auto"``: numba if it is installed, the robot fully actuated and the law
+one the kernel knows (:func:`supports`)."""
 
 # The argument ``mode``: the reaching term ρ(s) (or the whole law, for computed torque) in its
 # low three bits, then one bit per option.
@@ -307,8 +307,7 @@ class CompiledStep:
         self.B = B
         self.v, self.e = B[V], B[E]
         self._bind()
-        self.model, self.data = actuation.model, actuation.data
-        self.coriolis, self.zero = actuation.coriolis, actuation._zero
+        self.rnea = actuation.rnea
 
     def _bind(self) -> None:
         """Make the law's vectors and this object's buffers rows of ``B``, values kept."""
@@ -358,7 +357,7 @@ class CompiledStep:
             status = self.kernel(
                 x, dq, xd, dqd, ddqd, self.P, self.B, self._switched, self.mode, dt
             )
-        u = pin.rnea(self.model, self.data, q, dq if self.coriolis else self.zero, self.v)
+        u = self.rnea(q, dq, self.v)
         if self.friction:
             u += self.friction_torque
         if (status & NON_FINITE or not math.isfinite(u.dot(u))) and (
