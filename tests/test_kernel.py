@@ -174,10 +174,11 @@ def test_readonly_and_strided_inputs_give_the_numpy_torque():
     assert_same_state(a, b)
 
 
+@pytest.mark.parametrize("backend", ["numpy", "numba"])
 @pytest.mark.parametrize("argument", ["q", "dq", "qd", "dqd", "ddqd"])
-@pytest.mark.parametrize("bad", [np.nan, np.inf])
-def test_compiled_step_names_the_non_finite_argument_and_advances_nothing(argument, bad):
-    controller = TSMCController("mobayen2021_3dof", "barrier", backend="numba")
+@pytest.mark.parametrize("bad", [np.nan, np.inf, -np.inf])
+def test_each_backend_names_the_non_finite_argument_and_advances_nothing(argument, bad, backend):
+    controller = TSMCController("mobayen2021_3dof", "barrier", backend=backend)
     inputs = dict.fromkeys(["q", "dq", "qd", "dqd", "ddqd"], np.full(3, 0.1))
     controller.compute(**inputs)
     before = controller.state
