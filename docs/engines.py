@@ -84,7 +84,10 @@ def timing() -> list[str]:
         "interleaved rounds on this machine: "
         f"{best['pinocchio'] * 1e6:.0f} µs per control period on tsmc's plant, "
         f"{best['mujoco'] * 1e6:.0f} µs on MuJoCo ({ratio:.2f}x), control and recording "
-        "included. `python -m benchmarks` measures the plants alone.",
+        "included. The plants alone (no controller, no recording) are measured by "
+        "`python -m benchmarks` (benchmarks/engines.py, the table in docs/benchmarks.md): "
+        "there a period of MuJoCo's plant at its default two steps costs about half of "
+        "tsmc's RK4 plant on `panda-tracking`.",
     ]
 
 

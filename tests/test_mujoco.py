@@ -248,7 +248,7 @@ def test_a_run_that_blows_up_in_mujoco_is_reported_not_reset(tmp_path, monkeypat
     plant.hold(np.array([1e300]))
     with pytest.warns(RuntimeWarning, match="MuJoCo: Nan, Inf or huge value in QACC"):
         _, _, bad = plant.advance(0.0, 1e-3, 3)
-    assert bad  # (MuJoCo reset the state to q = 0, which is finite: its warning told)
+    assert bad  # the blown-up state itself: MuJoCo's auto-reset to q = 0 is off
     assert list(tmp_path.iterdir()) == []  # no MUJOCO_LOG.TXT where the user runs
 
 

@@ -361,6 +361,9 @@ class MujocoPlant:
                 model.qpos_spring[model.jnt_qposadr[jid]] = 0.0
         flags = mujoco.mjtDisableBit
         model.opt.disableflags |= int(flags.mjDSBL_CONTACT) | int(flags.mjDSBL_ACTUATION)
+        # No automatic reset on a bad state: the run ends as diverged on the state itself,
+        # which a reset would replace by the initial one (a plausible state, silently).
+        model.opt.disableflags |= int(flags.mjDSBL_AUTORESET)
         if not scenario.joint_limits:
             model.opt.disableflags |= int(flags.mjDSBL_LIMIT)
         model.opt.integrator = int(mujoco.mjtIntegrator.mjINT_IMPLICITFAST)
@@ -373,7 +376,6 @@ class MujocoPlant:
         self._tau = np.zeros(nv)
         self._force = np.zeros(model.nv)
         self._step = mujoco.mj_step
-        self._counter = self.data.warning[int(mujoco.mjtWarning.mjWARN_BADQACC)]
         self._arrays = (self.data.qpos, self.data.qvel, self.data.qfrc_applied)  # (views)
         self._h = None
         self._speed2 = self.max_speed**2 if self.max_speed < 1e150 else math.inf
@@ -419,33 +421,32 @@ class MujocoPlant:
         """Step MuJoCo from ``t`` over ``dt`` in ``substeps`` steps, the torques held.
 
         Returns the new ``(q, dq)`` (new arrays) and whether the run diverged: a non-finite
-        state, a joint faster than ``max_speed``, or MuJoCo's own bad-acceleration warning
-        (MuJoCo then resets its state, which must not pass for motion). The plant owns its
-        ``model``: its timestep is set here, once per change of ``dt / substeps``.
+        state or a joint faster than ``max_speed`` (MuJoCo's auto-reset on a bad state is
+        off, so a blown-up state is never replaced by the initial one; MuJoCo's own warning
+        still comes as a RuntimeWarning). The plant owns its ``model``: its timestep is set
+        here, once per change of ``dt / substeps``.
         """
         model, data, step = self.model, self.data, self._step
         h = dt / substeps
         if h != self._h:
             model.opt.timestep = self._h = h
-        disturbance, counter = self.disturbance, self._counter
+        disturbance, tau = self.disturbance, self._tau
         qpos, qvel, applied = self._arrays
-        warnings_before = counter.number
         if self.map.identity:  # MuJoCo's own arrays, no conversion
             if disturbance is None:
-                applied[:] = self._tau
-                for _ in range(substeps):
-                    step(model, data)
+                applied[:] = tau
+                step(model, data, substeps)
             else:
                 q_view, dq_view = self._views
                 for i in range(substeps):
-                    np.add(self._tau, disturbance(t + i * h, q_view, dq_view), out=applied)
+                    np.add(tau, disturbance(t + i * h, q_view, dq_view), out=applied)
                     step(model, data)
             q, dq = qpos.copy(), qvel.copy()
         else:
             dof, force = self.map.dof, self._force
             force[:] = 0.0
             for i in range(substeps):
-                force[dof] = self._tau
+                force[dof] = tau
                 if disturbance is not None:
                     q, dq = self.map.from_mujoco(qpos, qvel)
                     q.flags.writeable = dq.flags.writeable = False
@@ -454,12 +455,16 @@ class MujocoPlant:
                 step(model, data)
             q, dq = self.map.from_mujoco(qpos, qvel)
         self._q, self._dq = q, dq
-        # One dot product each tests finiteness (and, for q̇, a bound every joint must keep:
-        # only above it is the exact per-joint test made, so the flag is definite).
-        speed2 = float(dq @ dq)
-        bad = counter.number > warnings_before or not math.isfinite(float(q @ q))
-        if not bad and not speed2 <= self._speed2:
+        # MuJoCo's auto-reset is off, so a bad state stays in the state. One dot product tests
+        # q̇ for finiteness and for a bound every joint must keep (only above it is the exact
+        # per-joint test made, so the flag is definite); under that bound q stays finite
+        # (q += h q̇ from a finite start), so q is tested only without one.
+        speed2 = dq.dot(dq)  # (a method call: half the cost of float(dq @ dq))
+        bad = False
+        if not speed2 <= self._speed2:
             bad = not math.isfinite(speed2) or float(np.abs(dq).max()) > self.max_speed
+        elif self._speed2 == math.inf:
+            bad = not math.isfinite(speed2) or not math.isfinite(float(q @ q))
         return q, dq, bad
 
     def integrate(self, q: np.ndarray, v: np.ndarray, h: float) -> np.ndarray:

@@ -173,8 +173,12 @@ def _pendulum_upright() -> Scenario:
     )
 
 
-# A sinusoidal disturbance of about 1 % of each joint's effort limit [N m].
-_PANDA_WOBBLE = np.array([1.0, 1.0, 1.0, 1.0, 0.15, 0.15, 0.15])
+# A sinusoidal disturbance of about 1 % of each joint's effort limit [N m], W_i sin(2t + i)
+# on arm joint i, none on the fingers; as W_i cos(i) sin 2t + W_i sin(i) cos 2t, so that a
+# call is two scalar sines and two array operations (it runs at every integrator stage).
+_PANDA_WOBBLE = np.r_[[1.0, 1.0, 1.0, 1.0, 0.15, 0.15, 0.15], 0.0, 0.0]
+_PANDA_WOBBLE_SIN = _PANDA_WOBBLE * np.cos(np.arange(9))
+_PANDA_WOBBLE_COS = _PANDA_WOBBLE * np.sin(np.arange(9))
 
 
 def _panda_tracking() -> Scenario:
@@ -190,8 +194,8 @@ def _panda_tracking() -> Scenario:
     center[7:] = 0.02  # fingers half open, held
 
     def disturbance(t: float, q: np.ndarray, dq: np.ndarray) -> np.ndarray:
-        tau = np.zeros(9)
-        tau[:7] = _PANDA_WOBBLE * np.sin(2.0 * t + np.arange(7))
+        tau = _PANDA_WOBBLE_SIN * math.sin(2.0 * t)
+        tau += _PANDA_WOBBLE_COS * math.cos(2.0 * t)
         return tau
 
     reference = JointSinusoid(robot.model, center, amplitude, omega, phase)
