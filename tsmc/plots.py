@@ -14,13 +14,19 @@ the run's verdict (:attr:`tsmc.SimulationResult.verdict`).
 from __future__ import annotations
 
 import math
+import re
 from collections.abc import Mapping
 from pathlib import Path
+from typing import Any
 
 import numpy as np
+from matplotlib import colors
 from matplotlib.figure import Figure
+from matplotlib.lines import Line2D
+from matplotlib.patches import Patch, Rectangle
 
-from .exceptions import InvalidInputError
+from .exceptions import InvalidInputError, MissingExtraError
+from .laws import LAWS
 from .metrics import finite_mean, worst
 from .simulation import SimulationResult
 
@@ -34,6 +40,10 @@ __all__ = [
     "plot_tracking",
     "save_comparison",
     "save_figures",
+    "study_boxplot",
+    "study_figures",
+    "study_heatmap",
+    "study_scatter",
 ]
 
 HF_FLOOR = 1e-6
@@ -554,4 +564,728 @@ def save_comparison(
     paths = [directory / f"{stem}.png", directory / f"{stem}_errors.png"]
     plot_comparison(results).savefig(paths[0], dpi=110)
     plot_errors(results).savefig(paths[1], dpi=110)
+    return paths
+
+
+# --- the figures of a study -----------------------------------------------------------------
+
+# A study's own columns, besides its grid axes, its perturbed parameters and its metrics.
+_RUN_COLUMNS = frozenset({"law", "sample", "seed", "status", "message", "verdict", "wall_time"})
+
+# Metric: what it measures, its unit when the table records none, whether it is the worst
+# joint's value (True) or the run's (False). Per-joint columns are ``f"{metric}.{joint}"``.
+_STUDY_METRICS: dict[str, tuple[str, str, bool]] = {
+    "max_error": ("max |e|", "rad", True),
+    "rms_error": ("RMS e", "rad", True),
+    "hf_fraction": ("HF fraction of u (energy above 50 Hz)", "-", True),
+    "tv_per_s": ("total variation of u per second", "N m/s", True),
+    "effort": ("control effort ∫u² dt", "N² m² s", True),
+    "max_abs_u": ("max |u|", "N m", True),
+    "settle_time": ("settling time", "s", False),
+    "limit_ratio": ("peak |u| / effort limit", "-", True),
+    "wall_time": ("wall time of the run", "s", False),
+}
+
+# Metrics that span decades across gains and perturbations: log axes where all are positive.
+_LOG_METRICS = frozenset({"max_error", "rms_error", "hf_fraction", "tv_per_s", "effort"})
+
+_STATISTICS = ("median", "mean", "min", "max")
+_FAILED_COLOUR = "tab:red"
+
+
+def _pandas():
+    """The pandas module, or a :class:`MissingExtraError` naming the extra."""
+    try:
+        import pandas
+    except ImportError:
+        raise MissingExtraError("sweep", "the figures of a study") from None
+    return pandas
+
+
+def _runs_frame(runs: Any):
+    """The table of runs as a pandas DataFrame.
+
+    From a DataFrame, a study (its ``runs``), a table with ``to_pandas()`` (pyarrow, polars)
+    or ``compute()`` (dask), or anything ``pandas.DataFrame`` takes (a dict of columns, a
+    list of rows).
+
+    Raises:
+        InvalidInputError: ``runs`` is not a table, has no rows or no ``law`` column.
+    """
+    pd = _pandas()
+    table = runs
+    if not isinstance(table, pd.DataFrame) and hasattr(table, "runs"):
+        table = table.runs  # a study
+    if isinstance(table, pd.DataFrame):
+        frame = table
+    else:
+        try:
+            if hasattr(table, "to_pandas"):  # pyarrow, polars
+                frame = table.to_pandas()
+            elif hasattr(table, "compute") and hasattr(table, "columns"):  # dask
+                frame = table.compute()
+            else:
+                frame = pd.DataFrame(table)
+            if not isinstance(frame, pd.DataFrame):
+                raise TypeError(f"it gave a {type(frame).__name__}")
+        except (TypeError, ValueError) as error:
+            raise InvalidInputError("runs", f"not a table of runs ({error})") from None
+        frame.attrs.update(getattr(table, "attrs", None) or {})
+    if len(frame) == 0:
+        raise InvalidInputError("runs", "the table has no runs (no rows)")
+    if "law" not in frame.columns:
+        raise InvalidInputError(
+            "runs", "the table has no 'law' column; its columns: " + ", ".join(map(str, frame))
+        )
+    return frame
+
+
+def _metric_names(frame) -> list[str]:
+    """The worst-joint (or per-run) metric columns of the table, for error messages."""
+    return [name for name in _STUDY_METRICS if name in frame.columns]
+
+
+def _require_column(frame, name, argument: str) -> None:
+    if not isinstance(name, str) or name not in frame.columns:
+        metrics = _metric_names(frame)
+        known = ", ".join(metrics) if metrics else ", ".join(map(str, frame.columns))
+        raise InvalidInputError(
+            argument,
+            f"{name!r} is not a column of the runs; its metrics: {known}"
+            + (" (per joint: '<metric>.<joint>')" if metrics else ""),
+        )
+
+
+def _numeric(frame, name, argument: str) -> np.ndarray:
+    """Column ``name`` as an array of floats (NaN where a run has no value).
+
+    Raises:
+        InvalidInputError: no such column, or a column of non-numbers.
+    """
+    pd = _pandas()
+    _require_column(frame, name, argument)
+    column = frame[name]
+    values = pd.to_numeric(column, errors="coerce").astype(float).to_numpy(dtype=float, copy=True)
+    if column.notna().any() and np.isnan(values).all():
+        raise InvalidInputError(argument, f"column {name!r} holds no numbers")
+    return values
+
+
+def _is(column, value) -> np.ndarray:
+    """Where a column equals ``value``, as booleans (a missing value equals nothing)."""
+    return np.asarray(column.eq(value).fillna(False), dtype=bool)
+
+
+def _ok(frame) -> np.ndarray:
+    """Which runs ended normally (``status == "ok"``; every run if there is no status)."""
+    if "status" not in frame.columns:
+        return np.ones(len(frame), dtype=bool)
+    return _is(frame["status"], "ok")
+
+
+def _unit(frame, column: str) -> str:
+    """The unit of a column: the table's (``attrs["units"]``), else tsmc's for its metrics."""
+    units = frame.attrs.get("units") or {}
+    base = column.partition(".")[0]
+    for key in (column, base):
+        if key in units and units[key] is not None:
+            return str(units[key])
+    return _STUDY_METRICS[base][1] if base in _STUDY_METRICS else ""
+
+
+def _what(column: str, short: bool = False) -> str:
+    """What a column measures, in words: ``"max |e|, worst joint"``, ``"max |e|, joint2"``.
+
+    ``short``: without the joint (for titles).
+    """
+    base, _, joint = column.partition(".")
+    if base not in _STUDY_METRICS:
+        return column
+    what, _, worst_joint = _STUDY_METRICS[base]
+    if short:
+        return what
+    if joint:
+        return f"{what}, {joint}"
+    return f"{what}, worst joint" if worst_joint else what
+
+
+def _study_label(frame, column: str) -> str:
+    """An axis label with the unit in brackets (none for a column without a known unit)."""
+    unit = _unit(frame, column)
+    return f"{_what(column)} [{unit}]" if unit else _what(column)
+
+
+def _study_laws(frame) -> list[str]:
+    """The laws of the table: tsmc's in :data:`tsmc.LAWS` order, then any other."""
+    present = list(dict.fromkeys(frame["law"].astype(str)))
+    return [law for law in LAWS if law in present] + [law for law in present if law not in LAWS]
+
+
+def _study_styles(laws) -> dict[str, tuple[object, str]]:
+    """Each law's colour and marker: the ones ``tsmc run`` gives it when it runs every law."""
+    return _law_styles(list(LAWS) + [law for law in laws if law not in LAWS])
+
+
+def _wants_log(column: str, values) -> bool:
+    """A log axis for a metric that spans decades, or for any positive one that spans two."""
+    values = np.asarray(values, dtype=float)
+    values = values[np.isfinite(values)]
+    if values.size == 0 or values.min() <= 0:
+        return False
+    return column.partition(".")[0] in _LOG_METRICS or values.max() >= 100 * values.min()
+
+
+def _levels(series) -> list:
+    """The distinct values of a grid axis, sorted where they can be."""
+    values = list(dict.fromkeys(series.dropna().tolist()))
+    try:
+        return sorted(values)
+    except TypeError:
+        return values
+
+
+def _format_level(value) -> str:
+    return (
+        f"{value:g}"
+        if isinstance(value, float | int) and not isinstance(value, bool)
+        else str(value)
+    )
+
+
+def _grid_axes(frame) -> list[str]:
+    """The study's grid axes with two values or more.
+
+    From ``attrs["grid"]`` if the table has it; else every column that is neither a study's
+    own, nor a metric, nor a perturbed parameter listed in ``attrs["perturb"]``.
+    """
+    grid = frame.attrs.get("grid")
+    if grid is not None:
+        names = [name for name in grid if name in frame.columns]
+    else:
+        perturbed = set(frame.attrs.get("perturb") or ())
+        names = [
+            name
+            for name in frame.columns
+            if isinstance(name, str)
+            and name not in _RUN_COLUMNS
+            and name.partition(".")[0] not in _STUDY_METRICS
+            and name not in perturbed
+        ]
+    return [name for name in names if frame[name].nunique(dropna=True) >= 2]
+
+
+def _study_title(frame, what: str) -> str:
+    scenario = frame.attrs.get("scenario")
+    return f"{scenario}: {what}" if scenario else f"study: {what}"
+
+
+def _save(fig: Figure, path: str | Path | None) -> None:
+    if path is not None:
+        path = Path(path)
+        path.parent.mkdir(parents=True, exist_ok=True)
+        fig.savefig(path, dpi=110)
+
+
+def study_scatter(
+    runs: Any,
+    x: str = "hf_fraction",
+    y: str = "max_error",
+    *,
+    path: str | Path | None = None,
+) -> Figure:
+    """Accuracy against smoothness over a study: one point per run, one colour per law.
+
+    The default is the worst joint's max |e| against its HF fraction of u (``x="tv_per_s"``
+    for total variation instead). Each law has the colour ``tsmc run`` gives it; a filled
+    marker is a run that tracks (``verdict``), an open one a run that does not, a cross a run
+    that failed (``status`` not ``"ok"``: diverged or error) drawn where it was measured.
+    The legend counts each law's runs that ended normally and failed. An axis is logarithmic
+    where its values span decades (errors, chattering) and are positive; an HF fraction of
+    :data:`HF_FLOOR` or less is drawn at it.
+
+    Args:
+        runs: The study's table, one row per run (``Study.runs``, a pandas DataFrame, or a
+            study itself).
+        x: The column on the horizontal axis.
+        y: The column on the vertical axis.
+        path: Where to write the figure as a PNG (None: nowhere).
+
+    Returns:
+        The figure.
+
+    Raises:
+        InvalidInputError: ``runs`` is empty or not a table, ``x`` or ``y`` not a numeric
+            column of it.
+        MissingExtraError: pandas is not installed.
+    """
+    frame = _runs_frame(runs)
+    xs, ys = _numeric(frame, x, "x"), _numeric(frame, y, "y")
+    floored = x.partition(".")[0] == "hf_fraction"
+    if floored:
+        xs = np.maximum(xs, HF_FLOOR, where=np.isfinite(xs), out=xs)
+    ok = _ok(frame)
+    law_of = frame["law"].astype(str).to_numpy()
+    tracking = _is(frame["verdict"], "tracking") if "verdict" in frame.columns else ok
+    measured = np.isfinite(xs) & np.isfinite(ys)
+    log_x = _wants_log(x, xs[measured])
+    log_y = _wants_log(y, ys[measured])
+    # a value a log axis cannot show is no measure there
+    if log_x:
+        measured &= np.greater(xs, 0, where=measured, out=np.zeros_like(measured))
+    if log_y:
+        measured &= np.greater(ys, 0, where=measured, out=np.zeros_like(measured))
+    laws = _study_laws(frame)
+    styles = _study_styles(laws)
+
+    fig = Figure(figsize=(8.0, 6.0), layout="constrained")
+    ax = fig.subplots()
+    ax.set_xscale("log" if log_x else "linear")
+    ax.set_yscale("log" if log_y else "linear")
+    handles, labels = [], []
+    for law in laws:
+        color, marker = styles[law]
+        mine = law_of == law
+        good = mine & ok
+        bad = mine & ~ok
+        shown = good & measured
+        faces = [color if t else "white" for t in tracking[shown]]
+        ax.scatter(
+            xs[shown],
+            ys[shown],
+            s=22,
+            marker=marker,
+            facecolors=faces,
+            edgecolors=[color],
+            linewidths=1.0,
+            alpha=0.85,
+            gid=f"ok:{law}",
+        )
+        if (bad & measured).any():
+            ax.scatter(
+                xs[bad & measured],
+                ys[bad & measured],
+                s=48,
+                marker=marker,
+                facecolors=[color],
+                edgecolors=_FAILED_COLOUR,
+                linewidths=2.0,
+                gid=f"failed:{law}",
+            )
+        label = f"{law}: {int(good.sum())} ok"
+        if bad.any():
+            label += f", {int(bad.sum())} failed"
+        if (good & ~measured).any():
+            label += f" ({int((good & ~measured).sum())} ok without a measure)"
+        handles.append(Line2D([], [], marker=marker, color=color, linestyle="none"))
+        labels.append(label)
+    at_floor = floored and bool((xs[measured] <= HF_FLOOR).any())
+    if at_floor:
+        ax.axvline(HF_FLOOR, color="lightgrey", linewidth=0.8, zorder=0)
+    if not measured.any():
+        ax.text(0.5, 0.5, "no run has a value of both", ha="center", transform=ax.transAxes)
+    x_label = _study_label(frame, x)
+    if at_floor:
+        x_label += f" (≤ {HF_FLOOR:g} drawn at {HF_FLOOR:g})"
+    ax.set_xlabel(x_label)
+    ax.set_ylabel(_study_label(frame, y))
+    ax.grid(True, which="both", alpha=0.3)
+    fig.suptitle(
+        _study_title(
+            frame, f"{_what(y, short=True)} against {_what(x, short=True)}, {len(frame)} runs"
+        ),
+        fontsize="medium",
+    )
+    ax.set_title(
+        "one point per run; filled: tracking, open: not tracking, "
+        "red edge: failed (diverged or error), where measured",
+        fontsize="small",
+        loc="left",
+    )
+    fig.legend(
+        handles,
+        labels,
+        loc="outside lower center",
+        ncols=min(len(labels), 3),
+        fontsize="x-small",
+    )
+    _save(fig, path)
+    return fig
+
+
+def study_boxplot(
+    runs: Any,
+    metric: str = "max_error",
+    *,
+    by: str | None = None,
+    path: str | Path | None = None,
+    whiskers: tuple[float, float] = (5.0, 95.0),
+) -> Figure:
+    """A metric's spread per law across a study's perturbations, as box plots.
+
+    One box per law over its runs that ended normally (quartiles, the median as a black line,
+    whiskers to the last runs within the 5th and 95th percentiles, the runs beyond them as
+    points); above each
+    box, how many of its runs failed (``status`` not ``"ok"``). With ``by``, one group of
+    side-by-side boxes (one per law) per value of that grid axis. Log scale for a metric
+    that spans decades.
+
+    Args:
+        runs: The study's table, one row per run (``Study.runs``, a pandas DataFrame, or a
+            study itself).
+        metric: The column to show.
+        by: A grid axis (a column) whose values group the boxes (None: one box per law).
+        path: Where to write the figure as a PNG (None: nowhere).
+        whiskers: The percentiles the whiskers reach [%].
+
+    Returns:
+        The figure.
+
+    Raises:
+        InvalidInputError: ``runs`` is empty or not a table, ``metric`` not a numeric column,
+            ``by`` not a column, ``whiskers`` not two percentiles in order.
+        MissingExtraError: pandas is not installed.
+    """
+    frame = _runs_frame(runs)
+    values = _numeric(frame, metric, "metric")
+    if by is not None:
+        _require_column(frame, by, "by")
+    low, high = (float(w) for w in whiskers)
+    if not 0.0 <= low < high <= 100.0:
+        raise InvalidInputError("whiskers", f"{whiskers!r}: two percentiles, 0 ≤ low < high ≤ 100")
+    ok = _ok(frame)
+    law_of = frame["law"].astype(str).to_numpy()
+    laws = _study_laws(frame)
+    styles = _study_styles(laws)
+    groups = [None] if by is None else _levels(frame[by])
+    finite = np.isfinite(values)
+    log = _wants_log(metric, values[ok & finite])
+    drawable = finite & (values > 0) if log else finite
+
+    n_boxes = len(laws) * len(groups)
+    width = 0.8 / len(laws) if by is not None else 0.6
+    fig = Figure(figsize=(min(max(6.5, 0.6 * n_boxes + 2.5), 16.0), 5.5), layout="constrained")
+    ax = fig.subplots()
+    ax.set_yscale("log" if log else "linear")
+    for g, level in enumerate(groups):
+        in_group = np.ones(len(frame), bool) if by is None else _is(frame[by], level)
+        for k, law in enumerate(laws):
+            rows = in_group & (law_of == law)
+            total = int(rows.sum())
+            if total == 0:
+                continue
+            color, _ = styles[law]
+            position = k if by is None else g + (k - (len(laws) - 1) / 2) * width
+            data = values[rows & ok & drawable]
+            key = law if by is None else f"{law}:{_format_level(level)}"
+            if data.size:
+                parts = ax.boxplot(
+                    [data],
+                    positions=[position],
+                    widths=0.8 * width,
+                    whis=(low, high),
+                    patch_artist=True,
+                    manage_ticks=False,
+                    medianprops={"color": "black", "linewidth": 1.4},
+                    flierprops={"marker": ".", "markersize": 3, "markeredgecolor": color},
+                )
+                for box in parts["boxes"]:
+                    box.set_facecolor(color)
+                    box.set_alpha(0.6)
+                    box.set_gid(f"box:{key}")
+                parts["medians"][0].set_gid(f"median:{key}")
+            failed = int((rows & ~ok).sum())
+            ax.annotate(
+                f"{failed}/{total}\nfailed",
+                (position, 1.0),
+                xycoords=("data", "axes fraction"),
+                xytext=(0, 3),
+                textcoords="offset points",
+                ha="center",
+                va="bottom",
+                fontsize="x-small",
+                color=_FAILED_COLOUR if failed else "grey",
+                gid=f"failures:{key}",
+            )
+    if by is None:
+        ax.set_xticks(
+            range(len(laws)),
+            laws,
+            rotation=30 if len(laws) > 4 else 0,
+            ha="right" if len(laws) > 4 else "center",
+        )
+        for tick, law in zip(ax.get_xticklabels(), laws, strict=True):
+            tick.set_color(styles[law][0])
+        ax.set_xlabel("law")
+        ax.set_xlim(-0.6, len(laws) - 0.4)
+    else:
+        ax.set_xticks(range(len(groups)), [_format_level(v) for v in groups])
+        ax.set_xlabel(_study_label(frame, by))
+        ax.set_xlim(-0.5, len(groups) - 0.5)
+        for g in range(1, len(groups)):
+            ax.axvline(g - 0.5, color="0.85", linewidth=0.8, zorder=0)
+        fig.legend(
+            [Patch(facecolor=styles[law][0], alpha=0.6) for law in laws],
+            laws,
+            loc="outside lower center",
+            ncols=min(len(laws), 5),
+            fontsize="x-small",
+        )
+    ax.set_ylabel(_study_label(frame, metric))
+    ax.grid(True, axis="y", which="both", alpha=0.3)
+    spread = "across the perturbations" + ("" if by is None else f", by {by}")
+    fig.suptitle(
+        _study_title(frame, f"{_what(metric, short=True)} per law {spread}"), fontsize="medium"
+    )
+    ax.set_title(
+        f"runs that ended normally: box = quartiles, line = median, whiskers to the last\n"
+        f"run within {low:g}–{high:g} %, points beyond; above each box: failed / all its runs",
+        fontsize="small",
+        loc="left",
+        pad=26,
+    )
+    _save(fig, path)
+    return fig
+
+
+def _heatmap_cells(frame, values, x: str, y: str, statistic: str, laws):
+    """Per law, the statistic of the metric in each (y, x) cell, its runs and its failed runs.
+
+    The statistic is over the cell's runs that ended normally; the three arrays have the
+    shape (len(y levels), len(x levels)).
+    """
+    ok = _ok(frame)
+    finite = np.isfinite(values)
+    xs, ys = _levels(frame[x]), _levels(frame[y])
+    law_of = frame["law"].astype(str).to_numpy()
+    reduce = {"median": np.median, "mean": np.mean, "min": np.min, "max": np.max}[statistic]
+    cells = {}
+    for law in laws:
+        stat = np.full((len(ys), len(xs)), np.nan)
+        runs = np.zeros(stat.shape, int)
+        failed = np.zeros(stat.shape, int)
+        mine = law_of == law
+        x_at = [_is(frame[x], level) for level in xs]
+        for i, y_level in enumerate(ys):
+            y_at = _is(frame[y], y_level)
+            for j in range(len(xs)):
+                rows = mine & x_at[j] & y_at
+                runs[i, j] = rows.sum()
+                failed[i, j] = (rows & ~ok).sum()
+                data = values[rows & ok & finite]
+                if data.size:
+                    stat[i, j] = reduce(data)
+        cells[law] = (stat, runs, failed)
+    return xs, ys, cells
+
+
+def _check_axis(frame, name, argument: str) -> None:
+    if name is None:
+        raise InvalidInputError(
+            argument, "give the grid axis; the study's: " + (", ".join(_grid_axes(frame)) or "none")
+        )
+    _require_column(frame, name, argument)
+    levels = _levels(frame[name])
+    if len(levels) < 2:
+        raise InvalidInputError(
+            argument,
+            f"column {name!r} has {len(levels)} value"
+            + (f" ({_format_level(levels[0])})" if levels else "s")
+            + "; a heatmap's axis needs two or more",
+        )
+
+
+def study_heatmap(
+    runs: Any,
+    metric: str = "max_error",
+    x: str | None = None,
+    y: str | None = None,
+    *,
+    law: str | None = None,
+    statistic: str = "median",
+    path: str | Path | None = None,
+    vmin: float | None = None,
+    vmax: float | None = None,
+) -> Figure:
+    """A metric over two grid axes of a study: one heatmap panel per law, values written in.
+
+    Each cell is the ``statistic`` (default the median) of the metric over the cell's runs
+    that ended normally: its samples, and the values of any other grid axis. The colour
+    scale is shared by the panels, logarithmic for a metric that spans decades; a cell
+    with failed runs has a red frame and says how many, a cell without a run that ended
+    normally is grey.
+
+    Args:
+        runs: The study's table, one row per run (``Study.runs``, a pandas DataFrame, or a
+            study itself).
+        metric: The column to show.
+        x: The grid axis across (default: the study's first with two values or more).
+        y: The grid axis up (default: the study's next one).
+        law: Only this law's panel (None: every law's).
+        statistic: ``"median"``, ``"mean"``, ``"min"`` or ``"max"`` over a cell's runs.
+        path: Where to write the figure as a PNG (None: nowhere).
+        vmin: The colour scale's lower end (None: the smallest cell).
+        vmax: Its upper end (None: the largest cell).
+
+    Returns:
+        The figure.
+
+    Raises:
+        InvalidInputError: ``runs`` is empty or not a table, ``metric`` not a numeric column,
+            ``x`` or ``y`` not a column or with a single value, or the same, ``law`` not in
+            the table, ``statistic`` unknown.
+        MissingExtraError: pandas is not installed.
+    """
+    frame = _runs_frame(runs)
+    values = _numeric(frame, metric, "metric")
+    grid = _grid_axes(frame)
+    if x is None:
+        x = next((name for name in grid if name != y), None)
+    if y is None:
+        y = next((name for name in grid if name != x), None)
+    _check_axis(frame, x, "x")
+    _check_axis(frame, y, "y")
+    if x == y:
+        raise InvalidInputError("y", f"the same axis as x ({x!r}); give two different ones")
+    if statistic not in _STATISTICS:
+        raise InvalidInputError("statistic", f"{statistic!r}; choose from {', '.join(_STATISTICS)}")
+    laws = _study_laws(frame)
+    if law is not None:
+        if law not in laws:
+            raise InvalidInputError(
+                "law", f"no runs of {law!r}; the study's laws: {', '.join(laws)}"
+            )
+        laws = [law]
+    xs, ys, cells = _heatmap_cells(frame, values, x, y, statistic, laws)
+    every = np.concatenate([cells[name][0].ravel() for name in laws])
+    shown = every[np.isfinite(every)]
+    log = _wants_log(metric, shown) and (vmin is None or vmin > 0)
+    low = vmin if vmin is not None else (float(shown.min()) if shown.size else 0.0)
+    high = vmax if vmax is not None else (float(shown.max()) if shown.size else 1.0)
+    if high <= low:  # one value everywhere: a scale around it
+        low, high = (low / 2, low * 2) if log else (low - 0.5, high + 0.5)
+    norm = colors.LogNorm(low, high) if log else colors.Normalize(low, high)
+    from matplotlib import colormaps
+
+    cmap = colormaps["viridis"]
+
+    cols = min(len(laws), 3)
+    rows = math.ceil(len(laws) / cols)
+    panel = (1.0 * len(xs) + 1.6, 0.65 * len(ys) + 1.3)
+    fig = Figure(figsize=(cols * panel[0] + 1.4, rows * panel[1] + 1.0), layout="constrained")
+    axes = fig.subplots(rows, cols, squeeze=False).ravel()
+    mesh = None
+    for ax, name in zip(axes, laws, strict=False):
+        stat, runs_in, failed = cells[name]
+        ax.set_facecolor("0.85")  # a cell without an ok run shows the axes' grey
+        mesh = ax.pcolormesh(
+            np.arange(len(xs) + 1) - 0.5,
+            np.arange(len(ys) + 1) - 0.5,
+            np.ma.masked_invalid(stat),
+            cmap=cmap,
+            norm=norm,
+            edgecolors="white",
+            linewidth=0.5,
+        )
+        for i in range(len(ys)):
+            for j in range(len(xs)):
+                value = stat[i, j]
+                if runs_in[i, j] == 0:
+                    text, color = "no run", "black"
+                elif not math.isfinite(value):
+                    text, color = "no value", "black"
+                else:
+                    r, g, b, _ = cmap(norm(value))
+                    dark = 0.299 * r + 0.587 * g + 0.114 * b < 0.5
+                    text, color = f"{value:.2g}", "white" if dark else "black"
+                if failed[i, j]:
+                    text += f"\n{failed[i, j]}/{runs_in[i, j]} failed"
+                    ax.add_patch(
+                        Rectangle(
+                            (j - 0.5, i - 0.5),
+                            1.0,
+                            1.0,
+                            fill=False,
+                            edgecolor=_FAILED_COLOUR,
+                            linewidth=2.0,
+                            gid=f"failed:{i}:{j}",
+                        )
+                    )
+                ax.text(j, i, text, ha="center", va="center", fontsize="small", color=color)
+        ax.set_xticks(range(len(xs)), [_format_level(v) for v in xs])
+        ax.set_yticks(range(len(ys)), [_format_level(v) for v in ys])
+        ax.set_xlabel(_study_label(frame, x))
+        ax.set_ylabel(_study_label(frame, y))
+        ax.set_title(name, loc="left", fontsize="small", color=_study_styles(laws)[name][0])
+    for ax in axes[len(laws) :]:
+        ax.set_visible(False)
+    label = f"{statistic} of {_study_label(frame, metric)}"
+    fig.colorbar(mesh, ax=list(axes[: len(laws)]), label=label, shrink=0.9 if rows == 1 else 0.6)
+    others = [name for name in grid if name not in (x, y)]
+    over = "samples" + "".join(f" and {name}" for name in others)
+    fig.suptitle(
+        _study_title(frame, f"{statistic} of {_what(metric, short=True)} over {over}")
+        + "\nruns that ended normally; red frame: a cell with failed runs",
+        fontsize="medium",
+    )
+    _save(fig, path)
+    return fig
+
+
+def _file_name(name: str) -> str:
+    return re.sub(r"[^A-Za-z0-9_.-]+", "_", name).strip("._") or "law"
+
+
+def study_figures(runs: Any, directory: str | Path) -> list[Path]:
+    """Write the figures that make sense for a study as PNG files; return their paths.
+
+    Always ``study_scatter.png`` (:func:`study_scatter`: max |e| against HF fraction, or
+    total variation if the table has no HF fraction); a box plot of max |e| per law
+    (:func:`study_boxplot`), ``study_boxplot.png`` for a study without a grid axis of two
+    values or more, else ``study_boxplot_<axis>.png`` grouped by each such axis; and, if
+    the study has two such axes or more, ``study_heatmap_<law>.png`` per law over the first
+    two (:func:`study_heatmap`, on one colour scale for every law).
+
+    Args:
+        runs: The study's table, one row per run (``Study.runs``, a pandas DataFrame, or a
+            study itself).
+        directory: Where to write them (made if missing).
+
+    Returns:
+        The paths written, in the order above.
+
+    Raises:
+        InvalidInputError: ``runs`` is empty or not a table, or lacks the ``max_error``
+            column or both of ``hf_fraction`` and ``tv_per_s``.
+        MissingExtraError: pandas is not installed.
+    """
+    frame = _runs_frame(runs)
+    if "max_error" not in frame.columns:
+        raise InvalidInputError("runs", "the table has no 'max_error' column")
+    smoothness = next((c for c in ("hf_fraction", "tv_per_s") if c in frame.columns), None)
+    if smoothness is None:
+        raise InvalidInputError("runs", "the table has neither 'hf_fraction' nor 'tv_per_s'")
+    directory = Path(directory)
+    directory.mkdir(parents=True, exist_ok=True)
+    paths = [directory / "study_scatter.png"]
+    study_scatter(frame, smoothness, "max_error", path=paths[0])
+    axes = _grid_axes(frame)
+    if axes:
+        for axis in axes:
+            paths.append(directory / f"study_boxplot_{_file_name(axis)}.png")
+            study_boxplot(frame, "max_error", by=axis, path=paths[-1])
+    else:
+        paths.append(directory / "study_boxplot.png")
+        study_boxplot(frame, "max_error", path=paths[-1])
+    if len(axes) >= 2:
+        laws = _study_laws(frame)
+        values = _numeric(frame, "max_error", "runs")
+        _, _, cells = _heatmap_cells(frame, values, axes[0], axes[1], "median", laws)
+        every = np.concatenate([stat.ravel() for stat, _, _ in cells.values()])
+        every = every[np.isfinite(every)]
+        vmin, vmax = (float(every.min()), float(every.max())) if every.size else (None, None)
+        for law in laws:
+            paths.append(directory / f"study_heatmap_{_file_name(law)}.png")
+            study_heatmap(
+                frame, "max_error", axes[0], axes[1], law=law, path=paths[-1], vmin=vmin, vmax=vmax
+            )
     return paths
