@@ -13,7 +13,7 @@ import pinocchio as pin
 import tsmc
 import tsmc.step
 
-from . import engines, imports, latency, loop, scaling, simulation
+from . import engines, imports, latency, loop, scaling, simulation, studies
 
 DOCS = Path(__file__).resolve().parents[1] / "docs"
 BEGIN, END = "<!-- begin: python -m benchmarks --write-docs -->", "<!-- end -->"
@@ -161,6 +161,16 @@ def main() -> None:
             engines.mujoco_over_pinocchio(
                 number=100 if args.quick else 500, repeat=3 if args.quick else 9
             )
+        )
+    if studies.available():
+        out += studies.table(
+            studies.overhead(runs=4 if args.quick else 16, repeat=1 if args.quick else 3),
+            studies.scaling(
+                runs=4 if args.quick else 16,
+                duration=0.5 if args.quick else 2.0,
+                repeat=1 if args.quick else 2,
+            ),
+            studies.memory(sizes=(2, 4) if args.quick else (8, 32)),
         )
     sizes = (2, 8, 16) if args.quick else (2, 4, 6, 8, 12, 16, 20, 25, 30)
     laws2 = ("theorem2", "barrier")
