@@ -11,23 +11,20 @@ import argparse
 import contextlib
 import json
 import math
-import multiprocessing
 import os
 import shutil
-import signal
 import sys
 import tempfile
-import time
 import warnings
 import zipfile
 from collections.abc import Sequence
-from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from pathlib import Path
 
 from . import __version__
 from .exceptions import TsmcError, TsmcWarning
 from .laws import LAWS, REGISTRY
 from .metrics import finite_mean, worst
+from .pool import in_parallel, worker_count
 from .robot import available_robots, load_robot
 from .scenarios import SCENARIOS, robot_tracking, scenario
 from .simulation import SimulationResult, controller_option_names, simulate
@@ -572,71 +569,12 @@ _JOB: dict = {}
 
 def _workers(tasks: int) -> int:
     """How many processes to use for ``tasks`` independent jobs (1: run them here)."""
-    if tasks < 2 or "fork" not in multiprocessing.get_all_start_methods():
-        return 1
-    return max(1, min(tasks, os.cpu_count() or 1))
+    return worker_count(tasks)
 
 
 def _in_parallel(job, items):
-    """Yield ``(item, job(item))`` as they complete, in child processes made by fork."""
-    context = multiprocessing.get_context("fork")
-    before = set(multiprocessing.active_children())
-    # A SIGINT that lands inside os.fork()'s hooks is swallowed by Python ("Exception
-    # ignored in ... _releaseLock"): hold it while the workers are forked, deliver it after.
-    held = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT})
-    try:
-        pool = ProcessPoolExecutor(
-            max_workers=_workers(len(items)), mp_context=context, initializer=_unblock_sigint
-        )
-    except BaseException:
-        signal.pthread_sigmask(signal.SIG_SETMASK, held)
-        raise
-    try:
-        try:
-            futures = {pool.submit(job, item): item for item in items}
-        finally:
-            signal.pthread_sigmask(signal.SIG_SETMASK, held)  # a held SIGINT is raised here
-        pending = set(futures)
-        while pending:
-            # Wait in short slices, not in one blocking wait: a SIGINT the kernel hands to
-            # another thread of this process (any thread not blocking it may get it) only sets
-            # Python's flag, and the main thread acts on it when it next runs Python code. A
-            # lock wait without a timeout would hold it there until the laws end.
-            done, pending = wait(pending, timeout=0.25, return_when=FIRST_COMPLETED)
-            for future in done:
-                yield futures[future], future.result()
-    except BaseException:
-        # Interrupted (or a job failed): stop the workers now. A SIGINT sent to this process
-        # alone never reaches them, and waiting would finish every law they have begun.
-        _stop_workers(pool, set(multiprocessing.active_children()) - before)
-        raise
-    pool.shutdown(wait=True)
-
-
-def _stop_workers(pool: ProcessPoolExecutor, workers) -> None:
-    """Terminate the pool's worker processes, abandoning their jobs, and release the pool.
-
-    ``workers`` are the child processes started since the pool was made: the executor has
-    no public way to reach its own before Python 3.14 (``terminate_workers``).
-    """
-    for process in workers:
-        with contextlib.suppress(OSError, ValueError):
-            process.terminate()
-    # A worker that has not gone 5 s after SIGTERM is killed: the pool's shutdown waits for
-    # every worker, and an interrupted command must end however its workers are doing.
-    deadline = time.monotonic() + 5.0
-    for process in workers:
-        with contextlib.suppress(OSError, ValueError, AssertionError):
-            process.join(max(0.0, deadline - time.monotonic()))
-            if process.is_alive():
-                process.kill()
-                process.join(1.0)
-    pool.shutdown(wait=True, cancel_futures=True)
-
-
-def _unblock_sigint() -> None:
-    """In a worker: take Ctrl-C again (the fork inherited the parent's blocked mask)."""
-    signal.pthread_sigmask(signal.SIG_UNBLOCK, {signal.SIGINT})
+    """Yield ``(item, job(item))`` as they complete, in forked worker processes."""
+    return in_parallel(job, items, workers=_workers(len(items)))
 
 
 def _simulate_job(law: str) -> tuple[SimulationResult, list[str]]:
