@@ -43,7 +43,7 @@ import numpy as np
 import pinocchio as pin
 
 from .exceptions import InvalidInputError, InvalidModelError, MissingExtraError
-from .plant import actuator_limits
+from .plant import actuator_limits, link_scales
 
 if TYPE_CHECKING:
     from .controller import TSMCController
@@ -282,9 +282,31 @@ class JointMap:
 
 def _scale_masses(spec, scale: float) -> None:
     for body in spec.bodies[1:]:  # (the world body first)
-        body.mass = body.mass * scale
-        body.inertia = np.asarray(body.inertia) * scale
-        body.fullinertia = np.asarray(body.fullinertia) * scale
+        _scale_body(body, scale)
+
+
+def _scale_links(spec, model: pin.Model, scales, joint_map: Mapping[str, str]) -> None:
+    """``Scenario.link_mass_scale`` on MuJoCo's bodies: each named body and those welded to it.
+
+    The body is the one that carries the robot joint's MuJoCo joint; the bodies below it
+    with no joint of their own are the links Pinocchio holds in the same inertia.
+    """
+    for j, scale in link_scales(model, scales).items():
+        target = joint_map.get(model.names[j], model.names[j])
+        joint = next((jt for jt in spec.joints if jt.name == target), None)
+        if joint is None:
+            raise InvalidInputError("link_mass_scale", f"the MuJoCo model has no joint {target!r}")
+        stack = [joint.parent]
+        while stack:
+            body = stack.pop()
+            _scale_body(body, scale)
+            stack.extend(child for child in body.bodies if not child.joints)
+
+
+def _scale_body(body, scale: float) -> None:
+    body.mass = body.mass * scale
+    body.inertia = np.asarray(body.inertia) * scale
+    body.fullinertia = np.asarray(body.fullinertia) * scale
 
 
 def _add_payload(spec, model: pin.Model, payload, joint_map: Mapping[str, str]) -> None:
@@ -315,8 +337,8 @@ class MujocoPlant:
 
     Args:
         scenario: the plant's description (``mjcf``, ``joint_map``, ``friction``,
-            ``stiffness``, ``mass_scale``, ``payload``, ``disturbance``, ``torque_limit``,
-            ``joint_limits``, ``max_speed``).
+            ``stiffness``, ``mass_scale``, ``link_mass_scale``, ``payload``, ``disturbance``,
+            ``torque_limit``, ``joint_limits``, ``max_speed``).
         nominal: the controller's robot.
         actuated: the velocity indices of the actuated joints.
     """
@@ -332,6 +354,8 @@ class MujocoPlant:
             if not scenario.mass_scale > 0:
                 raise InvalidInputError("mass_scale", f"must be > 0, got {scenario.mass_scale}")
             _scale_masses(spec, scenario.mass_scale)
+        if scenario.link_mass_scale:
+            _scale_links(spec, nominal.model, scenario.link_mass_scale, joint_map)
         if scenario.payload is not None:
             _add_payload(spec, nominal.model, scenario.payload, joint_map)
         model = _compile(spec, str(scenario.mjcf) if from_mjcf else f"{nominal.name}'s URDF")

@@ -49,7 +49,7 @@ if TYPE_CHECKING:
     from .robot import Robot
     from .simulation import Scenario
 
-__all__ = ["Plant", "actuator_limits", "compiled", "net_torque"]
+__all__ = ["Plant", "actuator_limits", "compiled", "link_scales", "moving_bodies", "net_torque"]
 
 # Rows of the workspace W (nv columns each). Stage i of an RK4 step (1 to 4) is at the
 # configuration Q_i (or, without a vector space, at the tangent displacement Q_i from the
@@ -265,6 +265,49 @@ def _compile():
     return hold, stage
 
 
+def moving_bodies(model: pin.Model) -> tuple[str, ...]:
+    """The name of each joint's body (its URDF child link), in joint order.
+
+    The bodies a joint moves with nothing between them: Pinocchio holds their inertia as one
+    (the joint's), the links welded to it by fixed joints included.
+    """
+    names = []
+    for j in range(1, model.njoints):
+        body = next(
+            (f.name for f in model.frames if f.type == pin.FrameType.BODY and f.parentJoint == j),
+            model.names[j],
+        )
+        names.append(body)
+    return tuple(names)
+
+
+def link_scales(model: pin.Model, scales) -> dict[int, float]:
+    """``Scenario.link_mass_scale`` checked: ``{joint index: factor}``.
+
+    Raises:
+        InvalidInputError: a name that is not one of :func:`moving_bodies` (they are listed),
+            or a factor that is not a finite number > 0.
+    """
+    if not scales:
+        return {}
+    bodies = moving_bodies(model)
+    found = {}
+    for name, value in dict(scales).items():
+        if name not in bodies:
+            raise InvalidInputError(
+                "link_mass_scale",
+                f"{name!r} is not a moving body of {model.name or 'the robot'}; its moving "
+                f"bodies: {', '.join(bodies)}",
+            )
+        factor = float(value)
+        if not (math.isfinite(factor) and factor > 0):
+            raise InvalidInputError(
+                "link_mass_scale", f"the factor of {name!r} must be > 0, got {value}"
+            )
+        found[bodies.index(name) + 1] = factor
+    return found
+
+
 def actuator_limits(robot: Robot, actuated: np.ndarray) -> np.ndarray:
     """The URDF effort limits of the actuated joints, inf where a joint has none (0 or inf)."""
     limits = robot.effort_limit[actuated]
@@ -276,7 +319,7 @@ class Plant:
 
     Args:
         scenario: the plant's description (``friction``, ``stiffness``, ``mass_scale``,
-            ``payload``, ``disturbance``, ``torque_limit``, ``max_speed``).
+            ``link_mass_scale``, ``payload``, ``disturbance``, ``torque_limit``, ``max_speed``).
         nominal: the controller's robot, of which the plant is a copy with the scenario's
             model mismatch.
         actuated: the velocity indices of the actuated joints.
@@ -304,6 +347,11 @@ class Plant:
                     inertia.lever,
                     inertia.inertia * scenario.mass_scale,
                 )
+        for j, scale in link_scales(model, scenario.link_mass_scale).items():
+            inertia = model.inertias[j]
+            model.inertias[j] = pin.Inertia(
+                inertia.mass * scale, inertia.lever, inertia.inertia * scale
+            )
         if scenario.payload is not None:
             p = scenario.payload
             j = model.njoints - 1 if p.joint is None else model.getJointId(p.joint)

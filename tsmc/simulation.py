@@ -112,6 +112,10 @@ class Scenario:
             input's own units (the pendulum's volts).
         input_unit: the unit of ``u`` for reports and figures.
         mass_scale: every body's mass and inertia in the plant, times this (model mismatch).
+        link_mass_scale: per moving body (a joint's child link, see
+            :func:`tsmc.plant.moving_bodies`), a factor on its mass and inertia in the plant
+            only, the links welded to it by fixed joints included, on top of ``mass_scale``
+            (model mismatch body by body, as a Monte-Carlo study draws it); None: none.
         payload: a point mass added to the plant only (model mismatch).
         noise_q: standard deviation of the noise on the measured q [rad].
         noise_dq: standard deviation of the noise on the measured dq [rad/s].
@@ -165,6 +169,7 @@ class Scenario:
     input_gain: np.ndarray | None = None
     input_unit: str = "N m"
     mass_scale: float = 1.0
+    link_mass_scale: Mapping[str, float] | None = None
     payload: Payload | None = None
     noise_q: float = 0.0
     noise_dq: float = 0.0
@@ -239,6 +244,7 @@ class SimulationResult:
         substeps: RK4 steps per control period.
         duration: the simulated time asked for [s] (the run is shorter if it diverged).
         mass_scale: the plant's mass scale (model mismatch).
+        link_mass_scale: the plant's mass scale per moving body, or None.
         payload: the plant's payload (``mass``, ``joint``, ``position``), or None.
         noise: standard deviations of the noise on the measured q and dq.
         torque_limit: whether the plant clipped the actuator torques at their limits.
@@ -299,6 +305,7 @@ class SimulationResult:
     substeps: int = 1
     duration: float = 0.0
     mass_scale: float = 1.0
+    link_mass_scale: dict[str, float] | None = None
     payload: dict[str, Any] | None = None
     noise: tuple[float, float] = (0.0, 0.0)
     torque_limit: bool = False
@@ -322,6 +329,7 @@ class SimulationResult:
         "substeps",
         "duration",
         "mass_scale",
+        "link_mass_scale",
         "payload",
         "noise",
         "torque_limit",
@@ -1002,6 +1010,9 @@ def simulate(
         "substeps": int(substeps),
         "duration": duration,
         "mass_scale": scenario.mass_scale,
+        "link_mass_scale": None
+        if not scenario.link_mass_scale
+        else {str(k): float(v) for k, v in scenario.link_mass_scale.items()},
         "payload": None if scenario.payload is None else _jsonable(vars(scenario.payload)),
         "noise": (scenario.noise_q, scenario.noise_dq),
         "torque_limit": scenario.torque_limit,
