@@ -14,6 +14,7 @@ it between modules is safe.
 from __future__ import annotations
 
 import functools
+import re
 
 import tsmc
 
@@ -22,6 +23,7 @@ __all__ = [
     "HANGING_ROD",
     "ONE_JOINT",
     "TINY",
+    "TOOL_ARM",
     "TWO_LINK_CONTINUOUS",
     "TWO_LINK_VERTICAL",
     "UNIT",
@@ -29,6 +31,7 @@ __all__ = [
     "XY",
     "XZ",
     "robot",
+    "with_scaled_links",
 ]
 
 UNIT = """<?xml version="1.0"?>
@@ -227,6 +230,57 @@ HANGING_ROD = """<?xml version="1.0"?>
 I = 0.01 kg m² about it, no friction. M = I + m l² = 0.51 kg m², gravity torque
 m g l sin q (q = 0 hanging): τ = 0.51 q̈ + 2 · 9.81 · 0.5 sin q."""
 
+TOOL_ARM = """<?xml version="1.0"?>
+<robot name="tool_arm">
+  <link name="base"/>
+  <link name="l1">
+    <inertial><origin xyz="0.4 0 0"/><mass value="2"/>
+      <inertia ixx="0.01" ixy="0" ixz="0" iyy="0.15" iyz="0" izz="0.15"/></inertial>
+  </link>
+  <link name="l2">
+    <inertial><origin xyz="0.3 0 0"/><mass value="1"/>
+      <inertia ixx="0.01" ixy="0" ixz="0" iyy="0.08" iyz="0" izz="0.08"/></inertial>
+  </link>
+  <link name="tool">
+    <inertial><origin xyz="0.05 0 0"/><mass value="0.5"/>
+      <inertia ixx="0.002" ixy="0" ixz="0" iyy="0.003" iyz="0" izz="0.004"/></inertial>
+  </link>
+  <joint name="j1" type="revolute">
+    <parent link="base"/><child link="l1"/><axis xyz="0 1 0"/>
+    <limit lower="-5" upper="5" effort="30" velocity="10"/>
+  </joint>
+  <joint name="j2" type="revolute">
+    <parent link="l1"/><child link="l2"/><origin xyz="0.8 0 0"/><axis xyz="0 1 0"/>
+    <limit lower="-5" upper="5" effort="10" velocity="10"/>
+  </joint>
+  <joint name="tool_mount" type="fixed">
+    <parent link="l2"/><child link="tool"/><origin xyz="0.6 0 0.1"/>
+  </joint>
+</robot>
+"""
+"""Two revolute joints about y and a heavy **tool welded** to l2 by a fixed joint: Pinocchio
+holds l2 and the tool as one inertia, MuJoCo as two bodies (``link_mass_scale`` of ``l2``
+scales both)."""
+
+
+def with_scaled_links(urdf: str, links: dict[str, float]) -> str:
+    """The URDF text with each named link's mass and inertia tensor multiplied by its factor."""
+
+    def scale(block: re.Match) -> str:
+        text = block.group(0)
+        name = re.search(r'name="([^"]+)"', text).group(1)
+        k = links.get(name)
+        if k is None:
+            return text
+
+        def times(number: re.Match) -> str:
+            return f'{number.group(1)}="{float(number.group(2)) * k!r}"'
+
+        return re.sub(r'\b(value|ixx|ixy|ixz|iyy|iyz|izz)="([^"]+)"', times, text)
+
+    return re.sub(r"<link\b[^>]*?(?:/>|>.*?</link>)", scale, urdf, flags=re.S)
+
+
 TINY = {
     "unit": UNIT,
     "one_joint": ONE_JOINT,
@@ -237,6 +291,7 @@ TINY = {
     "two_link_vertical": TWO_LINK_VERTICAL,
     "chain4": CHAIN4,
     "hanging_rod": HANGING_ROD,
+    "tool_arm": TOOL_ARM,
 }
 """The robots of this module by the key :func:`robot` knows them by."""
 

@@ -15,7 +15,7 @@ import pinocchio as pin
 import pytest
 
 import tsmc
-from robots import robot
+from robots import TOOL_ARM, robot, with_scaled_links
 from tsmc import InvalidInputError, MissingExtraError, Payload, Scenario
 
 mujoco = pytest.importorskip("mujoco")
@@ -355,3 +355,23 @@ def test_the_replay_of_a_mujoco_run_names_its_plant(tmp_path):
     result = tsmc.simulate(tsmc.scenario("paper-3dof"), "smc", plant="mujoco", duration=0.05)
     html = write_snapshot(result, tmp_path / "replay.html", geometry="skeleton").read_text()
     assert "plant mujoco" in html
+
+
+def test_link_mass_scale_gives_mujoco_the_mass_matrix_of_the_urdf_with_that_link_scaled():
+    """l2 x 1.7 scales the tool MuJoCo keeps as a body of its own, welded to l2, too."""
+    nominal = robot("tool_arm")
+    sc = Scenario(name="t", robot=nominal, link_mass_scale={"l2": 1.7}, plant="mujoco")
+    plant = plant_of(sc)
+    edited = tsmc.load_robot(with_scaled_links(TOOL_ARM, {"l2": 1.7, "tool": 1.7}))
+    expected_model = model_from_urdf(edited)
+    rng = np.random.default_rng(4)
+    for _ in range(10):
+        q, dq = rng.uniform(-2, 2, nominal.nq), rng.uniform(-1, 1, nominal.nv)
+        M, bias = mass_and_bias(plant.model, plant.map, q, dq)
+        M_ref, bias_ref = mass_and_bias(
+            expected_model, JointMap(edited.model, expected_model), q, dq
+        )
+        assert np.allclose(M, M_ref, rtol=1e-10, atol=1e-12)
+        assert np.allclose(bias, bias_ref, rtol=1e-10, atol=1e-12)
+        M_pin, _ = pin_mass_and_bias(edited.model, q, dq)  # and tsmc's plant agrees
+        assert np.allclose(M, M_pin, rtol=1e-8, atol=1e-10)

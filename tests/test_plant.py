@@ -12,12 +12,13 @@ from __future__ import annotations
 import math
 
 import numpy as np
+import pinocchio as pin
 import pytest
 
 import tsmc
 import tsmc.plant
 import tsmc.step
-from robots import robot
+from robots import TOOL_ARM, robot, with_scaled_links
 from tsmc.plant import Plant
 
 numba = pytest.mark.skipif(not tsmc.step.available(), reason="numba is not installed")
@@ -167,3 +168,29 @@ def test_a_plant_numba_cannot_compile_falls_back_to_python_with_a_warning(monkey
     assert plant.backend == "python"
     q, dq = plant.rk4(0.0, np.full(r.nv, 0.1), np.zeros(r.nv), np.ones(r.nv), 1e-3, 1)
     assert np.all(np.isfinite(q)) and np.all(np.isfinite(dq))
+
+
+def test_link_mass_scale_gives_the_mass_matrix_of_the_urdf_with_that_link_scaled():
+    """l2 x 1.7 (the tool welded to it too) is the URDF whose l2 and tool are 1.7x heavier."""
+    nominal = robot("tool_arm")
+    sc = tsmc.Scenario(name="t", robot=nominal, link_mass_scale={"l2": 1.7, "l1": 0.6})
+    plant = Plant(sc, nominal, np.arange(nominal.nv))
+    edited = tsmc.load_robot(with_scaled_links(TOOL_ARM, {"l1": 0.6, "l2": 1.7, "tool": 1.7}))
+    rng = np.random.default_rng(3)
+    for _ in range(10):
+        q = rng.uniform(-2, 2, nominal.nq)
+        M = pin.crba(plant.model, plant.data, q)
+        expected = pin.crba(edited.model, edited.model.createData(), q)
+        assert np.allclose(np.triu(M), np.triu(expected), rtol=1e-12, atol=1e-12)
+        unscaled = pin.crba(nominal.model, nominal.model.createData(), q)
+        assert not np.allclose(np.triu(M), np.triu(unscaled))  # the controller's model kept
+
+
+def test_link_mass_scale_of_a_body_that_does_not_move_on_its_own_is_refused():
+    nominal = robot("tool_arm")
+    assert tsmc.plant.moving_bodies(nominal.model) == ("l1", "l2")
+    sc = tsmc.Scenario(name="t", robot=nominal, link_mass_scale={"tool": 2.0})
+    with pytest.raises(tsmc.InvalidInputError, match=r"'tool' is not a moving body.*l1, l2"):
+        Plant(sc, nominal, np.arange(nominal.nv))
+    with pytest.raises(tsmc.InvalidInputError, match="must be > 0"):
+        Plant(sc.with_options(link_mass_scale={"l1": -1.0}), nominal, np.arange(nominal.nv))
