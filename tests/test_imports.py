@@ -22,7 +22,8 @@ ROOT = Path(__file__).resolve().parents[1]
 # Imported only by the function that needs them: yourdfpy (and trimesh, scipy, networkx, lxml
 # behind it) by the reference URDF generators, matplotlib by tsmc.plots, meshcat by the
 # snapshot, numba by the compiled backend, tqdm by the CLI's progress bar, example-robot-data
-# by load_robot of one of its robots; sympy and hypothesis are test-only.
+# by load_robot of one of its robots, pandas, pyarrow and dask (cloudpickle) by tsmc.sweep;
+# sympy and hypothesis are test-only.
 HEAVY = [
     "yourdfpy",
     "trimesh",
@@ -38,6 +39,11 @@ HEAVY = [
     "example_robot_data",
     "sympy",
     "hypothesis",
+    "pandas",
+    "pyarrow",
+    "dask",
+    "distributed",
+    "cloudpickle",
 ]
 
 

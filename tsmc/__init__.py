@@ -20,6 +20,9 @@ from .exceptions import (
     RobotNotFoundError,
     SingularInertiaError,
     SnapshotError,
+    StudyDirectoryError,
+    StudyError,
+    StudySpecError,
     TsmcError,
     TsmcWarning,
     UnknownJointError,
@@ -50,6 +53,7 @@ from .reaching import PowerRate, ReachingTerm, Saturation, Sign, SuperTwisting
 from .robot import REFERENCE_ROBOTS, Robot, available_robots, load_robot
 from .scenarios import SCENARIOS, robot_tracking, scenario
 from .simulation import Payload, Scenario, SimulationResult, simulate
+from .study import Study, load_spec, sweep  # (pandas, pyarrow, dask: imported when called)
 from .trajectories import JointSinusoid
 
 __version__ = "0.1.0.dev0"
@@ -93,6 +97,10 @@ __all__ = [
     "SingularInertiaError",
     "SlidingModeLaw",
     "SnapshotError",
+    "Study",
+    "StudyDirectoryError",
+    "StudyError",
+    "StudySpecError",
     "SuperTwisting",
     "SuperTwistingGains",
     "TSMCController",
@@ -109,7 +117,9 @@ __all__ = [
     "__version__",
     "available_robots",
     "load_robot",
+    "load_spec",
     "robot_tracking",
     "scenario",
     "simulate",
+    "sweep",
 ]

@@ -205,6 +205,42 @@ class ActuationError(TsmcError, ValueError):
     """An actuation setup that cannot work (outputs and actuated joints of different sizes)."""
 
 
+class StudyError(TsmcError, RuntimeError):
+    """A study (:func:`tsmc.sweep`) that could not go on: a worker process died, a cluster failed.
+
+    Its runs that finished before are kept in its output directory: the same call resumes.
+    """
+
+
+class StudySpecError(TsmcError, ValueError):
+    """A study's specification that cannot run, or that differs from the one in its directory.
+
+    Attributes:
+        field: the field at fault (``"grid.eta"``, ``"perturb.mass_scale"``, ``"samples"``, ...).
+        source: the file the specification came from (a TOML spec, a study's ``spec.json``), or
+            None.
+    """
+
+    def __init__(self, field: str, message: str, source=None) -> None:
+        where = f"{source}: " if source is not None else ""
+        super().__init__(f"{where}{field}: {message}")
+        self.field = field
+        self.reason = message
+        self.source = source
+
+
+class StudyDirectoryError(TsmcError, OSError):
+    """A study's output directory that holds something other than a tsmc study.
+
+    Attributes:
+        path: the directory.
+    """
+
+    def __init__(self, path, message: str) -> None:
+        super().__init__(f"{path}: {message}")
+        self.path = path
+
+
 def warn(message: str, category: type[Warning]) -> None:
     """Issue a warning attributed to the first caller outside the tsmc package.
 
@@ -236,6 +272,9 @@ __all__ = [
     "RobotNotFoundError",
     "SingularInertiaError",
     "SnapshotError",
+    "StudyDirectoryError",
+    "StudyError",
+    "StudySpecError",
     "TsmcError",
     "TsmcWarning",
     "URDFError",

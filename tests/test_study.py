@@ -1,0 +1,462 @@
+"""Studies (tsmc.sweep): the same table whatever runs it, resumable, reproducible, checked."""
+
+from __future__ import annotations
+
+import contextlib
+import os
+import signal
+import socket
+import subprocess
+import sys
+import textwrap
+import threading
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+pd = pytest.importorskip("pandas")
+pytest.importorskip("pyarrow")
+
+import tsmc  # noqa: E402
+import tsmc.study  # noqa: E402
+from tsmc import (  # noqa: E402
+    MissingExtraError,
+    Study,
+    StudyDirectoryError,
+    StudySpecError,
+    load_spec,
+    sweep,
+)
+from tsmc.study import draws, sample_seed  # noqa: E402
+
+ROOT = Path(__file__).resolve().parents[1]
+SMALL = {
+    "grid": {"eta": [0.005, 0.01]},
+    "samples": 2,
+    "perturb": {"mass_scale": ("uniform", 0.8, 1.2), "noise_dq": ("normal+", 0.0, 1e-3)},
+    "duration": 0.3,
+}
+LAWS = ["theorem2", "smc"]
+
+
+def same_rows(a: Study, b: Study) -> None:
+    pd.testing.assert_frame_equal(
+        a.runs.drop(columns="wall_time"), b.runs.drop(columns="wall_time")
+    )
+
+
+@pytest.fixture(scope="module")
+def serial() -> Study:
+    return sweep("paper-3dof", LAWS, executor="serial", **SMALL)
+
+
+def test_a_study_has_one_row_per_law_grid_point_and_sample_in_canonical_order(serial):
+    runs = serial.runs
+    assert len(runs) == 2 * 2 * 2
+    assert list(runs[["law", "point", "sample"]].itertuples(index=False, name=None)) == [
+        (law, p, s) for law in LAWS for p in range(2) for s in range(2)
+    ]
+    assert (runs["status"] == "ok").all()
+    for name in ("max_error", "rms_error", "hf_fraction", "tv_per_s", "effort", "max_abs_u"):
+        per_joint = runs[[f"{name}.joint{i}" for i in (1, 2, 3)]].to_numpy()
+        assert np.array_equal(runs[name].to_numpy(), per_joint.max(axis=1))  # the worst joint
+    # smc has no eta: not applied, and its rows say so (and the summary)
+    assert set(runs.loc[runs.law == "smc", "not_applied"]) == {"eta"}
+    assert set(runs.loc[runs.law == "theorem2", "not_applied"]) == {""}
+    summary = serial.summary()
+    assert list(summary[["law", "eta"]].itertuples(index=False, name=None)) == [
+        ("theorem2", 0.005),
+        ("theorem2", 0.01),
+        ("smc", 0.005),
+        ("smc", 0.01),
+    ]
+    assert list(summary.not_applied) == ["", "", "eta", "eta"]
+    assert (summary.failure_rate == 0).all() and (summary.p5 <= summary["median"]).all()
+
+
+@pytest.mark.parametrize("executor", ["processes", "dask"])
+def test_every_executor_gives_the_same_rows_to_the_bit(serial, executor):
+    same_rows(serial, sweep("paper-3dof", LAWS, executor=executor, workers=2, **SMALL))
+
+
+def test_the_draws_are_paired_across_laws_and_grid_points_and_differ_between_samples(serial):
+    runs = serial.runs
+    for name in ("mass_scale", "noise_dq", "seed"):
+        by_sample = runs.groupby("sample")[name].nunique()
+        assert (by_sample == 1).all()  # the same value for every law and grid point
+        assert (
+            runs.loc[runs["sample"] == 0, name].iloc[0]
+            != runs.loc[runs["sample"] == 1, name].iloc[0]
+        )
+    assert list(runs.loc[runs.point == 0, "seed"][:2]) == [sample_seed(0, 0), sample_seed(0, 1)]
+
+
+def test_draws_are_a_function_of_seed_and_sample_alone():
+    perturb = dict(SMALL["perturb"])
+    assert draws(perturb, 7, 3) == draws(perturb, 7, 3)
+    assert draws(perturb, 7, 3) != draws(perturb, 8, 3)
+    # another name beside it leaves a name's draws as they were
+    more = {**perturb, "noise_q": ("uniform", 0.0, 1e-3)}
+    assert draws(more, 7, 3)["mass_scale"] == draws(perturb, 7, 3)["mass_scale"]
+
+
+def test_the_distributions_are_respected():
+    perturb = {
+        "mass_scale": ("uniform", 0.8, 1.2),
+        "noise_dq": ("normal+", 0.0, 1e-3),
+        "noise_q": ("normal", 1.0, 0.1),
+        "control_rate": ("loguniform", 100.0, 10000.0),
+        "discretization": ("choice", ["explicit", "implicit"]),
+    }
+    drawn = pd.DataFrame([draws(perturb, 0, i) for i in range(2000)])
+    assert drawn.mass_scale.between(0.8, 1.2).all()
+    assert abs(drawn.mass_scale.mean() - 1.0) < 0.01
+    assert (drawn.noise_dq >= 0).all() and abs(
+        drawn.noise_dq.mean() - 1e-3 * np.sqrt(2 / np.pi)
+    ) < 5e-5
+    assert abs(drawn.noise_q.mean() - 1.0) < 0.01 and abs(drawn.noise_q.std() - 0.1) < 0.01
+    assert drawn.control_rate.between(100, 10000).all()
+    assert abs(np.log10(drawn.control_rate).mean() - 3.0) < 0.05  # uniform in log
+    assert set(drawn.discretization) == {"explicit", "implicit"}
+
+
+def test_link_masses_are_drawn_per_body_independently_one_column_each():
+    bodies = ("link1", "link2", "link3")
+    drawn = pd.DataFrame(
+        [
+            draws({"link_mass_scale": ("uniform", 0.8, 1.2)}, 0, i, bodies)["link_mass_scale"]
+            for i in range(2000)
+        ]
+    )
+    assert list(drawn.columns) == list(bodies)
+    assert drawn.stack().between(0.8, 1.2).all()
+    correlation = np.corrcoef(drawn.to_numpy().T)
+    assert np.abs(correlation[np.triu_indices(3, 1)]).max() < 0.1
+    study = sweep(
+        "paper-3dof",
+        "theorem2",
+        samples=2,
+        perturb={"link_mass_scale": ("uniform", 0.8, 1.2)},
+        duration=0.05,
+        executor="serial",
+    )
+    columns = [f"link_mass_scale.{b}" for b in bodies]
+    assert set(columns) <= set(study.runs.columns)
+    assert study.runs.loc[0, columns].nunique() == 3
+
+
+def test_a_diverging_run_and_a_raising_run_are_rows_not_the_end_of_the_study():
+    study = sweep(
+        "paper-3dof", "smc", grid={"K": [30.0, 1e6, -1.0]}, duration=0.05, executor="serial"
+    )
+    assert list(study.runs.status) == ["ok", "diverged", "error"]
+    assert "diverged at t" in study.runs.message[1]
+    assert study.runs.message[2].startswith("InvalidGainError: gain 'K'")
+    assert np.isnan(study.runs.max_error[2])
+    summary = study.summary()
+    assert list(summary.failures) == [0, 1, 1]
+
+
+def _raising_disturbance(t, q, dq):
+    raise RuntimeError("a disturbance that raises")
+
+
+def test_an_exception_inside_a_worker_is_a_row_with_its_message():
+    sc = tsmc.scenario("paper-3dof").with_options(disturbance=_raising_disturbance)
+    study = sweep(sc, LAWS, samples=2, duration=0.05, executor="processes", workers=2)
+    assert set(study.runs.status) == {"error"}
+    assert set(study.runs.message) == {"RuntimeError: a disturbance that raises"}
+
+
+# --- resume ----------------------------------------------------------------------------------
+
+
+def test_an_interrupted_study_resumes_without_redoing_its_finished_runs(tmp_path):
+    out = tmp_path / "study"
+    kw = {**SMALL, "samples": 3, "executor": "serial", "out": out}
+
+    def stop_after_five(done, total, failures):
+        if done >= 5:
+            raise KeyboardInterrupt
+
+    with pytest.raises(KeyboardInterrupt):
+        sweep("paper-3dof", LAWS, progress=stop_after_five, **kw)
+    before = Study.load(out).runs
+    assert len(before) == 5  # flushed on the way out
+    seen = []
+    study = sweep("paper-3dof", LAWS, progress=lambda *a: seen.append(a), **kw)
+    assert seen[0] == (5, 12, 0) and seen[-1] == (12, 12, 0)
+    runs = study.runs
+    assert len(runs) == 12 and not runs.duplicated(["law", "point", "sample"]).any()
+    kept = runs.merge(before, on=["law", "point", "sample"], suffixes=("", "_before"))
+    assert len(kept) == 5
+    assert (kept.wall_time == kept.wall_time_before).all()  # the same rows, not new runs
+    assert (out / "runs.parquet").is_file() and (out / "summary.csv").is_file()
+    assert list((out / "parts").iterdir()) == []
+    same_rows(sweep("paper-3dof", LAWS, executor="serial", **{**SMALL, "samples": 3}), study)
+
+
+KILLED = """
+import sys, time
+import tsmc, tsmc.study
+tsmc.study._FLUSH_ROWS = 1  # a part file per finished chunk
+tsmc.sweep("paper-3dof", ["theorem2", "smc"], grid={{"eta": [0.005, 0.01, 0.02]}}, samples=4,
+           duration=0.3, executor="processes", workers=2, out={out!r})
+"""
+
+
+def test_a_killed_study_loses_nothing_it_flushed_and_resumes(tmp_path):
+    out = tmp_path / "study"
+    script = tmp_path / "study.py"
+    script.write_text(KILLED.format(out=str(out)))
+    env = {**os.environ, "PYTHONPATH": f"{ROOT}{os.pathsep}{os.environ.get('PYTHONPATH', '')}"}
+    process = subprocess.Popen([sys.executable, str(script)], env=env, start_new_session=True)
+    try:
+        deadline = time.monotonic() + 120
+        while len(list((out / "parts").glob("part-*.parquet"))) < 2:
+            assert process.poll() is None, "the study ended before it was killed"
+            assert time.monotonic() < deadline
+            time.sleep(0.01)
+    finally:
+        with contextlib.suppress(ProcessLookupError):
+            os.killpg(process.pid, signal.SIGKILL)  # the study and its workers, at once
+        process.wait(30)
+    flushed = Study.load(out).runs
+    assert 0 < len(flushed) < 24
+    study = sweep(
+        "paper-3dof",
+        LAWS,
+        grid={"eta": [0.005, 0.01, 0.02]},
+        samples=4,
+        duration=0.3,
+        executor="serial",
+        out=out,
+    )
+    assert len(study.runs) == 24 and not study.runs.duplicated(["law", "point", "sample"]).any()
+    kept = study.runs.merge(flushed, on=["law", "point", "sample"], suffixes=("", "_before"))
+    assert len(kept) == len(flushed) and (kept.wall_time == kept.wall_time_before).all()
+
+
+def test_time_series_are_kept_only_when_asked(tmp_path):
+    study = sweep(
+        "paper-3dof",
+        "smc",
+        samples=2,
+        duration=0.05,
+        executor="serial",
+        out=tmp_path / "a",
+        keep="npz",
+    )
+    files = sorted(p.name for p in (tmp_path / "a" / "series").iterdir())
+    assert files == ["smc-p0-s0.npz", "smc-p0-s1.npz"]
+    result = tsmc.SimulationResult.from_npz(tmp_path / "a" / "series" / files[1])
+    assert float(np.max(np.abs(result.e[result.t >= 0.025]).max(axis=0))) == study.runs.max_error[1]
+    sweep("paper-3dof", "smc", duration=0.05, executor="serial", out=tmp_path / "b")
+    assert not (tmp_path / "b" / "series").exists()
+
+
+# --- bad specs -------------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "field", "fragment"),
+    [
+        ({"grid": {"etaa": [1.0]}}, "grid.etaa", "unknown name 'etaa'; a name is a gain ("),
+        ({"grid": {"eta": []}}, "grid.eta", "an empty list"),
+        ({"grid": {"K": [1.0]}}, "grid.K", "a gain of none of the laws studied"),
+        ({"grid": {"seed": [1, 2]}}, "grid.seed", "cannot be varied"),
+        (
+            {"perturb": {"mass_scale": ("uniform", 1.2, 0.8)}},
+            "perturb.mass_scale",
+            "low 1.2 > high 0.8",
+        ),
+        ({"perturb": {"noise_q": ("normal", 0.0, -1.0)}}, "perturb.noise_q", "is < 0"),
+        (
+            {"perturb": {"noise_q": ("gauss", 0.0, 1.0)}},
+            "perturb.noise_q",
+            "unknown distribution 'gauss'",
+        ),
+        (
+            {"perturb": {"control_rate": ("loguniform", 0.0, 1.0)}},
+            "perturb.control_rate",
+            "0 < low",
+        ),
+        (
+            {"grid": {"mass_scale": [1.0]}, "perturb": {"mass_scale": ("uniform", 0.8, 1.2)}},
+            "perturb.mass_scale",
+            "in the grid too",
+        ),
+        ({"samples": 0}, "samples", ">= 1"),
+        ({"keep": "npz"}, "keep", "needs an out= directory"),
+        ({"executor": "threads"}, "executor", "expected one of serial, processes, dask"),
+    ],
+)
+def test_bad_specs_are_refused_before_anything_runs_naming_the_field(kwargs, field, fragment):
+    with pytest.raises(StudySpecError) as info:
+        sweep("paper-3dof", "theorem2", **{"duration": 0.01, "executor": "serial", **kwargs})
+    assert info.value.field == field
+    assert fragment in str(info.value)
+
+
+def test_an_out_directory_of_another_study_or_of_something_else_is_refused(tmp_path):
+    sweep("paper-3dof", "smc", duration=0.02, executor="serial", out=tmp_path / "s")
+    with pytest.raises(StudySpecError, match="duration: differs from the study already") as info:
+        sweep("paper-3dof", "smc", duration=0.03, executor="serial", out=tmp_path / "s")
+    assert info.value.source == tmp_path / "s" / "spec.json"
+    (tmp_path / "other").mkdir()
+    (tmp_path / "other" / "notes.txt").write_text("mine")
+    with pytest.raises(StudyDirectoryError, match="holds no study"):
+        sweep("paper-3dof", "smc", duration=0.02, executor="serial", out=tmp_path / "other")
+    with pytest.raises(StudyDirectoryError):
+        Study.load(tmp_path / "other")
+
+
+def test_a_scenario_dask_cannot_receive_is_refused_before_the_study_starts():
+    lock = threading.Lock()
+
+    def disturbance(t, q, dq):
+        with lock:
+            return np.zeros(3)
+
+    sc = tsmc.scenario("paper-3dof").with_options(disturbance=disturbance)
+    with pytest.raises(StudySpecError, match="scenario: cannot be sent to dask workers"):
+        sweep(sc, "smc", duration=0.01, executor="dask")
+
+
+def test_the_sweep_extra_missing_is_named(monkeypatch):
+    monkeypatch.setitem(sys.modules, "pandas", None)
+    with pytest.raises(MissingExtraError, match=r"pin-tsmc\[sweep\]") as info:
+        sweep("paper-3dof", "smc", duration=0.01, executor="serial")
+    assert info.value.extra == "sweep"
+
+
+# --- TOML specs ------------------------------------------------------------------------------
+
+
+def test_a_toml_spec_gives_the_sweeps_arguments(tmp_path):
+    path = tmp_path / "study.toml"
+    path.write_text(
+        textwrap.dedent(
+            """
+            scenario = "paper-3dof"
+            laws = ["theorem2", "smc"]
+            samples = 2
+            seed = 3
+            duration = 0.05
+
+            [grid]
+            eta = [0.005, 0.01]
+
+            [perturb]
+            mass_scale = ["uniform", 0.8, 1.2]
+            link_mass_scale = ["normal+", 1.0, 0.1]
+            """
+        )
+    )
+    spec = load_spec(path)
+    assert spec == {
+        "scenario": "paper-3dof",
+        "laws": ["theorem2", "smc"],
+        "samples": 2,
+        "seed": 3,
+        "duration": 0.05,
+        "grid": {"eta": [0.005, 0.01]},
+        "perturb": {"mass_scale": ("uniform", 0.8, 1.2), "link_mass_scale": ("normal+", 1.0, 0.1)},
+    }
+    assert len(sweep(**spec, executor="serial").runs) == 8
+
+
+@pytest.mark.parametrize(
+    ("text", "field", "fragment"),
+    [
+        ('scenario = "paper-3dof"\nlaws = "smc"\nsample = 2\n', "sample", "unknown key"),
+        ('scenario = "paper-3dof"\nlaws = "smc"\nsamples = "2"\n', "samples", "wrong type"),
+        ('scenario = "paper-3dof"\n', "laws", "missing"),
+        (
+            'scenario = "paper-3dof"\nlaws = "smc"\n[perturb]\nmass_scale = ["uniform", 2, 1]\n',
+            "perturb.mass_scale",
+            "low 2 > high 1",
+        ),
+        ('scenario = "paper-3dof"\nlaws = "smc"\n[grid]\nfoo = [1]\n', "grid.foo", "unknown name"),
+        ("scenario = \n", "file", "not TOML"),
+    ],
+)
+def test_a_bad_toml_spec_is_an_error_naming_the_field_and_the_file(tmp_path, text, field, fragment):
+    path = tmp_path / "bad.toml"
+    path.write_text(text)
+    with pytest.raises(StudySpecError) as info:
+        load_spec(path)
+    assert info.value.field == field and info.value.source == path
+    assert fragment in str(info.value) and str(path) in str(info.value)
+
+
+# --- a real dask cluster -----------------------------------------------------------------------
+
+
+def _free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+def _closure_scenario():
+    scale = 0.5  # a closure: reaches the workers by cloudpickle
+
+    def disturbance(t, q, dq):
+        return -scale * tsmc.scenarios.paper_disturbance(t) * np.ones(3)
+
+    return tsmc.scenario("paper-3dof").with_options(disturbance=disturbance)
+
+
+def test_a_scheduler_and_two_workers_started_by_hand_give_the_same_rows():
+    from dask.distributed import Client
+
+    port = _free_port()
+    address = f"tcp://127.0.0.1:{port}"
+    env = {**os.environ, "PYTHONPATH": f"{ROOT}{os.pathsep}{os.environ.get('PYTHONPATH', '')}"}
+    common = {"env": env, "stdout": subprocess.DEVNULL, "stderr": subprocess.DEVNULL}
+    scheduler = [sys.executable, "-m", "distributed.cli.dask_scheduler", "--host", "127.0.0.1"]
+    worker = [sys.executable, "-m", "distributed.cli.dask_worker", address, "--host", "127.0.0.1"]
+    processes = [subprocess.Popen([*scheduler, "--port", str(port), "--no-dashboard"], **common)]
+    try:
+        for _ in range(2):
+            processes.append(
+                subprocess.Popen(
+                    [*worker, "--nthreads", "1", "--no-dashboard", "--no-nanny"], **common
+                )
+            )
+        with Client(address, timeout=60) as client:
+            client.wait_for_workers(2, timeout=120)
+            sc = _closure_scenario()
+            by_hand = sweep(sc, LAWS, executor=client, **SMALL)
+            assert client.status == "running"  # the user's client, left open
+        same_rows(sweep(sc, LAWS, executor="serial", **SMALL), by_hand)
+        same_rows(
+            sweep("paper-3dof", LAWS, executor="serial", **SMALL),
+            sweep("paper-3dof", LAWS, executor=address, **SMALL),
+        )
+    finally:
+        for process in reversed(processes):
+            process.terminate()
+        for process in processes:
+            try:
+                process.wait(30)
+            except subprocess.TimeoutExpired:
+                process.kill()
+                process.wait(10)
+    assert all(p.poll() is not None for p in processes)
+    import psutil
+
+    left = [
+        p.info
+        for p in psutil.process_iter(["pid", "cmdline"])
+        if address in " ".join(p.info["cmdline"] or ())
+    ]
+    left += [
+        p.info
+        for p in psutil.process_iter(["pid", "cmdline"])
+        if f"--port {port}" in " ".join(p.info["cmdline"] or ())
+    ]
+    assert left == []
