@@ -72,7 +72,10 @@ __all__ = [
     "EXECUTORS",
     "METRICS",
     "Study",
+    "draws",
+    "fingerprint",
     "load_spec",
+    "sample_seed",
     "sweep",
 ]
 
