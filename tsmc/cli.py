@@ -249,6 +249,46 @@ def get_argument_parser() -> argparse.ArgumentParser:
     commands.add_parser("scenarios", help="list the scenarios", description="List the scenarios.")
     commands.add_parser("laws", help="list the control laws", description="List the laws.")
 
+    study = commands.add_parser(
+        "sweep",
+        help="run a gain sweep or Monte-Carlo study from a TOML spec (extra: pin-tsmc[sweep])",
+        description=(
+            "Run every law of a study spec (TOML: scenario or robot, laws, samples, seed, "
+            "duration, [grid], [perturb]; examples in examples/studies/) on local cores or a "
+            "Dask cluster, print a summary table and write runs.parquet, summary.csv, "
+            "spec.json and figures/ to the output directory. Run the same command again to "
+            "resume: finished runs are not made again."
+        ),
+    )
+    study.add_argument("spec", type=Path, metavar="SPEC.toml", help="the study's spec")
+    study.add_argument(
+        "--out",
+        type=Path,
+        metavar="DIR",
+        help="the study's directory (default: study-<spec name>); an existing study of the "
+        "same spec there is resumed",
+    )
+    where = study.add_mutually_exclusive_group()
+    where.add_argument(
+        "--workers",
+        type=_positive_int,
+        metavar="N",
+        help="local worker processes (default: one per core)",
+    )
+    where.add_argument(
+        "--scheduler",
+        metavar="ADDRESS",
+        help="a running Dask scheduler (tcp://host:8786) whose workers run the study",
+    )
+    where.add_argument(
+        "--executor",
+        choices=("serial", "processes", "dask"),
+        help="serial (this process), processes (forked local processes, the default) or dask "
+        "(a local Dask cluster)",
+    )
+    study.add_argument("--no-figures", action="store_true", help="do not write figures/")
+    study.add_argument("-q", "--quiet", action="store_true", help="no progress bar, no table")
+
     snap = commands.add_parser(
         "snapshot",
         help="write an animated 3D replay (HTML) of a saved result",
@@ -320,6 +360,8 @@ def _command(args, parser) -> int:
         return 0
     if args.command == "snapshot":
         return _snapshot(args, parser)
+    if args.command == "sweep":
+        return _sweep(args, parser)
     return 2  # pragma: no cover - argparse only lets known commands through
 
 
@@ -353,6 +395,87 @@ def _snapshot(args, parser) -> int:
     path = write_snapshot(result, args.out, robot=robot, geometry=args.geometry)
     print(f"wrote {path} ({path.stat().st_size / 1e6:.1f} MB): replay of {result.law}")
     return 0
+
+
+def _sweep(args, parser) -> int:
+    from .study import Study, load_spec, sweep
+
+    spec = load_spec(args.spec)
+    out = args.out or Path(f"study-{args.spec.stem}")
+    if args.scheduler is not None:
+        executor, workers = args.scheduler, None
+    else:
+        executor, workers = args.executor or "processes", args.workers
+    bar = None
+
+    def progress(done: int, total: int, failures: int) -> None:
+        nonlocal bar
+        if args.quiet:
+            return
+        if bar is None:  # the first call: the total is known, and the runs resumed
+            from tqdm import tqdm
+
+            tqdm.monitor_interval = 0  # no monitor thread: the runs are made in forked processes
+            bar = tqdm(total=total, initial=done, unit="run", desc=args.spec.stem, leave=True)
+        bar.update(done - bar.n)
+        bar.set_postfix(failed=failures, refresh=False)
+
+    resumed = (out / "spec.json").is_file()
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")  # each run's warnings are in its row
+            result = sweep(**spec, executor=executor, workers=workers, out=out, progress=progress)
+    finally:
+        if bar is not None:
+            bar.close()
+    if not isinstance(result, Study):  # pragma: no cover - sweep always returns a Study
+        return 1
+    figures = [] if args.no_figures else result.figures(out / "figures")
+    if not args.quiet:
+        print(_study_table(result))
+        print()
+    failed = int((result.runs["status"] != "ok").sum()) if len(result.runs) else 0
+    what = "resumed and finished" if resumed else "finished"
+    print(
+        f"{what} {len(result.runs)} runs ({failed} not ok) in {out}: runs.parquet, "
+        f"summary.csv, spec.json" + (f", figures/ ({len(figures)} PNG)" if figures else "")
+    )
+    return 0
+
+
+def _study_table(study) -> str:
+    """Per law and grid point: runs, failures, max|e| median [p5–p95], median HF and verdicts."""
+    error = study.summary("max_error")
+    hf = study.summary("hf_fraction")
+    grid = [name for name in study.grid_names if study.runs[name].nunique() > 1]
+    keys = ["law", *study.grid_names]
+    tracking = study.runs.groupby(keys, sort=False, dropna=False)["verdict"].apply(
+        lambda v: int((v == "tracking").sum())
+    )
+    header = ["law", *grid, "runs", "not ok", "tracking", "max|e| median [p5–p95]", "HF median"]
+    rows = []
+    for (_, e), (_, h) in zip(error.iterrows(), hf.iterrows(), strict=True):
+        key = tuple(e[k] for k in keys)
+        cells = [str(e["law"]), *(_cell_text(e[name]) for name in grid)]
+        cells += [
+            str(int(e["runs"])),
+            str(int(e["failures"])),
+            str(tracking.get(key if len(keys) > 1 else key[0], 0)),
+            f"{e['median']:.3g} [{e['p5']:.3g}–{e['p95']:.3g}]",
+            f"{h['median']:.3g}",
+        ]
+        if e["not_applied"]:
+            cells[0] += f" (not applied: {e['not_applied']})"
+        rows.append(cells)
+    widths = [max(len(r[i]) for r in [header, *rows]) for i in range(len(header))]
+    lines = ["  ".join(c.ljust(w) for c, w in zip(header, widths, strict=True))]
+    lines.append("  ".join("-" * w for w in widths))
+    lines += ["  ".join(c.ljust(w) for c, w in zip(r, widths, strict=True)) for r in rows]
+    return "\n".join(lines)
+
+
+def _cell_text(value) -> str:
+    return f"{value:g}" if isinstance(value, float) else str(value)
 
 
 def _output_directory(requested: Path | None, parser) -> tuple[Path, str]:

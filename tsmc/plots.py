@@ -570,7 +570,22 @@ def save_comparison(
 # --- the figures of a study -----------------------------------------------------------------
 
 # A study's own columns, besides its grid axes, its perturbed parameters and its metrics.
-_RUN_COLUMNS = frozenset({"law", "sample", "seed", "status", "message", "verdict", "wall_time"})
+_RUN_COLUMNS = frozenset(
+    {
+        "law",
+        "point",
+        "sample",
+        "seed",
+        "not_applied",
+        "status",
+        "message",
+        "verdict",
+        "tracking",
+        "within_limits",
+        "wall_time",
+        "warnings",
+    }
+)
 
 # Metric: what it measures, its unit when the table records none, whether it is the worst
 # joint's value (True) or the run's (False). Per-joint columns are ``f"{metric}.{joint}"``.

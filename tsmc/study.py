@@ -14,13 +14,13 @@ one stopped.
 
 The distributions of ``perturb`` (:data:`DISTRIBUTIONS`):
 
-=====================  ==========================================================
-``("uniform", a, b)``  uniform on [a, b], a <= b
-``("normal", m, s)``   normal of mean m and standard deviation s >= 0
-``("normal+", m, s)``  its absolute value, \|N(m, s)\|: a non-negative draw
-``("loguniform", a, b)`` log-uniform on [a, b], 0 < a <= b
-``("choice", [v...])`` one of the values, equally likely
-=====================  ==========================================================
+========================  ==========================================================
+``("uniform", a, b)``     uniform on [a, b], a <= b
+``("normal", m, s)``      normal of mean m and standard deviation s >= 0
+``("normal+", m, s)``     its absolute value, \|N(m, s)\|: a non-negative draw
+``("loguniform", a, b)``  log-uniform on [a, b], 0 < a <= b
+``("choice", [v...])``    one of the values, equally likely
+========================  ==========================================================
 
 ``"link_mass_scale"`` draws one factor per moving body (:func:`tsmc.plant.moving_bodies`),
 each independently, into :attr:`tsmc.Scenario.link_mass_scale`.
@@ -734,6 +734,21 @@ def _read_rows(path: Path) -> pd.DataFrame | None:
 
 # --- the table -------------------------------------------------------------------------------
 
+# The units of the scenario fields a study varies most (for figures' axes).
+_SETTING_UNITS = {
+    "control_rate": "Hz",
+    "duration": "s",
+    "mass_scale": "-",
+    "link_mass_scale": "-",
+    "payload": "kg",  # payload.mass (payload.position: m)
+    "payload.mass": "kg",
+    "payload.position": "m",
+    "noise_q": "rad",
+    "noise_dq": "rad/s",
+    "encoder_resolution": "rad",
+    "tde_tau": "s",
+}
+
 _FIRST = ("law", "point", "sample")
 _STATUS = ("seed", "not_applied", "status", "message", "verdict", "tracking", "within_limits")
 _LAST = ("wall_time", "warnings")
@@ -832,6 +847,22 @@ class Study:
     spec: dict[str, Any] = field(default_factory=dict)
     out: Path | None = None
 
+    def __post_init__(self) -> None:
+        # What the figures need to tell settings from measures, and the settings' units.
+        perturbed = [
+            c
+            for name in self.spec.get("perturb", {})
+            for c in self.runs.columns
+            if c == name or c.startswith(f"{name}.")
+        ]
+        self.runs.attrs.update(
+            grid=self.grid_names,
+            perturb=perturbed,
+            units={c: _SETTING_UNITS.get(c.partition(".")[0]) for c in perturbed}
+            | {c: _SETTING_UNITS.get(c) for c in self.grid_names},
+            scenario=(self.spec.get("scenario") or {}).get("name"),
+        )
+
     @property
     def laws(self) -> list[str]:
         """The laws' names, in the study's order."""
@@ -883,6 +914,12 @@ class Study:
         if rows is not None:
             study = cls(_normalize(rows, study.laws), spec, path)
         return study
+
+    def figures(self, directory: str | Path) -> list[Path]:
+        """Write the study's figures to ``directory`` (:func:`tsmc.plots.study_figures`)."""
+        from .plots import study_figures
+
+        return study_figures(self.runs, directory)
 
     def plot(self, kind: str = "scatter", **kwargs: Any):
         """A figure of the runs: ``kind`` is ``scatter``, ``boxplot`` or ``heatmap``.
@@ -1186,8 +1223,30 @@ def _jsonable(value: Any) -> Any:
 
 # --- TOML specs ------------------------------------------------------------------------------
 
+
+def _robot_task(robot: str, path: Path) -> Scenario:
+    """``robot = ...`` of a spec: the default tracking task (:func:`tsmc.robot_tracking`).
+
+    A robot name (``tsmc robots``) or a URDF file, relative to the spec's directory.
+    """
+    from .scenarios import robot_tracking
+
+    source: str | Path = robot
+    if robot.endswith((".urdf", ".xml")):
+        source = (path.parent / robot).resolve()
+        if not source.is_file():
+            raise StudySpecError("robot", f"no URDF file {source}", source=path)
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")  # the task's choices; its description says them
+            return robot_tracking(load_robot(source))
+    except TsmcError as exc:
+        raise StudySpecError("robot", str(exc), source=path) from None
+
+
 _TOML_KEYS = {
     "scenario": str,
+    "robot": str,
     "laws": (str, list),
     "samples": int,
     "seed": int,
@@ -1238,9 +1297,21 @@ def load_spec(path: str | Path) -> dict[str, Any]:
         expected = _TOML_KEYS[key]
         if isinstance(value, bool) or not isinstance(value, expected):
             raise StudySpecError(key, f"wrong type: {type(value).__name__}", source=path)
-    if "scenario" not in data or "laws" not in data:
-        missing = "scenario" if "scenario" not in data else "laws"
-        raise StudySpecError(missing, "missing: a study needs a scenario and laws", source=path)
+    if "scenario" in data and "robot" in data:
+        raise StudySpecError(
+            "robot", "give a scenario or a robot (its default tracking task), not both", source=path
+        )
+    if "laws" not in data or not ("scenario" in data or "robot" in data):
+        missing = "laws" if "laws" not in data else "scenario"
+        raise StudySpecError(
+            missing, "missing: a study needs a scenario (or a robot) and laws", source=path
+        )
+    if "robot" in data:
+        data["scenario"] = _robot_task(data.pop("robot"), path)
+    # TOML has no null: "none" is the estimator None (as `tsmc run --estimator none`).
+    for table in (data.get("grid") or {}, data.get("perturb") or {}):
+        if isinstance(table.get("estimator"), list):
+            table["estimator"] = [None if v == "none" else v for v in table["estimator"]]
     try:
         laws = _laws(data["laws"])
         grid = _grid(data.get("grid"), laws)
