@@ -177,4 +177,3 @@ def table(over: Ratio, scale: dict[str, Ratio], mem: dict[int, float]) -> list[s
         lines.append(f"| {runs} | {per_run / 1e3:.1f} |")
     lines.append("")
     return lines
-
