@@ -42,6 +42,17 @@ def test_discretization_script_writes_the_report_and_its_figures(tmp_path):
         assert (tmp_path / "figures" / f"discretization_{name}.png").stat().st_size > 10_000
 
 
+def test_robustness_script_writes_the_report_and_its_figures(tmp_path):
+    generate("robustness.py", tmp_path)
+    report = (tmp_path / "robustness.md").read_text()
+    assert "## Which law holds up" in report
+    assert "| `barrier` | implicit + TDE | 1000 |" in report
+    for law in ("theorem2", "computed_torque", "super_twisting"):
+        assert f"| `{law}` | 4 |" in report  # 2 rates x 2 draws, quick
+    for name in ("scatter", "max_error", "hf"):
+        assert (tmp_path / "figures" / f"robustness_{name}.png").stat().st_size > 10_000
+
+
 # --- every test the docs name exists, by file and name -----------------------------------------
 
 TESTS = Path(__file__).resolve().parent

@@ -460,3 +460,59 @@ def test_a_scheduler_and_two_workers_started_by_hand_give_the_same_rows():
         if f"--port {port}" in " ".join(p.info["cmdline"] or ())
     ]
     assert left == []
+
+
+def test_a_toml_spec_may_name_a_robot_for_its_default_tracking_task(tmp_path):
+    (tmp_path / "study.toml").write_text(
+        'robot = "ur5"\nlaws = "computed_torque"\nduration = 0.05\n'
+    )
+    spec = load_spec(tmp_path / "study.toml")
+    sc = spec["scenario"]
+    assert isinstance(sc, tsmc.Scenario) and sc.name == "ur5-tracking"
+    study = sweep(**spec, executor="serial")
+    assert study.runs["status"].tolist() == ["ok"]
+    assert list(study.runs.filter(like="max_error.").columns) == [
+        f"max_error.{j}" for j in tsmc.load_robot("ur5").model.names[1:]
+    ]
+
+
+def test_a_toml_robot_file_is_relative_to_the_spec_and_a_missing_one_is_named(tmp_path):
+    (tmp_path / "study.toml").write_text('robot = "arm.urdf"\nlaws = "smc"\n')
+    with pytest.raises(StudySpecError, match=r"no URDF file .*arm\.urdf") as info:
+        load_spec(tmp_path / "study.toml")
+    assert info.value.field == "robot"
+    (tmp_path / "both.toml").write_text('robot = "ur5"\nscenario = "paper-3dof"\nlaws = "smc"\n')
+    with pytest.raises(StudySpecError, match="not both"):
+        load_spec(tmp_path / "both.toml")
+
+
+def test_a_toml_estimator_none_is_no_estimator(tmp_path):
+    (tmp_path / "study.toml").write_text(
+        'scenario = "paper-3dof"\nlaws = "theorem2"\nduration = 0.05\n'
+        '[grid]\ndiscretization = ["implicit"]\nestimator = ["none", "tde"]\n'
+    )
+    spec = load_spec(tmp_path / "study.toml")
+    assert spec["grid"]["estimator"] == [None, "tde"]
+    runs = sweep(**spec, executor="serial").runs
+    assert runs["status"].tolist() == ["ok", "ok"]
+    assert runs["estimator"].isna().tolist() == [True, False]
+
+
+def test_a_studys_table_tells_the_figures_its_grid_its_draws_and_their_units(tmp_path):
+    study = sweep(
+        "paper-3dof",
+        ["smc", "theorem2"],
+        grid={"control_rate": [500.0, 1000.0]},
+        perturb={"link_mass_scale": ("uniform", 0.9, 1.1), "payload.mass": ("uniform", 0, 1)},
+        samples=2,
+        duration=0.05,
+        executor="serial",
+    )
+    attrs = study.runs.attrs
+    assert attrs["grid"] == ["control_rate"]
+    assert attrs["perturb"] == [
+        "link_mass_scale.link1", "link_mass_scale.link2", "link_mass_scale.link3", "payload.mass"
+    ]  # fmt: skip
+    assert attrs["units"]["control_rate"] == "Hz" and attrs["units"]["payload.mass"] == "kg"
+    paths = study.figures(tmp_path / "figures")
+    assert sorted(p.name for p in paths) == ["study_boxplot_control_rate.png", "study_scatter.png"]

@@ -407,9 +407,12 @@ def _sweep(args, parser) -> int:
     else:
         executor, workers = args.executor or "processes", args.workers
     bar = None
+    resumed = []  # the runs found in the directory: the first call's ``done``
 
     def progress(done: int, total: int, failures: int) -> None:
         nonlocal bar
+        if not resumed:
+            resumed.append(done)
         if args.quiet:
             return
         if bar is None:  # the first call: the total is known, and the runs resumed
@@ -420,7 +423,6 @@ def _sweep(args, parser) -> int:
         bar.update(done - bar.n)
         bar.set_postfix(failed=failures, refresh=False)
 
-    resumed = (out / "spec.json").is_file()
     try:
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")  # each run's warnings are in its row
@@ -435,10 +437,17 @@ def _sweep(args, parser) -> int:
         print(_study_table(result))
         print()
     failed = int((result.runs["status"] != "ok").sum()) if len(result.runs) else 0
-    what = "resumed and finished" if resumed else "finished"
+    earlier = resumed[0] if resumed else 0
+    if earlier == len(result.runs):
+        what = f"{len(result.runs)} runs, all {earlier} from an earlier call,"
+    elif earlier:
+        what = f"finished {len(result.runs)} runs ({earlier} from an earlier call, "
+        what += f"{failed} not ok)"
+    else:
+        what = f"finished {len(result.runs)} runs ({failed} not ok)"
     print(
-        f"{what} {len(result.runs)} runs ({failed} not ok) in {out}: runs.parquet, "
-        f"summary.csv, spec.json" + (f", figures/ ({len(figures)} PNG)" if figures else "")
+        f"{what} in {out}: runs.parquet, summary.csv, spec.json"
+        + (f", figures/ ({len(figures)} PNG)" if figures else "")
     )
     return 0
 
