@@ -149,17 +149,25 @@ def memory(sizes: tuple[int, ...] = (8, 32), duration: float = 0.2) -> dict[int,
     return out
 
 
-def table(over: Ratio, scale: dict[str, Ratio], mem: dict[int, float]) -> list[str]:
-    """Markdown lines for ``python -m benchmarks``."""
+def table(
+    over: Ratio,
+    scale: dict[str, Ratio],
+    mem: dict[int, float],
+    runs: int = 16,
+    short: float = 0.5,
+    long: float = 2.0,
+) -> list[str]:
+    """Markdown lines for ``python -m benchmarks`` (``runs`` of ``short``/``long`` seconds)."""
     lines = [
-        "### Studies: a one-worker study / the same 16 runs of `simulate` in a loop "
-        "(paper-3dof, 0.5 s each, median [10–90 %])",
+        f"### Studies: a one-worker study / the same {runs} runs of `simulate` in a loop "
+        f"(paper-3dof, {short:g} s each, median [10–90 %])",
         "",
         "| ratio | study [s] | loop [s] |",
         "|---|---|---|",
         f"| {over.cell()} | {over.a_us / 1e6:.2f} | {over.b_us / 1e6:.2f} |",
         "",
-        "### Studies: one worker / two workers, 16 runs of 2 s of paper-3dof (speed-up)",
+        f"### Studies: one worker / two workers, {runs} runs of {long:g} s of paper-3dof "
+        "(speed-up, median [10–90 %])",
         "",
         "| executor | speed-up | one worker [s] | two workers [s] |",
         "|---|---|---|---|",

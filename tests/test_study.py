@@ -516,3 +516,16 @@ def test_a_studys_table_tells_the_figures_its_grid_its_draws_and_their_units(tmp
     assert attrs["units"]["control_rate"] == "Hz" and attrs["units"]["payload.mass"] == "kg"
     paths = study.figures(tmp_path / "figures")
     assert sorted(p.name for p in paths) == ["study_boxplot_control_rate.png", "study_scatter.png"]
+
+
+def test_a_finished_study_keeps_its_rows_and_no_time_series():
+    import gc
+
+    def results() -> int:  # (other tests' fixtures may hold some: count the difference)
+        gc.collect()
+        return sum(isinstance(o, tsmc.SimulationResult) for o in gc.get_objects())
+
+    before = results()
+    study = sweep("paper-3dof", "smc", samples=6, duration=0.05, executor="serial")
+    assert results() <= before  # every run's result was reduced to its row and let go
+    assert len(study.runs) == 6
