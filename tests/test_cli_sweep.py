@@ -2,7 +2,14 @@
 
 from __future__ import annotations
 
+import contextlib
+import os
+import signal
+import subprocess
+import sys
 import textwrap
+import time
+from pathlib import Path
 
 import pandas as pd
 import pytest
@@ -115,3 +122,73 @@ def test_sweep_of_a_missing_spec_file_is_a_one_line_error(tmp_path, capsys):
 def test_sweep_takes_workers_or_a_scheduler_not_both(spec, capsys):
     code, _, err = cli(["sweep", str(spec), "--workers", "2", "--scheduler", "tcp://x:1"], capsys)
     assert code == 2 and "not allowed with argument" in err
+
+
+def _default_sigint() -> None:
+    signal.signal(signal.SIGINT, signal.SIG_DFL)  # (a shell's background job ignores it)
+
+
+def _alive(pid: int) -> bool:
+    try:
+        stat = Path(f"/proc/{pid}/stat").read_text()
+    except OSError:
+        return False
+    return stat.rsplit(")", 1)[1].split()[0] != "Z"
+
+
+def _children(pid: int) -> set[int]:
+    found: set[int] = set()
+    for task in Path(f"/proc/{pid}/task").glob("*/children"):
+        with contextlib.suppress(OSError):
+            found |= {int(x) for x in task.read_text().split()}
+    return found
+
+
+@pytest.mark.skipif(not Path("/proc/self/task").is_dir(), reason="reads /proc (Linux)")
+def test_sigint_to_a_sweep_exits_130_keeps_what_finished_and_the_rerun_completes_it(
+    tmp_path, capsys
+):
+    spec = tmp_path / "long.toml"
+    spec.write_text(
+        'scenario = "paper-3dof"\nlaws = ["theorem2", "smc"]\nsamples = 400\nduration = 1.0\n'
+    )
+    out = tmp_path / "study"
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "tsmc", "sweep", str(spec), "--out", str(out), "--workers", "2"],
+        cwd=tmp_path,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        start_new_session=True,
+        preexec_fn=_default_sigint,
+    )
+    pids: set[int] = set()
+    try:
+        deadline = time.monotonic() + 180  # a hang guard, not a speed limit
+        while not any((out / "parts").glob("part-*.parquet")):
+            pids |= _children(proc.pid)
+            assert proc.poll() is None, proc.communicate()
+            assert time.monotonic() < deadline, "the study never wrote a part file"
+            time.sleep(0.05)
+        pids |= _children(proc.pid)
+        proc.send_signal(signal.SIGINT)
+        _, err = proc.communicate(timeout=120)
+        left = sorted(pid for pid in pids if _alive(pid))
+    finally:
+        if proc.poll() is None or any(_alive(pid) for pid in pids):
+            with contextlib.suppress(ProcessLookupError):
+                os.killpg(proc.pid, signal.SIGKILL)
+            proc.communicate()
+    assert proc.returncode == 130, err
+    assert "tsmc: interrupted" in err.splitlines()
+    assert left == [], "worker processes outlived tsmc"
+    kept = pd.concat([pd.read_parquet(p) for p in sorted((out / "parts").glob("part-*"))])
+    assert 0 < len(kept) < 800
+    code, stdout, _ = cli(["sweep", str(spec), "--out", str(out), "-q", "--no-figures"], capsys)
+    assert code == 0 and f"({len(kept)} from an earlier call" in stdout
+    runs = pd.read_parquet(out / "runs.parquet")
+    assert len(runs) == 800 and not runs.duplicated(["law", "point", "sample"]).any()
+    again = runs.set_index(["law", "sample"]).loc[
+        list(zip(kept["law"], kept["sample"], strict=True))
+    ]
+    assert again["wall_time"].tolist() == kept["wall_time"].tolist()  # not made again
