@@ -144,6 +144,7 @@ def _children(pid: int) -> set[int]:
     return found
 
 
+@pytest.mark.slow
 @pytest.mark.skipif(not Path("/proc/self/task").is_dir(), reason="reads /proc (Linux)")
 def test_sigint_to_a_sweep_exits_130_keeps_what_finished_and_the_rerun_completes_it(
     tmp_path, capsys
