@@ -18,6 +18,7 @@ import pytest
 
 import tsmc
 import tsmc.cli
+from processes import alive, children, default_sigint
 from tsmc import LAWS, SCENARIOS, SimulationResult
 from tsmc.cli import DEFAULT_SCENARIO, get_argument_parser, main
 
@@ -508,29 +509,6 @@ def test_snapshot_error_while_writing_exits_one_and_leaves_nothing(tmp_path, mon
     assert list(tmp_path.iterdir()) == []
 
 
-def _default_sigint() -> None:
-    """In the child, before exec: SIGINT handled by default (not inherited as ignored)."""
-    signal.signal(signal.SIGINT, signal.SIG_DFL)
-
-
-def _children(pid: int) -> set[int]:
-    """The child processes of ``pid`` (Linux: /proc/PID/task/*/children)."""
-    found: set[int] = set()
-    for task in Path(f"/proc/{pid}/task").glob("*/children"):
-        with contextlib.suppress(OSError):
-            found |= {int(x) for x in task.read_text().split()}
-    return found
-
-
-def _alive(pid: int) -> bool:
-    """Whether ``pid`` is a process that has not exited (a zombie has)."""
-    try:
-        stat = Path(f"/proc/{pid}/stat").read_text()
-    except OSError:
-        return False
-    return stat.rsplit(")", 1)[1].split()[0] != "Z"
-
-
 @pytest.mark.skipif(not Path("/proc/self/task").is_dir(), reason="reads /proc (Linux)")
 @pytest.mark.parametrize("target", ["process", "group"])
 def test_sigint_to_a_running_process_exits_130_and_leaves_nothing(tmp_path, target):
@@ -556,7 +534,7 @@ def test_sigint_to_a_running_process_exits_130_and_leaves_nothing(tmp_path, targ
         start_new_session=True,  # its own process group: the test can reach (and clean) it
         # SIGINT at its default, whatever the suite inherited: a shell's background job (`&`)
         # starts with SIGINT ignored, and Python keeps an ignored SIGINT ignored.
-        preexec_fn=_default_sigint,
+        preexec_fn=default_sigint,
     )
     pids: set[int] = set()
     try:
@@ -564,7 +542,7 @@ def test_sigint_to_a_running_process_exits_130_and_leaves_nothing(tmp_path, targ
         # workers forked. A hang guard, not a speed limit: a normal start takes seconds.
         deadline = time.monotonic() + 180
         while True:
-            pids = _children(proc.pid)
+            pids = children(proc.pid)
             if any(tmp_path.glob(".out.partial-*")) and (workers == 1 or len(pids) >= workers):
                 break
             assert proc.poll() is None, proc.communicate()
@@ -575,9 +553,9 @@ def test_sigint_to_a_running_process_exits_130_and_leaves_nothing(tmp_path, targ
         else:
             os.killpg(proc.pid, signal.SIGINT)
         _, err = proc.communicate(timeout=180)  # the laws themselves would take far longer
-        left = sorted(pid for pid in pids if _alive(pid))
+        left = sorted(pid for pid in pids if alive(pid))
     finally:
-        if proc.poll() is None or any(_alive(pid) for pid in pids):
+        if proc.poll() is None or any(alive(pid) for pid in pids):
             with contextlib.suppress(ProcessLookupError):
                 os.killpg(proc.pid, signal.SIGKILL)  # tsmc and whatever it left running
             proc.communicate()

@@ -14,6 +14,7 @@ from pathlib import Path
 import pandas as pd
 import pytest
 
+from processes import alive, children, default_sigint
 from tsmc.cli import main
 
 SPEC = textwrap.dedent(
@@ -124,26 +125,6 @@ def test_sweep_takes_workers_or_a_scheduler_not_both(spec, capsys):
     assert code == 2 and "not allowed with argument" in err
 
 
-def _default_sigint() -> None:
-    signal.signal(signal.SIGINT, signal.SIG_DFL)  # (a shell's background job ignores it)
-
-
-def _alive(pid: int) -> bool:
-    try:
-        stat = Path(f"/proc/{pid}/stat").read_text()
-    except OSError:
-        return False
-    return stat.rsplit(")", 1)[1].split()[0] != "Z"
-
-
-def _children(pid: int) -> set[int]:
-    found: set[int] = set()
-    for task in Path(f"/proc/{pid}/task").glob("*/children"):
-        with contextlib.suppress(OSError):
-            found |= {int(x) for x in task.read_text().split()}
-    return found
-
-
 @pytest.mark.slow
 @pytest.mark.skipif(not Path("/proc/self/task").is_dir(), reason="reads /proc (Linux)")
 def test_sigint_to_a_sweep_exits_130_keeps_what_finished_and_the_rerun_completes_it(
@@ -161,22 +142,22 @@ def test_sigint_to_a_sweep_exits_130_keeps_what_finished_and_the_rerun_completes
         stderr=subprocess.PIPE,
         text=True,
         start_new_session=True,
-        preexec_fn=_default_sigint,
+        preexec_fn=default_sigint,
     )
     pids: set[int] = set()
     try:
         deadline = time.monotonic() + 180  # a hang guard, not a speed limit
         while not any((out / "parts").glob("part-*.parquet")):
-            pids |= _children(proc.pid)
+            pids |= children(proc.pid)
             assert proc.poll() is None, proc.communicate()
             assert time.monotonic() < deadline, "the study never wrote a part file"
             time.sleep(0.05)
-        pids |= _children(proc.pid)
+        pids |= children(proc.pid)
         proc.send_signal(signal.SIGINT)
         _, err = proc.communicate(timeout=120)
-        left = sorted(pid for pid in pids if _alive(pid))
+        left = sorted(pid for pid in pids if alive(pid))
     finally:
-        if proc.poll() is None or any(_alive(pid) for pid in pids):
+        if proc.poll() is None or any(alive(pid) for pid in pids):
             with contextlib.suppress(ProcessLookupError):
                 os.killpg(proc.pid, signal.SIGKILL)
             proc.communicate()
