@@ -251,7 +251,11 @@ tsmc sweep examples/studies/robustness.toml --scheduler tcp://10.0.0.1:8786
 `dask-jobqueue` (SLURM, PBS) and `dask-kubernetes` start the same scheduler and workers from a
 batch system or a Kubernetes cluster; pass their address, or their `Client` as
 `tsmc.sweep(..., executor=client)`. The table is the same to the bit on one core, on local
-processes and on a cluster (`tests/test_study.py`).
+processes and on a cluster
+(`tests/test_study.py::test_every_executor_gives_the_same_rows_to_the_bit`,
+`tests/test_study.py::test_a_scheduler_and_two_workers_started_by_hand_give_the_same_rows`),
+and an interrupted study loses none of the runs it had written
+(`tests/test_cli_sweep.py::test_sigint_to_a_sweep_exits_130_keeps_what_finished_and_the_rerun_completes_it`).
 """
 
 

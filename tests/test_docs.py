@@ -58,7 +58,14 @@ def test_robustness_script_writes_the_report_and_its_figures(tmp_path):
 TESTS = Path(__file__).resolve().parent
 # The documents whose claims name their tests: the hand-written pages, and the generators of
 # the generated ones (their prose lives in the scripts).
-NAMING = ("errata.md", "guarantees.md", "reference_robots.md", "reproduce.py", "discretization.py")
+NAMING = (
+    "errata.md",
+    "guarantees.md",
+    "reference_robots.md",
+    "reproduce.py",
+    "discretization.py",
+    "robustness.py",
+)
 REFERENCE = re.compile(r"tests/(test_\w+\.py)::(test_\w+)")
 
 
