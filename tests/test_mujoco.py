@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import builtins
 import math
+import warnings
 
 import numpy as np
 import pinocchio as pin
@@ -246,8 +247,13 @@ def test_a_run_that_blows_up_in_mujoco_is_reported_not_reset(tmp_path, monkeypat
     plant = plant_of(sc)
     plant.start(np.zeros(1), np.zeros(1))
     plant.hold(np.array([1e300]))
-    with pytest.warns(RuntimeWarning, match="MuJoCo: Nan, Inf or huge value in QACC"):
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
         _, _, bad = plant.advance(0.0, 1e-3, 3)
+    # MuJoCo's own words, as Python warnings (then of the bad position and velocity the
+    # blown-up state goes on to have: its auto-reset is off).
+    told = [str(w.message) for w in caught if w.category is RuntimeWarning]
+    assert any(t.startswith("MuJoCo: Nan, Inf or huge value in QACC") for t in told), told
     assert bad  # the blown-up state itself: MuJoCo's auto-reset to q = 0 is off
     assert list(tmp_path.iterdir()) == []  # no MUJOCO_LOG.TXT where the user runs
 
