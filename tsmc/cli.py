@@ -268,13 +268,14 @@ def get_argument_parser() -> argparse.ArgumentParser:
         help="the study's directory (default: study-<spec name>); an existing study of the "
         "same spec there is resumed",
     )
-    where = study.add_mutually_exclusive_group()
-    where.add_argument(
+    study.add_argument(
         "--workers",
         type=_positive_int,
         metavar="N",
-        help="local worker processes (default: one per core)",
+        help="local worker processes, of the fork pool or of the local Dask cluster "
+        "(default: one per core); not with --scheduler",
     )
+    where = study.add_mutually_exclusive_group()
     where.add_argument(
         "--scheduler",
         metavar="ADDRESS",
@@ -400,6 +401,12 @@ def _snapshot(args, parser) -> int:
 def _sweep(args, parser) -> int:
     from .study import Study, load_spec, sweep
 
+    if args.scheduler is not None and args.workers is not None:
+        # (argparse's groups cannot say "--workers with --executor, not with --scheduler")
+        parser.error(
+            "argument --workers: not allowed with argument --scheduler (the cluster's "
+            "workers run the study)"
+        )
     spec = load_spec(args.spec)
     out = args.out or Path(f"study-{args.spec.stem}")
     if args.scheduler is not None:
@@ -456,20 +463,16 @@ def _study_table(study) -> str:
     """Per law and grid point: runs, failures, max|e| median [p5–p95], median HF and verdicts."""
     error = study.summary("max_error")
     hf = study.summary("hf_fraction")
-    grid = [name for name in study.grid_names if study.runs[name].nunique() > 1]
-    keys = ["law", *study.grid_names]
-    tracking = study.runs.groupby(keys, sort=False, dropna=False)["verdict"].apply(
-        lambda v: int((v == "tracking").sum())
-    )
+    # (dropna=False: a None among the values, estimator = ["none", "tde"], is a value too)
+    grid = [name for name in study.grid_names if study.runs[name].nunique(dropna=False) > 1]
     header = ["law", *grid, "runs", "not ok", "tracking", "max|e| median [p5–p95]", "HF median"]
     rows = []
     for (_, e), (_, h) in zip(error.iterrows(), hf.iterrows(), strict=True):
-        key = tuple(e[k] for k in keys)
         cells = [str(e["law"]), *(_cell_text(e[name]) for name in grid)]
         cells += [
             str(int(e["runs"])),
             str(int(e["failures"])),
-            str(tracking.get(key if len(keys) > 1 else key[0], 0)),
+            str(int(e["tracking"])),
             f"{e['median']:.3g} [{e['p5']:.3g}–{e['p95']:.3g}]",
             f"{h['median']:.3g}",
         ]
@@ -484,6 +487,10 @@ def _study_table(study) -> str:
 
 
 def _cell_text(value) -> str:
+    import pandas as pd
+
+    if value is None or (pd.api.types.is_scalar(value) and pd.isna(value)):
+        return "none"  # the estimator None, as the spec and `tsmc run --estimator` write it
     return f"{value:g}" if isinstance(value, float) else str(value)
 
 

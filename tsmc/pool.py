@@ -1,7 +1,7 @@
 """A pool of forked worker processes that an interrupt stops at once.
 
 The ``tsmc run`` command runs its laws here, and :func:`tsmc.sweep` (``executor="processes"``)
-its chunks of runs. Workers are made by ``fork``, so a job can reach what the parent holds
+its runs, one job each. Workers are made by ``fork``, so a job can reach what the parent holds
 (scenarios with closures, which do not pickle) through module globals set before the pool
 starts. A Ctrl-C in the parent, or a job that raises, terminates every worker rather than
 waiting for the jobs they have begun.
@@ -34,7 +34,10 @@ def worker_count(tasks: int) -> int:
 
 
 def in_parallel(
-    job: Callable[[Any], Any], items: Sequence[Any], workers: int | None = None
+    job: Callable[[Any], Any],
+    items: Sequence[Any],
+    workers: int | None = None,
+    salvage: Callable[[Any, Any], None] | None = None,
 ) -> Iterator[tuple[Any, Any]]:
     """Yield ``(item, job(item))`` as they complete, in child processes made by fork.
 
@@ -42,6 +45,9 @@ def in_parallel(
         job: a module-level function of one item.
         items: the items, one job each.
         workers: the number of processes; None: :func:`worker_count` of the items.
+        salvage: called as ``salvage(item, result)``, once the workers are stopped, for
+            every job that had finished but was not yielded when the pool was interrupted,
+            a job failed (a worker died: ``BrokenProcessPool``) or the consumer stopped.
     """
     context = multiprocessing.get_context("fork")
     before = set(multiprocessing.active_children())
@@ -56,6 +62,8 @@ def in_parallel(
     except BaseException:
         signal.pthread_sigmask(signal.SIG_SETMASK, held)
         raise
+    futures: dict[Any, Any] = {}
+    yielded: set[Any] = set()
     try:
         try:
             futures = {pool.submit(job, item): item for item in items}
@@ -69,12 +77,20 @@ def in_parallel(
             # lock wait without a timeout would hold it there until the jobs end.
             done, pending = wait(pending, timeout=0.25, return_when=FIRST_COMPLETED)
             for future in done:
-                yield futures[future], future.result()
+                result = future.result()
+                yielded.add(future)
+                yield futures[future], result
     except BaseException:
         # Interrupted (or a job failed, or the consumer stopped): stop the workers now. A
         # SIGINT sent to this process alone never reaches them, and waiting would finish
         # every job they have begun.
         stop_workers(pool, set(multiprocessing.active_children()) - before)
+        if salvage is not None:  # what finished meanwhile is handed over, not lost
+            for future, item in futures.items():
+                if future in yielded or not future.done() or future.cancelled():
+                    continue
+                if future.exception() is None:
+                    salvage(item, future.result())
         raise
     pool.shutdown(wait=True)
 

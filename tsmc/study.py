@@ -32,10 +32,12 @@ from __future__ import annotations
 
 import contextlib
 import dataclasses
+import functools
 import hashlib
 import itertools
 import json
 import math
+import multiprocessing
 import os
 import re
 import time
@@ -50,6 +52,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from .controller import DISCRETIZATIONS, ESTIMATORS
 from .exceptions import (
     MissingExtraError,
     StudyDirectoryError,
@@ -97,7 +100,6 @@ _KEY = ("law", "point", "sample")  # a run's identity: resumed runs are matched 
 _SPEC_VERSION = 1
 _FLUSH_SECONDS = 2.0  # a part file at least this often while runs finish ...
 _FLUSH_ROWS = 256  # ... or after this many rows
-_CHUNK_RUNS = 32  # at most this many runs per task sent to a worker
 _NOT_GRIDDED = {"name": "the scenario's name", "seed": "sweep's seed= sets it per sample"}
 _PAYLOAD_FIELDS = tuple(f"payload.{f.name}" for f in fields(Payload))
 
@@ -231,8 +233,30 @@ def _grid(grid: Mapping[str, Sequence[Any]] | None, laws) -> dict[str, tuple[Any
             raise StudySpecError(where, f"expected a list of values, got {values!r}")
         if len(values) == 0:
             raise StudySpecError(where, "an empty list of values: the grid would have no point")
-        result[name] = tuple(v.item() if isinstance(v, np.generic) else v for v in values)
+        values = tuple(v.item() if isinstance(v, np.generic) else v for v in values)
+        for value in values:
+            _check_value(name, value, where)
+        result[name] = values
     return result
+
+
+# Controller options whose values are checked before a study runs (the controller's own lists).
+_OPTION_CHOICES = {"estimator": ESTIMATORS, "discretization": DISCRETIZATIONS}
+
+
+def _check_value(name: str, value: Any, where: str) -> None:
+    """A grid value or a choice's value that cannot run, refused before anything runs."""
+    if name in _OPTION_CHOICES and value not in _OPTION_CHOICES[name]:
+        shown = ", ".join("none" if v is None else repr(v) for v in _OPTION_CHOICES[name])
+        raise StudySpecError(where, f"unknown {name} {value!r}; choose from {shown}")
+    if name == "payload.position":
+        ok = isinstance(value, Sequence | np.ndarray) and not isinstance(value, str)
+        try:
+            ok = ok and len(value) == 3 and all(math.isfinite(float(x)) for x in value)
+        except (TypeError, ValueError):
+            ok = False
+        if not ok:
+            raise StudySpecError(where, f"expected a position [x, y, z] in metres, got {value!r}")
 
 
 def _perturb(perturb: Mapping[str, Any] | None, laws, grid) -> dict[str, _Distribution]:
@@ -242,7 +266,16 @@ def _perturb(perturb: Mapping[str, Any] | None, laws, grid) -> dict[str, _Distri
         if name in grid:
             raise StudySpecError(where, f"{name!r} is in the grid too: vary it one way")
         _kind_of(name, laws, where)
-        result[name] = _distribution(name, spec)
+        dist = _distribution(name, spec)
+        if dist.kind == "choice":
+            for value in dist.params[0]:
+                _check_value(name, value, where)
+        elif name in _OPTION_CHOICES or name == "payload.position":
+            takes = "a position [x, y, z]" if name == "payload.position" else "one of a list"
+            raise StudySpecError(
+                where, f"{dist.kind} draws a number; {name} takes {takes}: ('choice', [...])"
+            )
+        result[name] = dist
     return result
 
 
@@ -310,13 +343,40 @@ def draws(
     return values
 
 
-def _cell(value: Any) -> Any:
-    """A table cell: numbers and text as they are, lists and mappings as JSON text."""
+def _cell(value: Any, as_json: bool = False) -> Any:
+    """A table cell: numbers and text as they are, lists and mappings (or all) as JSON text."""
     if isinstance(value, np.generic):
-        return value.item()
-    if isinstance(value, Mapping | list | tuple | np.ndarray):
+        value = value.item()
+    if as_json or isinstance(value, Mapping | list | tuple | np.ndarray):
         return json.dumps(_jsonable(value))
     return value
+
+
+def _value_type(value: Any) -> str | None:
+    if value is None:
+        return None
+    if isinstance(value, bool | np.bool_):
+        return "bool"
+    if isinstance(value, int | float | np.integer | np.floating):
+        return "number"
+    return "text" if isinstance(value, str) else "other"
+
+
+def _json_columns(
+    grid: Mapping[str, tuple[Any, ...]], perturb: Mapping[str, _Distribution]
+) -> set[str]:
+    """The settings columns written as JSON text, every value of them: one type per column.
+
+    A column whose values are not all numbers, all booleans or all text (None beside any of
+    them) would not be one Parquet column: a list among numbers, a number among text.
+    """
+    columns = set()
+    values = {**grid, **{k: d.params[0] for k, d in perturb.items() if d.kind == "choice"}}
+    for name, options in values.items():
+        types_ = {_value_type(v) for v in options} - {None}
+        if "other" in types_ or len(types_) > 1:
+            columns.add(name)
+    return columns
 
 
 def _plan(
@@ -334,6 +394,7 @@ def _plan(
     kinds = {name: _kind_of(name, laws, name) for name in (*grid, *perturb)}
     points = list(itertools.product(*grid.values()))
     sample_draws = [draws(perturb, seed, i, bodies) for i in range(samples)]
+    as_json = _json_columns(grid, perturb)
     runs = []
     for li, law in enumerate(laws):
         has = set(_gain_names(law))
@@ -364,12 +425,12 @@ def _plan(
                 changes["seed"] = sample_seed(seed, i)
                 if duration is not None:
                     changes["duration"] = float(duration)
-                columns = {name: _cell(value) for name, value in point.items()}
+                columns = {name: _cell(value, name in as_json) for name, value in point.items()}
                 for name, value in sample_draws[i].items():
                     if name == "link_mass_scale":
                         columns.update({f"{name}.{b}": v for b, v in value.items()})
                     else:
-                        columns[name] = _cell(value)
+                        columns[name] = _cell(value, name in as_json)
                 columns["seed"] = changes["seed"]
                 columns["not_applied"] = ",".join(not_applied)
                 runs.append(_Run(li, p, i, law, gains, options, changes, columns, keep))
@@ -459,20 +520,43 @@ def _measures(result: SimulationResult) -> dict[str, Any]:
 
 # --- where the runs run ----------------------------------------------------------------------
 
+# Every run is its own task, on every executor: a finished run reaches the parent (and, with
+# out=, the directory) at once, whatever then happens to the study. A pool's task costs well
+# under a millisecond, a run tens of milliseconds at least (benchmarks/studies.py: overhead).
+
 # The study a forked worker runs, inherited from the parent (scenarios hold closures): set
-# just before the pool starts, cleared after.
+# just before the pool starts, cleared after. "started" is shared memory: which runs a
+# worker began, so that a dead worker's run can be told from the runs it did not touch.
 _FORKED: dict[str, Any] = {}
 # Scenarios a dask worker has received, by reference: built or unpickled once per process.
 _RECEIVED: dict[tuple[str, str], Scenario] = {}
 
-
-def _forked_chunk(runs: list[_Run]) -> list[tuple[dict[str, Any], SimulationResult | None]]:
-    return [_execute(run, _FORKED["scenario"]) for run in runs]
+Row = tuple[dict[str, Any], SimulationResult | None]
 
 
-def _dask_chunk(reference: tuple[str, Any], runs: list[_Run]):
-    """A chunk of runs on a dask worker; the scenario by name or as cloudpickled bytes."""
-    kind, value = reference
+def _forked_run(index: int) -> Row:
+    _FORKED["started"][index] = 1
+    return _execute(_FORKED["runs"][index], _FORKED["scenario"])
+
+
+def _crashed(run: _Run, how: str) -> Row:
+    """The row of a run that killed the process running it, every time it was tried."""
+    row: dict[str, Any] = {
+        "law": _law_name(run.law),
+        "point": run.point,
+        "sample": run.sample,
+        **run.columns,
+        "status": "crashed",
+        "message": how,
+        "verdict": "error",
+        "wall_time": math.nan,
+        "warnings": "",
+    }
+    return row, None
+
+
+def _dask_run(kind: str, value: Any, run: _Run) -> Row:
+    """One run on a dask worker; the scenario by name or as cloudpickled bytes."""
     key = (kind, value if kind == "name" else hashlib.sha256(value).hexdigest())
     sc = _RECEIVED.get(key)
     if sc is None:
@@ -486,15 +570,12 @@ def _dask_chunk(reference: tuple[str, Any], runs: list[_Run]):
             sc = cloudpickle.loads(value)
         _RECEIVED.clear()  # one study's scenario at a time
         _RECEIVED[key] = sc
-    return [_execute(run, sc) for run in runs]
+    return _execute(run, sc)
 
 
-def _chunks(runs: list[_Run], workers: int) -> list[list[_Run]]:
-    """Tasks of several runs (per-task overhead), enough of them to balance the workers."""
-    if not runs:
-        return []
-    count = max(min(len(runs), 4 * workers), math.ceil(len(runs) / _CHUNK_RUNS))
-    return [runs[k::count] for k in range(count)]  # strided: each law in every task
+def _the_bytes(data: bytes) -> bytes:
+    """A dask task that is its argument: data the scheduler can make again if lost."""
+    return data
 
 
 def _serial(runs, sc):
@@ -502,27 +583,80 @@ def _serial(runs, sc):
         yield [_execute(run, sc)]
 
 
-def _processes(runs, sc, workers: int):
+def _processes(runs: list[_Run], sc: Scenario, workers: int, late: list[Row]):
+    """The runs in forked workers, one task each; a worker's death is survived.
+
+    After a worker dies, the runs it and the others had begun are made again one at a time,
+    each in a fresh worker: a run that kills its worker again is a ``crashed`` row, and the
+    rest of the study goes on. Rows that finished when the study is stopped (Ctrl-C, or the
+    consumer stopping) go to ``late``: the caller writes them.
+    """
+    from concurrent.futures.process import BrokenProcessPool
+
     from .pool import can_fork, in_parallel
 
-    if workers < 2 or len(runs) < 2 or not can_fork():
+    if not can_fork():
         yield from _serial(runs, sc)
         return
     _warm_up(sc, runs)
-    _FORKED["scenario"] = sc
+    started = multiprocessing.get_context("fork").RawArray("b", len(runs))
+    _FORKED.update(scenario=sc, runs=runs, started=started)
+    todo = list(range(len(runs)))
     try:
-        with contextlib.closing(in_parallel(_forked_chunk, _chunks(runs, workers), workers)) as it:
-            for _, rows in it:
-                yield rows
+        while todo:
+            received: set[int] = set()
+            salvaged: list[tuple[int, Row]] = []
+
+            def salvage(index, row, salvaged=salvaged):
+                salvaged.append((index, row))
+
+            pool = in_parallel(_forked_run, todo, min(workers, len(todo)), salvage=salvage)
+            try:
+                with contextlib.closing(pool):
+                    for index, row in pool:
+                        received.add(index)
+                        yield [row]
+                todo = []
+            except BrokenProcessPool:
+                for index, row in salvaged:
+                    received.add(index)
+                    yield [row]
+                unfinished = [i for i in todo if i not in received]
+                suspects = [i for i in unfinished if started[i]]
+                for index in suspects:
+                    yield [_alone(index, runs[index])]
+                todo = [i for i in unfinished if not started[i]]
+            except BaseException:
+                late.extend(row for _, row in salvaged)
+                raise
+    except TsmcError:
+        raise
     except Exception as exc:
-        if isinstance(exc, TsmcError):
-            raise
         raise StudyError(
-            f"a worker process failed ({type(exc).__name__}: {exc}); the runs finished so far "
-            "are kept (with out=, the same call resumes)"
+            f"the worker processes failed ({type(exc).__name__}: {exc}); the runs finished so "
+            "far are kept (with out=, the same call resumes)"
         ) from exc
     finally:
         _FORKED.clear()
+
+
+def _alone(index: int, run: _Run) -> Row:
+    """A run that was under way when a worker died, again, alone in a fresh worker."""
+    from concurrent.futures.process import BrokenProcessPool
+
+    from .pool import in_parallel
+
+    try:
+        with contextlib.closing(in_parallel(_forked_run, [index], 1)) as pool:
+            for _, row in pool:
+                return row
+    except BrokenProcessPool:
+        pass
+    return _crashed(
+        run,
+        "the run killed the worker process running it, twice (os._exit, a fatal signal or a "
+        "crash in compiled code); the study went on without it",
+    )
 
 
 def _warm_up(sc: Scenario, runs: list[_Run]) -> None:
@@ -538,18 +672,37 @@ def _warm_up(sc: Scenario, runs: list[_Run]) -> None:
             simulate(short.with_options(duration=1.0 / short.control_rate), run.law)
 
 
-def _dask(runs, sc, name: str | None, executor, workers: int | None):
+_SCHEMES = ("tcp", "tls", "inproc", "ws", "wss", "ucx")  # dask's communication protocols
+
+
+@dataclass
+class _Cluster:
+    """A dask client to run a study on, and what to close after it (what sweep started)."""
+
+    client: Any
+    cluster: Any = None
+    ours: bool = False
+
+    def close(self) -> None:
+        with contextlib.suppress(Exception):
+            if self.ours:
+                self.client.close()
+        with contextlib.suppress(Exception):
+            if self.cluster is not None:
+                self.cluster.close()
+
+
+def _connect(executor: Any, workers: int | None) -> _Cluster:
+    """The dask executor's client: the user's, a new local cluster's, or a scheduler's."""
     try:
-        from dask.distributed import Client, LocalCluster, as_completed
+        from dask.distributed import Client, LocalCluster
     except ImportError:
         raise MissingExtraError("sweep", "tsmc.sweep(executor='dask')") from None
-    reference = ("name", name) if name is not None else ("pickle", _pickled(sc))
-    cluster = client = None
-    ours = not isinstance(executor, Client)
-    try:
-        if isinstance(executor, Client):
-            client = executor
-        elif executor == "dask":
+    if isinstance(executor, Client):
+        return _Cluster(executor)
+    if executor == "dask":
+        cluster = None
+        try:
             cluster = LocalCluster(
                 n_workers=workers or os.cpu_count() or 1,
                 threads_per_worker=1,
@@ -557,34 +710,74 @@ def _dask(runs, sc, name: str | None, executor, workers: int | None):
                 host="127.0.0.1",
                 dashboard_address=None,
             )
-            client = Client(cluster)
-        else:
-            client = Client(executor)
-        count = workers or max(1, len(client.scheduler_info().get("workers", {})))
-        shared = (
-            client.scatter(reference, broadcast=True) if reference[0] == "pickle" else reference
-        )
-        futures = [
-            client.submit(_dask_chunk, shared, chunk, pure=False) for chunk in _chunks(runs, count)
-        ]
-        try:
-            for future in as_completed(futures):
-                try:
-                    rows = future.result()
-                except Exception as exc:
-                    raise StudyError(
-                        f"a dask task failed ({type(exc).__name__}: {exc}); the runs finished "
-                        "so far are kept (with out=, the same call resumes)"
-                    ) from exc
-                yield rows
-                future.release()
-        finally:
-            client.cancel([f for f in futures if not f.done()])
+            return _Cluster(Client(cluster), cluster, ours=True)
+        except (OSError, TimeoutError, ValueError, RuntimeError) as exc:
+            if cluster is not None:
+                with contextlib.suppress(Exception):
+                    cluster.close()
+            raise StudyError(
+                f"could not start a local dask cluster ({type(exc).__name__}: {exc})"
+            ) from None
+    try:
+        return _Cluster(Client(executor), ours=True)
+    except (OSError, TimeoutError, ValueError) as exc:
+        raise StudySpecError(
+            "executor",
+            f"cannot reach a dask scheduler at {executor} ({type(exc).__name__}: {exc})",
+        ) from None
+
+
+def _dask(runs: list[_Run], client: Any, reference: tuple[str, Any], late: list[Row]):
+    """The runs on a dask cluster, one task each.
+
+    A scenario that is not registered goes as cloudpickled bytes inside a task of its own,
+    which the scheduler makes again if the workers holding it die. A task whose worker dies
+    is moved to another (``distributed.scheduler.allowed-failures`` times, dask's rule): a run
+    that kills every worker it is given is a ``crashed`` row. Rows that finished when the
+    study is stopped go to ``late``: the caller writes them.
+    """
+    from dask.distributed import as_completed
+
+    try:
+        from distributed.scheduler import KilledWorker
+    except ImportError:  # pragma: no cover - older dask
+        from distributed import KilledWorker
+
+    kind, value = reference
+    if kind == "pickle":
+        value = client.submit(_the_bytes, value, pure=True)
+    futures = {
+        client.submit(_dask_run, kind, value, run, pure=False, retries=1): run for run in runs
+    }
+    yielded = set()
+    try:
+        for future in as_completed(futures):
+            yielded.add(future)
+            try:
+                row = future.result()
+            except KilledWorker as exc:
+                row = _crashed(
+                    futures[future],
+                    f"the run killed every dask worker it was given ({exc}); the study went on "
+                    "without it",
+                )
+            except Exception as exc:
+                raise StudyError(
+                    f"the dask cluster lost the study ({type(exc).__name__}: {exc}): its "
+                    "scheduler or every worker gone? The runs finished so far are kept (with "
+                    "out=, the same call resumes)"
+                ) from exc
+            yield [row]
+            future.release()
     finally:
-        if ours and client is not None:
-            client.close()
-        if cluster is not None:
-            cluster.close()
+        for future in futures:  # stopped: what finished meanwhile is kept too
+            if future not in yielded and future.status == "finished":
+                with contextlib.suppress(Exception):
+                    late.append(future.result(timeout=5))
+        with contextlib.suppress(Exception):
+            client.cancel([f for f in futures if not f.done()])
+            if kind == "pickle":
+                client.cancel(value)
 
 
 def _pickled(sc: Scenario) -> bytes:
@@ -610,12 +803,49 @@ class _Directory:
     def __init__(self, path: Path, spec: dict[str, Any]) -> None:
         self.path = path
         self.parts = path / "parts"
+        self._spec = spec
         self._rows: list[dict[str, Any]] = []
         self._last = time.monotonic()
-        self._check(spec)
-        self.parts.mkdir(parents=True, exist_ok=True)
+        self._lock: int | None = None
+        self._next = 0
+        self._check(spec)  # (nothing written yet: open() does)
+
+    def open(self) -> None:
+        """Make the directory (and its spec.json) if new, and lock it against other sweeps.
+
+        Raises:
+            StudyDirectoryError: another sweep holds the lock.
+        """
+        self.path.mkdir(parents=True, exist_ok=True)
+        spec_file = self.path / "spec.json"
+        if not spec_file.is_file():
+            _atomic_write(spec_file, (json.dumps(self._spec, indent=2) + "\n").encode())
+        try:
+            import fcntl
+        except ImportError:  # pragma: no cover - Windows: no lock
+            fcntl = None
+        if fcntl is not None:
+            handle = os.open(self.path / ".lock", os.O_RDWR | os.O_CREAT, 0o644)
+            try:
+                fcntl.flock(handle, fcntl.LOCK_EX | fcntl.LOCK_NB)
+            except OSError:
+                os.close(handle)
+                raise StudyDirectoryError(
+                    self.path,
+                    "another sweep is writing to it (it holds .lock); wait for that one to "
+                    "end, or choose another out=",
+                ) from None
+            self._lock = handle
+        self._check(self._spec)  # again, locked: another sweep may have written it meanwhile
+        self.parts.mkdir(exist_ok=True)
         numbers = [_part_number(p) for p in self.parts.glob("part-*.parquet")]
         self._next = max(numbers, default=-1) + 1
+
+    def close(self) -> None:
+        """Release the lock (the lock file stays: removing it would race another sweep)."""
+        if self._lock is not None:
+            os.close(self._lock)  # (closing the descriptor releases the flock)
+            self._lock = None
 
     def _check(self, spec: dict[str, Any]) -> None:
         path = self.path
@@ -641,12 +871,10 @@ class _Directory:
                         source=spec_file,
                     )
             return
-        if path.is_dir() and any(path.iterdir()):
+        if path.is_dir() and any(p.name != ".lock" for p in path.iterdir()):
             raise StudyDirectoryError(
                 path, "is not empty and holds no study (no spec.json): choose another out="
             )
-        path.mkdir(parents=True, exist_ok=True)
-        _atomic_write(spec_file, (json.dumps(spec, indent=2) + "\n").encode())
 
     def done(self) -> pd.DataFrame | None:
         """The rows already written (consolidated file and part files), or None."""
@@ -672,7 +900,7 @@ class _Directory:
         self._rows = []
 
     def series(self, key: tuple[str, int, int], result: SimulationResult) -> None:
-        """Save a kept run's time series as ``series/<run key>.npz``."""
+        """Save a kept run's time series as ``series/<run key>.npz`` (:func:`_file_key`)."""
         folder = self.path / "series"
         folder.mkdir(exist_ok=True)
         target = folder / f"{_file_key(key)}.npz"
@@ -696,8 +924,16 @@ def _part_number(path: Path) -> int:
 
 
 def _file_key(key: tuple[str, int, int]) -> str:
+    """A kept run's file name: ``<law>-p<point>-s<sample>``.
+
+    A law name with characters other than ``[A-Za-z0-9_.+-]`` has them replaced by ``_`` and
+    a digest of the name added, so that two names never give one file.
+    """
     law, point, sample = key
-    return f"{re.sub(r'[^A-Za-z0-9_.+-]', '_', law)}-p{point}-s{sample}"
+    safe = re.sub(r"[^A-Za-z0-9_.+-]", "_", law)
+    if safe != law:
+        safe += "-" + hashlib.sha256(law.encode()).hexdigest()[:8]
+    return f"{safe}-p{point}-s{sample}"
 
 
 def _short(value: Any) -> str:
@@ -712,8 +948,25 @@ def _atomic_write(path: Path, data: bytes) -> None:
 
 
 def _atomic_parquet(frame: pd.DataFrame, path: Path) -> None:
+    import pyarrow as pa
+
     temporary = path.with_name(f".{path.name}.tmp")
-    frame.to_parquet(temporary, engine="pyarrow", index=False)
+    try:
+        frame.to_parquet(temporary, engine="pyarrow", index=False)
+    except (pa.ArrowException, ValueError, TypeError) as exc:
+        with contextlib.suppress(OSError):
+            temporary.unlink()
+        bad = []
+        for name in frame.columns:
+            try:
+                pa.array(frame[name], from_pandas=True)
+            except (pa.ArrowException, ValueError, TypeError):
+                bad.append(str(name))
+        where = f"column {', '.join(bad)}" if bad else "the table"
+        raise StudyError(
+            f"cannot write {path.name}: {where} does not make one Parquet column "
+            f"({type(exc).__name__}: {exc}); the rows not written are in memory only"
+        ) from None
     os.replace(temporary, path)
 
 
@@ -758,6 +1011,11 @@ def _normalize(runs: pd.DataFrame, laws: Sequence[str] | None = None) -> pd.Data
     """Canonical columns, dtypes and (given the laws' order) rows: the same table however made."""
     import pandas as pd
 
+    # Every measure has its column, NaN where no run gave it (a study in which no run
+    # succeeded has no measure at all, and is a table all the same).
+    missing = {name: np.nan for name in METRICS if name not in runs.columns}
+    if missing and len(runs.columns):
+        runs = runs.assign(**missing)
     columns = list(runs.columns)
     settings = [c for c in columns if c not in (*_FIRST, *_STATUS, *_LAST) and not _metric(c)]
     measures = []
@@ -795,12 +1053,23 @@ def _summary(
 ) -> pd.DataFrame:
     import pandas as pd
 
-    if metric not in runs.columns:
-        choices = [c for c in runs.columns if _metric(c)]
+    if not isinstance(metric, str) or (metric not in runs.columns and metric not in METRICS):
+        choices = list(dict.fromkeys([*METRICS, *(c for c in runs.columns if _metric(c))]))
         raise StudySpecError("metric", f"no column {metric!r}; the metrics: {', '.join(choices)}")
+    if metric in runs.columns and not pd.api.types.is_numeric_dtype(runs[metric]):
+        raise StudySpecError(
+            "metric", f"{metric!r} is not a numeric column; the metrics: {', '.join(METRICS)}"
+        )
+    if not by:
+        raise StudySpecError("by", "no column to group by: give one or more, or None")
+    stats_columns = ["runs", "failures", "failure_rate", "tracking", "n", "median", "p5", "p95"]
+    if not len(runs):  # no run written yet: no group
+        return pd.DataFrame(columns=[*by, *stats_columns, "not_applied"])
     for name in by:
-        if name not in runs.columns:
+        if not isinstance(name, str) or name not in runs.columns:
             raise StudySpecError("by", f"no column {name!r}; the columns: {', '.join(runs)}")
+    if metric not in runs.columns:  # a known measure no run gave
+        runs = runs.assign(**{metric: np.nan})
     out = []
     for keys, group in runs.groupby(list(by), sort=False, dropna=False):
         keys = keys if isinstance(keys, tuple) else (keys,)
@@ -813,6 +1082,8 @@ def _summary(
             runs=len(group),
             failures=int((~ok).sum()),
             failure_rate=float((~ok).mean()),
+            tracking=int((group["verdict"] == "tracking").sum()) if "verdict" in group else 0,
+            n=int(values.size),
             median=float(stats[0]),
             p5=float(stats[1]),
             p95=float(stats[2]),
@@ -883,9 +1154,17 @@ class Study:
 
         Returns:
             A DataFrame, one row per group in the study's order: the ``by`` columns, ``runs``,
-            ``failures`` (runs not ``ok``), ``failure_rate``, ``median``, ``p5``, ``p95`` (over
-            the ``ok`` runs with a finite value; NaN if none), ``not_applied`` (grid or drawn
-            gains the group's law does not have).
+            ``failures`` (runs not ``ok``), ``failure_rate``, ``tracking`` (runs whose verdict
+            is ``tracking``), ``n`` (the values the statistics
+            are of: the ``ok`` runs whose ``metric`` is finite, so ``runs - failures - n`` ok
+            runs have no value, e.g. a ``reaching_time`` never reached), ``median``, ``p5``,
+            ``p95`` (NaN if ``n`` is 0), ``not_applied`` (grid or drawn gains the group's law
+            does not have). A measure of :data:`METRICS` that no run gave (every run failed)
+            has NaN statistics; an empty study, no row.
+
+        Raises:
+            StudySpecError: ``metric`` is not a numeric column nor one of :data:`METRICS`,
+                ``by`` is empty or names no column.
         """
         groups = (
             ["law", *self.grid_names] if by is None else ([by] if isinstance(by, str) else list(by))
@@ -1031,58 +1310,99 @@ def sweep(
         workers = _check_count("workers", workers, 1)
     executor = _check_executor(executor)
 
-    spec = _spec(sc, name, laws, grid_, perturb_, samples, seed, duration, keep)
-    runs = _plan(sc, laws, grid_, perturb_, samples, seed, duration, keep is not None)
-    directory = None if out is None else _Directory(Path(out), spec)
-    rows: list[dict[str, Any]] = []  # (with out=, the directory holds them)
-    total, failures = len(runs), 0
-    done = None if directory is None else directory.done()
-    if done is not None:  # resumed: the runs already there are not made again
-        finished = set(zip(done["law"], done["point"], done["sample"], strict=True))
-        runs = [run for run in runs if run.key not in finished]
-        failures = int((done["status"] != "ok").sum())
-    count = total - len(runs)
-    if progress is not None:
-        progress(count, total, failures)
-
-    if executor == "serial":
-        chunks = _serial(runs, sc)
-    elif executor == "processes":
-        chunks = _processes(runs, sc, workers or os.cpu_count() or 1)
-    else:
-        chunks = _dask(runs, sc, name, executor, workers)
     try:
-        with contextlib.closing(chunks):
-            for chunk in chunks:
-                for row, result in chunk:
-                    if directory is not None and result is not None:
-                        directory.series((row["law"], row["point"], row["sample"]), result)
-                    failures += row["status"] != "ok"
-                chunk_rows = [row for row, _ in chunk]
-                if directory is not None:
-                    directory.add(chunk_rows)
-                else:
-                    rows.extend(chunk_rows)
-                count += len(chunk)
-                if progress is not None:
-                    progress(count, total, failures)
-    finally:
+        digest = fingerprint(sc)
+    except StudySpecError:
+        if out is not None:  # a resume could not tell this scenario from another
+            raise
+        digest = None
+    spec = _spec(sc, digest, name, laws, grid_, perturb_, samples, seed, duration, keep)
+    runs = _plan(sc, laws, grid_, perturb_, samples, seed, duration, keep is not None)
+    expected = {run.key for run in runs}
+    total, failures = len(runs), 0
+    directory = None if out is None else _Directory(Path(out), spec)  # checked, not made yet
+    with contextlib.ExitStack() as stack:
+        # Everything that can fail before a run is made fails before out= is written: the
+        # scenario pickled for dask, the cluster reached.
+        cluster = None
+        if executor not in ("serial", "processes"):
+            reference = ("name", name) if name is not None else ("pickle", _pickled(sc))
+            cluster = _connect(executor, workers)
+            stack.callback(cluster.close)
         if directory is not None:
-            directory.flush()  # whatever happened: nothing finished is lost
-    import pandas as pd
+            directory.open()  # made if new, and locked until the study ends
+            stack.callback(directory.close)
+        rows: list[dict[str, Any]] = []  # (with out=, the directory holds them)
+        done = None if directory is None else directory.done()
+        if done is not None:  # resumed: the runs already there are not made again
+            finished = set(zip(done["law"], done["point"], done["sample"], strict=True))
+            runs = [run for run in runs if run.key not in finished]
+            failures = int((done["status"] != "ok").sum())
+        count = total - len(runs)
+        if progress is not None:
+            progress(count, total, failures)
 
-    law_names = [_law_name(law) for law in laws]
-    if directory is None:
-        table = _normalize(pd.DataFrame(rows), law_names) if rows else pd.DataFrame()
-        return Study(table, spec, None)
-    study = Study.load(directory.path)
-    directory.finish(study.runs, study.summary())
-    return Study.load(directory.path)
+        late: list[Row] = []  # rows a stopped executor hands over after the fact
+
+        def keep_rows(chunk: list[Row]) -> None:
+            for row, result in chunk:
+                if directory is not None and result is not None:
+                    directory.series((row["law"], row["point"], row["sample"]), result)
+            if directory is not None:
+                directory.add([row for row, _ in chunk])
+            else:
+                rows.extend(row for row, _ in chunk)
+
+        if executor == "serial":
+            chunks = _serial(runs, sc)
+        elif executor == "processes":
+            chunks = _processes(runs, sc, workers or os.cpu_count() or 1, late)
+        else:
+            chunks = _dask(runs, cluster.client, reference, late)
+        try:
+            with contextlib.closing(chunks):
+                for chunk in chunks:
+                    keep_rows(chunk)
+                    failures += sum(row["status"] != "ok" for row, _ in chunk)
+                    count += len(chunk)
+                    if progress is not None:
+                        progress(count, total, failures)
+        finally:
+            if late:
+                keep_rows(late)
+            if directory is not None:
+                directory.flush()  # whatever happened: nothing finished is lost
+        import pandas as pd
+
+        law_names = [_law_name(law) for law in laws]
+        if directory is None:
+            table = _normalize(pd.DataFrame(rows), law_names) if rows else pd.DataFrame()
+            return Study(table, spec, None)
+        study = Study.load(directory.path)
+        keys = list(zip(study.runs["law"], study.runs["point"], study.runs["sample"], strict=True))
+        if len(keys) != total or set(keys) != expected:
+            missing, extra = expected - set(keys), set(keys) - expected
+            raise StudyError(
+                f"{directory.path}: {len(keys)} distinct runs after the study, {total} expected "
+                f"({len(missing)} missing, e.g. {sorted(missing)[:3]}; {len(extra)} not of this "
+                "study): not consolidated; the part files are kept"
+            )
+        directory.finish(study.runs, study.summary())
+        return Study.load(directory.path)
 
 
 def _check_executor(executor: Any) -> Any:
     if isinstance(executor, str):
-        if executor in EXECUTORS or "://" in executor:
+        if executor in EXECUTORS:
+            return executor
+        scheme, separator, rest = executor.partition("://")
+        if separator:
+            if scheme not in _SCHEMES or not rest:
+                raise StudySpecError(
+                    "executor",
+                    f"{executor!r} is not a dask scheduler address: expected "
+                    f"{'|'.join(_SCHEMES)}://host:port",
+                )
             return executor
         raise StudySpecError(
             "executor",
@@ -1101,7 +1421,7 @@ def _check_executor(executor: Any) -> Any:
 # --- the canonical spec ----------------------------------------------------------------------
 
 
-def _spec(sc, name, laws, grid, perturb, samples, seed, duration, keep) -> dict[str, Any]:
+def _spec(sc, digest, name, laws, grid, perturb, samples, seed, duration, keep) -> dict[str, Any]:
     from . import __version__
 
     spec = {
@@ -1109,7 +1429,7 @@ def _spec(sc, name, laws, grid, perturb, samples, seed, duration, keep) -> dict[
         "scenario": {
             "name": sc.name,
             "registered": name is not None,
-            "fingerprint": fingerprint(sc),
+            "fingerprint": digest,
         },
         "laws": [
             law
@@ -1128,13 +1448,31 @@ def _spec(sc, name, laws, grid, perturb, samples, seed, duration, keep) -> dict[
     return json.loads(json.dumps(spec))  # as spec.json reads back (tuples become lists)
 
 
+class _UnfingerprintableError(Exception):
+    """A value whose content cannot be digested (it neither is known nor pickles)."""
+
+
 def fingerprint(sc: Scenario) -> str:
     """A digest of everything a scenario holds, stable from one process to the next.
 
-    Arrays by value, robots by their inertias and friction, functions by their code and
-    closure, objects by their attributes: a changed scenario gets another fingerprint.
+    Arrays by value, robots by their inertias and friction, functions by their code, closure,
+    defaults and the plain values of the globals they read, ``functools.partial`` by its
+    function and arguments, bound methods by their function and object, objects by their
+    attributes (``__dict__`` and ``__slots__``), anything else by its cloudpickle bytes: a
+    changed scenario gets another fingerprint.
+
+    Raises:
+        StudySpecError: something in the scenario can be digested none of these ways (a study
+            of it in ``out=`` could not tell a resume of the same study from another).
     """
-    text = json.dumps(_canonical(sc), sort_keys=True, default=str)
+    try:
+        text = json.dumps(_canonical(sc), sort_keys=True, default=str)
+    except _UnfingerprintableError as exc:
+        raise StudySpecError(
+            "scenario",
+            f"cannot be fingerprinted: {exc}; a study of it cannot be resumed from out= "
+            "(run it without out=, or make that part plain data)",
+        ) from None
     return hashlib.sha256(text.encode()).hexdigest()[:16]
 
 
@@ -1152,11 +1490,39 @@ def _code_digest(code: types.CodeType) -> str:
     return digest.hexdigest()[:16]
 
 
+_PLAIN = (type(None), bool, int, float, str, np.ndarray, np.generic)
+
+
+def _pickled_digest(value: Any) -> dict[str, str]:
+    """Anything else: the digest of its cloudpickle bytes, or un-fingerprintable."""
+    try:
+        import cloudpickle
+
+        data = cloudpickle.dumps(value)
+    except Exception as exc:
+        raise _UnfingerprintableError(
+            f"a {_qualname(type(value))} that does not pickle ({type(exc).__name__}: {exc})"
+        ) from None
+    return {"class": _qualname(type(value)), "pickle": hashlib.sha256(data).hexdigest()[:16]}
+
+
+def _slots(value: Any) -> dict[str, Any]:
+    names = []
+    for klass in type(value).__mro__:
+        slots = klass.__dict__.get("__slots__", ())
+        names += [slots] if isinstance(slots, str) else list(slots)
+    state = {}
+    for name in dict.fromkeys(names):
+        if name not in ("__dict__", "__weakref__") and hasattr(value, name):
+            state[name] = getattr(value, name)
+    return state
+
+
 def _canonical(value: Any, depth: int = 0) -> Any:
     import pinocchio as pin
 
-    if depth > 8:
-        return _qualname(type(value))
+    if depth > 32:  # deeper than data is nested: a structure that refers to itself
+        return _pickled_digest(value)
     down = depth + 1
     if value is None or isinstance(value, bool | str):
         return value
@@ -1197,16 +1563,50 @@ def _canonical(value: Any, depth: int = 0) -> Any:
             **{f.name: _canonical(getattr(value, f.name), down) for f in fields(value)},
         }
     if isinstance(value, types.FunctionType):
-        cells = [c.cell_contents for c in value.__closure__ or ()]
+        cells = []
+        for cell in value.__closure__ or ():
+            try:
+                cells.append(cell.cell_contents)
+            except ValueError:  # a cell not filled yet
+                cells.append(None)
+        names = value.__code__.co_names
+        read = {n: value.__globals__[n] for n in names if n in value.__globals__}
         return {
             "function": _qualname(value),
             "code": _code_digest(value.__code__),
             "closure": _canonical(cells, down),
             "defaults": _canonical(value.__defaults__, down),
+            "kwdefaults": _canonical(value.__kwdefaults__, down),
+            # the plain values it reads from its module (a constant changed between two calls)
+            "globals": _canonical({k: v for k, v in read.items() if isinstance(v, _PLAIN)}, down),
         }
-    if hasattr(value, "__dict__"):
-        return {"class": _qualname(type(value)), "state": _canonical(vars(value), down)}
-    return _qualname(type(value))
+    if isinstance(value, functools.partial):
+        return {
+            "partial": _canonical(value.func, down),
+            "args": _canonical(value.args, down),
+            "keywords": _canonical(value.keywords, down),
+        }
+    if isinstance(value, types.MethodType):
+        return {
+            "method": _canonical(value.__func__, down),
+            "self": _canonical(value.__self__, down),
+        }
+    if isinstance(value, type):
+        return {"type": _qualname(value)}
+    if isinstance(value, types.ModuleType):
+        return {"module": value.__name__}
+    if isinstance(value, types.BuiltinFunctionType):
+        return {
+            "builtin": _qualname(value),
+            "self": _canonical(
+                value.__self__ if not isinstance(value.__self__, types.ModuleType) else None, down
+            ),
+        }
+    state = dict(vars(value)) if hasattr(value, "__dict__") else {}
+    state.update(_slots(value))
+    if state:
+        return {"class": _qualname(type(value)), "state": _canonical(state, down)}
+    return _pickled_digest(value)
 
 
 def _jsonable(value: Any) -> Any:
@@ -1255,6 +1655,20 @@ _TOML_KEYS = {
     "grid": dict,
     "perturb": dict,
 }
+
+
+def _flatten(table: dict[str, Any], where: str, path: Path, prefix: str = "") -> dict[str, Any]:
+    """``{"payload": {"mass": [...]}}`` as ``{"payload.mass": [...]}``."""
+    flat: dict[str, Any] = {}
+    for key, value in table.items():
+        name = f"{prefix}{key}"
+        if isinstance(value, dict):
+            flat.update(_flatten(value, where, path, f"{name}."))
+        elif name in flat:
+            raise StudySpecError(f"{where}.{name}", "given twice", source=path)
+        else:
+            flat[name] = value
+    return flat
 
 
 def load_spec(path: str | Path) -> dict[str, Any]:
@@ -1308,10 +1722,24 @@ def load_spec(path: str | Path) -> dict[str, Any]:
         )
     if "robot" in data:
         data["scenario"] = _robot_task(data.pop("robot"), path)
-    # TOML has no null: "none" is the estimator None (as `tsmc run --estimator none`).
-    for table in (data.get("grid") or {}, data.get("perturb") or {}):
-        if isinstance(table.get("estimator"), list):
-            table["estimator"] = [None if v == "none" else v for v in table["estimator"]]
+    # A bare dotted key (payload.mass = [...] unquoted) is a nested table in TOML: the same
+    # name as the quoted "payload.mass".
+    for key in ("grid", "perturb"):
+        if key in data:
+            data[key] = _flatten(data[key], key, path)
+    # TOML has no null: "none" is the estimator None (as `tsmc run --estimator none`), in a
+    # grid's list and in a choice's list alike.
+    grid_estimator = (data.get("grid") or {}).get("estimator")
+    if isinstance(grid_estimator, list):
+        data["grid"]["estimator"] = [None if v == "none" else v for v in grid_estimator]
+    drawn = (data.get("perturb") or {}).get("estimator")
+    if (
+        isinstance(drawn, list)
+        and len(drawn) == 2
+        and drawn[0] == "choice"
+        and isinstance(drawn[1], list)
+    ):
+        drawn[1] = [None if v == "none" else v for v in drawn[1]]
     try:
         laws = _laws(data["laws"])
         grid = _grid(data.get("grid"), laws)
