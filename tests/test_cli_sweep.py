@@ -174,3 +174,88 @@ def test_sigint_to_a_sweep_exits_130_keeps_what_finished_and_the_rerun_completes
         list(zip(kept["law"], kept["sample"], strict=True))
     ]
     assert again["wall_time"].tolist() == kept["wall_time"].tolist()  # not made again
+
+
+def test_sweep_of_a_study_whose_every_run_fails_writes_its_files(tmp_path, capsys):
+    """No run succeeding was "tsmc: error: metric: no column 'max_error'", on every rerun."""
+    path = tmp_path / "allbad.toml"
+    path.write_text(
+        'scenario = "paper-3dof"\nlaws = ["smc"]\nduration = 0.05\nsamples = 2\n'
+        "[grid]\nK = [-1.0]\n"
+    )
+    out = tmp_path / "o"
+    for _ in range(2):
+        code, stdout, err = cli(["sweep", str(path), "--out", str(out), "--no-figures"], capsys)
+        assert code == 0, err
+    assert "2 runs, all 2 from an earlier call" in stdout
+    assert (out / "runs.parquet").is_file()
+    assert pd.read_csv(out / "summary.csv")[["runs", "failures", "n"]].values.tolist() == [
+        [2, 2, 0]
+    ]
+    assert [line.split()[:4] for line in stdout.splitlines() if line.startswith("smc")] == [
+        ["smc", "2", "2", "0"]
+    ]
+
+
+def test_sweep_table_shows_a_none_estimator_and_counts_its_tracking_runs(tmp_path, capsys):
+    """nunique() dropped None (the estimator column vanished) and None's tracking count was 0."""
+    from tsmc import Study
+    from tsmc.cli import _study_table
+
+    path = tmp_path / "est.toml"
+    path.write_text(
+        'scenario = "paper-3dof"\nlaws = ["theorem2"]\nduration = 0.05\nsamples = 3\n'
+        '[grid]\ndiscretization = ["implicit"]\nestimator = ["none", "tde"]\n'
+    )
+    out = tmp_path / "o"
+    code, stdout, err = cli(["sweep", str(path), "--out", str(out), "--no-figures"], capsys)
+    assert code == 0, err
+    header = next(line.split() for line in stdout.splitlines() if line.startswith("law"))
+    assert header[:5] == ["law", "estimator", "runs", "not", "ok"]
+    assert [line.split()[1] for line in stdout.splitlines() if line.startswith("theorem2")] == [
+        "none",
+        "tde",
+    ]
+    study = Study.load(out)  # (0.05 s runs do not track: say some did)
+    runs = study.runs.assign(verdict=["tracking", "tracking", "x", "tracking", "x", "x"])
+    table = _study_table(Study(runs, study.spec)).splitlines()[2:]
+    assert [row.split()[:5] for row in table] == [
+        ["theorem2", "none", "3", "0", "2"],
+        ["theorem2", "tde", "3", "0", "1"],
+    ]
+
+
+@pytest.mark.parametrize("address", ["tcp://127.0.0.1:{port}", "foo://bar"])
+def test_sweep_with_a_wrong_scheduler_is_a_one_line_error_and_writes_nothing(
+    spec, tmp_path, capsys, address
+):
+    """A closed port was a raw OSError traceback, foo://bar a raw ValueError; out= written."""
+    import dask
+    import distributed  # noqa: F401  (its defaults first: set() alone would drop them on exit)
+
+    from test_study import _free_port
+
+    address = address.format(port=_free_port())
+    out = tmp_path / "o"
+    with dask.config.set({"distributed.comm.timeouts.connect": "1s"}):
+        code, _, err = cli(["sweep", str(spec), "--out", str(out), "--scheduler", address], capsys)
+    assert code == 1
+    assert err.count("\n") == 1 and err.startswith("tsmc: error: executor:") and address in err
+    assert not out.exists()
+
+
+def test_sweep_workers_size_the_local_dask_cluster_but_not_a_scheduler(spec, capsys, monkeypatch):
+    """--workers was exclusive with --executor: a local dask cluster could not be sized."""
+    import tsmc.study
+
+    calls = []
+
+    def fake_sweep(**kwargs):
+        calls.append(kwargs)
+        raise KeyboardInterrupt  # (no need to run it)
+
+    monkeypatch.setattr(tsmc.study, "sweep", fake_sweep)
+    code, _, _ = cli(["sweep", str(spec), "--executor", "dask", "--workers", "3", "-q"], capsys)
+    assert code == 130 and calls[0]["executor"] == "dask" and calls[0]["workers"] == 3
+    code, _, err = cli(["sweep", str(spec), "--scheduler", "tcp://x:1", "--workers", "2"], capsys)
+    assert code == 2 and "argument --workers: not allowed with argument --scheduler" in err

@@ -529,3 +529,385 @@ def test_a_finished_study_keeps_its_rows_and_no_time_series():
     study = sweep("paper-3dof", "smc", samples=6, duration=0.05, executor="serial")
     assert results() <= before  # every run's result was reduced to its row and let go
     assert len(study.runs) == 6
+
+
+# --- review findings: each test names the bug it guards against ------------------------------
+
+
+def test_a_study_in_which_no_run_succeeds_is_consolidated_with_nan_statistics(tmp_path):
+    """Every run failing left no max_error column: summary() raised, nothing consolidated."""
+    out = tmp_path / "study"
+    kw = {"grid": {"K": [-1.0]}, "samples": 2, "duration": 0.05, "executor": "serial"}
+    study = sweep("paper-3dof", "smc", out=out, **kw)
+    assert (out / "runs.parquet").is_file() and (out / "summary.csv").is_file()
+    summary = study.summary()
+    assert summary[["runs", "failures", "n"]].values.tolist() == [[2, 2, 0]]
+    assert summary[["median", "p5", "p95"]].isna().all(axis=None)
+    assert study.runs["max_error"].dtype == np.float64 and study.runs["max_error"].isna().all()
+    assert len(sweep("paper-3dof", "smc", out=out, **kw).runs) == 2  # and it resumes
+    in_memory = sweep("paper-3dof", "smc", **kw)
+    assert in_memory.summary("hf_fraction")["failures"].tolist() == [2]
+    with pytest.raises(StudySpecError, match="metric: no column 'max_eror'"):
+        study.summary("max_eror")  # an unknown metric is still an error
+
+
+def test_a_study_directory_with_only_its_spec_has_an_empty_summary(tmp_path):
+    """Study.load(out).summary() of a directory whose study had not written a row raised."""
+    out = tmp_path / "study"
+
+    def stop(done, total, failures):
+        raise KeyboardInterrupt
+
+    with pytest.raises(KeyboardInterrupt):
+        sweep(
+            "paper-3dof",
+            "smc",
+            grid={"K": [5.0]},
+            duration=0.05,
+            executor="serial",
+            out=out,
+            progress=stop,
+        )
+    summary = Study.load(out).summary()
+    assert len(summary) == 0 and {"runs", "n", "median"} <= set(summary.columns)
+
+
+def _marking(tmp_path, kill=(), kill_once=()):
+    """A _execute that leaves a file per finished run and kills its process at given keys."""
+    execute = tsmc.study._execute
+    marks = tmp_path / "marks"
+    marks.mkdir()
+
+    def marked(run, sc):
+        key = "-".join(map(str, run.key))
+        if run.key in kill:
+            os._exit(3)
+        if run.key in kill_once and not (tmp_path / f"killed-{key}").exists():
+            (tmp_path / f"killed-{key}").touch()
+            os._exit(3)
+        row = execute(run, sc)
+        with open(marks / f"{key}-{os.getpid()}-{time.monotonic_ns()}", "w"):
+            pass
+        return row
+
+    return marked, marks
+
+
+def test_an_interrupted_processes_study_keeps_every_run_that_had_finished(tmp_path, monkeypatch):
+    """Rows came back per chunk of 32: Ctrl-C lost every run finished inside unfinished chunks."""
+    import multiprocessing
+
+    marked, marks = _marking(tmp_path)
+    monkeypatch.setattr(tsmc.study, "_execute", marked)  # (the forked workers inherit it)
+    out = tmp_path / "study"
+    at_interrupt = []
+
+    def interrupt(done, total, failures):
+        if done > 0:
+            time.sleep(0.3)  # the workers go on meanwhile
+            at_interrupt.append(len(list(marks.iterdir())))
+            raise KeyboardInterrupt
+
+    with pytest.raises(KeyboardInterrupt):
+        sweep(
+            "paper-3dof",
+            "smc",
+            samples=64,
+            duration=0.05,
+            executor="processes",
+            workers=2,
+            out=out,
+            progress=interrupt,
+        )
+    assert multiprocessing.active_children() == []
+    kept = len(Study.load(out).runs)
+    finished = len(list(marks.iterdir()))
+    assert at_interrupt[0] > 2 and kept == finished  # every finished run, and no other
+
+
+def test_a_run_that_kills_its_worker_is_a_crashed_row_and_the_study_goes_on(tmp_path, monkeypatch):
+    """A worker's death failed the study (and every resume): nothing of its chunks was kept."""
+    import multiprocessing
+
+    marked, marks = _marking(tmp_path, kill={("smc", 0, 5)}, kill_once={("smc", 0, 9)})
+    monkeypatch.setattr(tsmc.study, "_execute", marked)
+    out = tmp_path / "study"
+    study = sweep(
+        "paper-3dof", "smc", samples=16, duration=0.05, executor="processes", workers=2, out=out
+    )
+    assert multiprocessing.active_children() == []
+    runs = study.runs
+    assert len(runs) == 16 and not runs.duplicated(["law", "point", "sample"]).any()
+    assert runs.loc[5, "status"] == "crashed" and "killed the worker" in runs.loc[5, "message"]
+    assert np.isnan(runs.loc[5, "max_error"])
+    assert (runs.drop(index=5)["status"] == "ok").all()  # killed once, then made: ok
+    made = {tuple(p.name.split("-")[:3]) for p in marks.iterdir()}
+    assert made == {("smc", "0", str(i)) for i in range(16)} - {("smc", "0", "5")}
+    assert study.summary()["failures"].tolist() == [1]
+    again = sweep(
+        "paper-3dof", "smc", samples=16, duration=0.05, executor="processes", workers=2, out=out
+    )
+    pd.testing.assert_frame_equal(again.runs, runs)  # resumed: the crashed row is a row
+
+
+def test_the_fingerprint_sees_partial_arguments_bound_method_state_and_slots():
+    """functools.partial, bound methods and __slots__ objects were fingerprinted by name only."""
+    import functools
+
+    from tsmc.study import fingerprint
+
+    base = tsmc.scenario("paper-3dof")
+
+    def push(t, q, dq, amplitude=1.0):
+        return amplitude * np.ones_like(q)
+
+    class Push:
+        def __init__(self, a):
+            self.a = a
+
+        def __call__(self, t, q, dq):
+            return self.a * np.ones_like(q)
+
+    class Slotted(Push):
+        __slots__ = ("b",)
+
+        def __init__(self, b):
+            self.b = b
+
+    def print_of(disturbance):
+        return fingerprint(base.with_options(disturbance=disturbance))
+
+    assert print_of(functools.partial(push, amplitude=1.0)) != print_of(
+        functools.partial(push, amplitude=50.0)
+    )
+    assert print_of(functools.partial(push, amplitude=1.0)) == print_of(
+        functools.partial(push, amplitude=1.0)
+    )
+    assert print_of(Push(1.0).__call__) != print_of(Push(50.0).__call__)
+    assert print_of(Slotted(1.0)) != print_of(Slotted(2.0))
+
+
+def test_a_scenario_that_cannot_be_fingerprinted_runs_but_cannot_go_to_out(tmp_path):
+    """An object neither known nor picklable was fingerprinted by its class: resumes mixed."""
+    lock = threading.Lock()
+
+    def disturbance(t, q, dq):
+        with lock:
+            return np.zeros(3)
+
+    sc = tsmc.scenario("paper-3dof").with_options(disturbance=disturbance)
+    assert len(sweep(sc, "smc", duration=0.02, executor="serial").runs) == 1
+    with pytest.raises(StudySpecError, match="scenario: cannot be fingerprinted") as info:
+        sweep(sc, "smc", duration=0.02, executor="serial", out=tmp_path / "s")
+    assert "does not pickle" in str(info.value) and not (tmp_path / "s").exists()
+
+
+@pytest.mark.parametrize(
+    ("name", "values", "cells"),
+    [
+        ("encoder_resolution", [0.001, [0.001, 0.002, 0.001]], ["0.001", "[0.001, 0.002, 0.001]"]),
+        ("mass_scale", [1.0, "x"], ["1.0", '"x"']),
+    ],
+)
+def test_a_grid_mixing_value_types_is_one_json_text_column(tmp_path, name, values, cells):
+    """A grid of a number and a list (or text) crashed the part write with a raw ArrowInvalid."""
+    study = sweep(
+        "paper-3dof",
+        "smc",
+        grid={name: values},
+        duration=0.02,
+        executor="serial",
+        out=tmp_path / "s",
+    )
+    assert study.runs[name].tolist() == cells
+    assert study.runs["status"].tolist()[0] == "ok"
+
+
+def test_a_table_parquet_cannot_hold_is_a_study_error_naming_the_column(tmp_path):
+    """A failed Parquet write was a raw pyarrow traceback."""
+    from tsmc import StudyError
+    from tsmc.study import _atomic_parquet
+
+    frame = pd.DataFrame({"fine": [1.0, 2.0], "mixed": [1.0, [1, 2]]})
+    with pytest.raises(StudyError, match="column mixed does not make one Parquet column"):
+        _atomic_parquet(frame, tmp_path / "part.parquet")
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_the_summary_says_how_many_values_its_statistics_use_and_checks_its_arguments(serial):
+    """NaN values of ok runs were dropped silently; by=[] and a text metric raised raw errors."""
+    runs = serial.runs.copy()
+    runs.loc[[0, 1], "max_error"] = [np.nan, np.inf]  # as a reaching_time never reached
+    study = Study(runs, serial.spec)
+    summary = study.summary("max_error")
+    assert summary["n"].tolist() == [0, 2, 2, 2] and summary["failures"].tolist() == [0] * 4
+    assert np.isnan(summary["median"][0])
+    assert study.summary()["tracking"].tolist() == [
+        int((g["verdict"] == "tracking").sum()) for _, g in runs.groupby(["law", "eta"], sort=False)
+    ]
+    with pytest.raises(StudySpecError) as info:
+        study.summary(by=[])
+    assert info.value.field == "by"
+    with pytest.raises(StudySpecError, match="'status' is not a numeric column") as info:
+        study.summary("status")
+    assert info.value.field == "metric"
+
+
+def test_a_second_sweep_on_a_directory_being_written_is_refused(tmp_path):
+    """Two sweeps on one out= wrote each other's part files."""
+    import fcntl
+
+    out = tmp_path / "study"
+    kw = {"duration": 0.02, "executor": "serial", "out": out}
+    sweep("paper-3dof", "smc", **kw)
+    with open(out / ".lock", "w") as held:
+        fcntl.flock(held, fcntl.LOCK_EX | fcntl.LOCK_NB)  # as a sweep under way holds it
+        with pytest.raises(StudyDirectoryError, match="another sweep is writing to it"):
+            sweep("paper-3dof", "smc", **kw)
+    assert len(sweep("paper-3dof", "smc", **kw).runs) == 1  # released: fine again
+
+
+def test_a_directory_whose_rows_are_not_the_studys_runs_is_not_consolidated(tmp_path):
+    """A consolidated table with other runs than the study's was finished silently."""
+    from tsmc import StudyError
+
+    out = tmp_path / "study"
+    kw = {"samples": 2, "duration": 0.02, "executor": "serial", "out": out}
+    sweep("paper-3dof", "smc", **kw)
+    stray = pd.read_parquet(out / "runs.parquet").iloc[:1].assign(sample=7)
+    stray.to_parquet(out / "parts" / "part-000000.parquet", index=False)
+    with pytest.raises(StudyError, match="3 distinct runs after the study, 2 expected"):
+        sweep("paper-3dof", "smc", **kw)
+    assert (out / "parts" / "part-000000.parquet").is_file()  # nothing removed
+
+
+def test_kept_time_series_of_laws_whose_names_sanitise_alike_do_not_collide():
+    """Law names were sanitised into file names that two names could share."""
+    from tsmc.study import _file_key
+
+    assert _file_key(("smc", 0, 1)) == "smc-p0-s1"
+    assert _file_key(("my/law", 0, 1)) != _file_key(("my_law", 0, 1))
+    assert _file_key(("my/law", 0, 1)) != _file_key(("my law", 0, 1))
+
+
+def test_a_toml_spec_with_bare_dotted_keys_means_the_dotted_names(tmp_path):
+    """payload.mass = [...] unquoted under [grid] was a nested table: an unknown name."""
+    path = tmp_path / "study.toml"
+    path.write_text(
+        'scenario = "paper-3dof"\nlaws = "smc"\nduration = 0.02\n'
+        '[grid]\npayload.mass = [0.0, 0.5]\n[perturb]\n"payload.position" = '
+        '["choice", [[0.0, 0.0, 0.1]]]\n'
+    )
+    spec = load_spec(path)
+    assert spec["grid"] == {"payload.mass": [0.0, 0.5]}
+    assert list(spec["perturb"]) == ["payload.position"]
+    assert sweep(**spec, executor="serial").runs["payload.mass"].tolist() == [0.0, 0.5]
+
+
+def test_a_toml_choice_of_estimators_turns_none_into_no_estimator(tmp_path):
+    """'none' inside a TOML choice stayed the text 'none': every such run an error."""
+    path = tmp_path / "study.toml"
+    path.write_text(
+        'scenario = "paper-3dof"\nlaws = "theorem2"\nduration = 0.02\nsamples = 6\n'
+        '[grid]\ndiscretization = ["implicit"]\n'
+        '[perturb]\nestimator = ["choice", ["none", "tde"]]\n'
+    )
+    spec = load_spec(path)
+    assert spec["perturb"]["estimator"] == ("choice", [None, "tde"])
+    runs = sweep(**spec, executor="serial").runs
+    assert set(runs["status"]) == {"ok"} and runs["estimator"].isna().any()
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "field", "fragment"),
+    [
+        ({"grid": {"payload.position": [0.1]}}, "grid.payload.position", "expected a position"),
+        ({"grid": {"payload.position": [[0, 0]]}}, "grid.payload.position", "[x, y, z]"),
+        (
+            {"perturb": {"payload.position": ("uniform", 0.0, 0.1)}},
+            "perturb.payload.position",
+            "uniform draws a number",
+        ),
+        ({"grid": {"estimator": ["ted"]}}, "grid.estimator", "unknown estimator 'ted'"),
+        (
+            {"perturb": {"discretization": ("choice", ["explicit", "implict"])}},
+            "perturb.discretization",
+            "unknown discretization 'implict'",
+        ),
+        ({"executor": "foo://bar"}, "executor", "not a dask scheduler address"),
+    ],
+)
+def test_bad_values_are_refused_before_anything_runs_naming_the_field(kwargs, field, fragment):
+    """A scalar payload.position was a raw TypeError; a misspelt option an error per run."""
+    with pytest.raises(StudySpecError) as info:
+        sweep("paper-3dof", "theorem2", **{"duration": 0.01, "executor": "serial", **kwargs})
+    assert info.value.field == field
+    assert fragment in str(info.value)
+
+
+def test_an_unreachable_scheduler_is_a_spec_error_and_writes_nothing(tmp_path):
+    """A closed scheduler port was a raw OSError traceback, after out= had been written."""
+    import dask
+    import distributed  # noqa: F401  (its defaults first: set() alone would drop them on exit)
+
+    port = _free_port()  # (closed again: nothing listens there)
+    address = f"tcp://127.0.0.1:{port}"
+    timeout = dask.config.set({"distributed.comm.timeouts.connect": "1s"})
+    with (
+        timeout,
+        pytest.raises(StudySpecError, match=f"cannot reach a dask scheduler at {address}") as info,
+    ):
+        sweep("paper-3dof", "smc", duration=0.01, executor=address, out=tmp_path / "s")
+    assert info.value.field == "executor" and not (tmp_path / "s").exists()
+
+
+def _children() -> list:
+    """This process's children but multiprocessing's resource tracker (it lives as long as we)."""
+    import psutil
+
+    left = []
+    for process in psutil.Process().children(recursive=True):
+        with contextlib.suppress(psutil.Error):
+            if "resource_tracker" not in " ".join(process.cmdline()):
+                left.append(process)
+    return left
+
+
+def test_a_dask_worker_dying_once_does_not_end_the_study(tmp_path):
+    """The scenario was scattered: one worker's death cancelled the whole study."""
+    flag = tmp_path / "crashed-once"
+
+    def crash_once(t, q, dq):
+        if not flag.exists():
+            flag.touch()
+            os._exit(7)
+        return 0.0 * q
+
+    sc = tsmc.scenario("paper-3dof").with_options(disturbance=crash_once)
+    study = sweep(sc, "smc", samples=4, duration=0.02, executor="dask", workers=1)
+    assert flag.exists() and study.runs["status"].tolist() == ["ok"] * 4
+    deadline = time.monotonic() + 30
+    while _children() and time.monotonic() < deadline:
+        time.sleep(0.1)
+    assert _children() == []
+
+
+def test_a_run_that_kills_every_dask_worker_is_a_crashed_row(tmp_path):
+    """A task that killed its workers again and again failed the study on every resume."""
+    import dask
+    import distributed  # noqa: F401  (its defaults first: set() alone would drop them on exit)
+
+    def crash(t, q, dq):
+        os._exit(7)
+
+    sc = tsmc.scenario("paper-3dof").with_options(disturbance=crash)
+    with dask.config.set({"distributed.scheduler.allowed-failures": 1}):
+        study = sweep(
+            sc, "smc", samples=2, duration=0.02, executor="dask", workers=1, out=tmp_path / "s"
+        )
+    assert study.runs["status"].tolist() == ["crashed"] * 2
+    assert "killed every dask worker" in study.runs["message"][0]
+    deadline = time.monotonic() + 30
+    while _children() and time.monotonic() < deadline:
+        time.sleep(0.1)
+    assert _children() == []

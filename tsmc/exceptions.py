@@ -206,9 +206,12 @@ class ActuationError(TsmcError, ValueError):
 
 
 class StudyError(TsmcError, RuntimeError):
-    """A study (:func:`tsmc.sweep`) that could not go on: a worker process died, a cluster failed.
+    """A study (:func:`tsmc.sweep`) that could not go on or end.
 
-    Its runs that finished before are kept in its output directory: the same call resumes.
+    The dask cluster lost it (its scheduler or every worker gone), a part file could not be
+    written, or its directory holds other runs than its own. Its runs that finished before are
+    kept in its output directory: the same call resumes. (A run that kills its worker is a
+    ``crashed`` row, not this error.)
     """
 
 

@@ -10,7 +10,10 @@ of the name drawn), the same for every law and grid point, and so is the noise s
 runs; the table is the same, to the bit, whatever the executor, the number of workers or the
 order in which runs finish. With ``out=``, finished rows are written as they come (Parquet
 part files, each renamed into place whole) and the same call again resumes where the last
-one stopped.
+one stopped. Each run is its own task on every executor, so a Ctrl-C, a killed worker or a
+crashed run loses no run already finished; a run that kills the process running it (again,
+when made alone) is a row of ``status="crashed"``, and the study goes on. One sweep at a time
+writes to a directory (a lock, ``out/.lock``).
 
 The distributions of ``perturb`` (:data:`DISTRIBUTIONS`):
 
@@ -1106,10 +1109,13 @@ class Study:
             ``point`` (the grid point's index), ``sample``, one column per grid name and per
             perturbed name (the drawn value; ``link_mass_scale.<body>`` per body), ``seed``
             (the noise seed of the run), ``not_applied`` (the grid or perturbed gains this
-            law does not have, comma-separated), ``status`` (``ok``, ``diverged``, ``error``),
-            ``message``, ``verdict``, ``tracking``, ``within_limits``, the measures of
-            :data:`METRICS` as the worst joint's value and one column ``metric.joint`` per
-            joint, ``wall_time`` [s] and ``warnings`` (those the run raised, ``; ``-joined).
+            law does not have, comma-separated), ``status`` (``ok``, ``diverged``, ``error``: it
+            raised, ``crashed``: it killed the worker process running it), ``message``,
+            ``verdict``, ``tracking``, ``within_limits``, the measures of
+            :data:`METRICS` as the worst joint's value (a column for each, NaN where a run gave
+            none) and one column ``metric.joint`` per joint, ``wall_time`` [s] and
+            ``warnings`` (those the run raised, ``; ``-joined). A setting whose values are not
+            all numbers, all booleans or all text (a list among numbers) is JSON text.
         spec: the canonical specification (as ``spec.json`` holds it).
         out: the study's directory, or None.
     """
@@ -1258,9 +1264,11 @@ def sweep(
             moving body).
         seed: the study's seed: the draws and the noise seed of sample ``i`` come from
             ``(seed, i)`` alone, the same for every law and grid point.
-        executor: ``"serial"`` (here), ``"processes"`` (forked local processes), ``"dask"``
-            (a local ``dask.distributed.LocalCluster``, closed afterwards), a scheduler's
-            address (``"tcp://host:8786"``) or a ``dask.distributed.Client`` (left open).
+        executor: ``"serial"`` (here), ``"processes"`` (forked local processes, one or more),
+            ``"dask"`` (a local ``dask.distributed.LocalCluster``, closed afterwards), a
+            scheduler's address (``tcp://host:8786``; also ``tls``, ``inproc``, ``ws``, ``wss``,
+            ``ucx``), reached before ``out`` is written, or a ``dask.distributed.Client`` (left
+            open).
         workers: processes (``"processes"``, ``"dask"``); None: one per core.
         out: a directory for the runs (Parquet part files as they finish, then
             ``runs.parquet``, ``summary.csv`` and ``spec.json``); the same call again
@@ -1276,10 +1284,15 @@ def sweep(
 
     Raises:
         StudySpecError: an unknown or doubly varied name, an empty grid list, a bad
-            distribution, ``samples < 1``, a scenario dask cannot receive, or a spec that
-            differs from the study already in ``out``.
-        StudyDirectoryError: ``out`` holds something that is not a study.
-        StudyError: a worker process or a dask task died (finished runs are kept).
+            distribution, a value that cannot run (``payload.position`` not [x, y, z], an
+            unknown ``estimator`` or ``discretization``), ``samples < 1``, a scenario dask
+            cannot receive, a scheduler that cannot be reached (``field="executor"``), a
+            scenario that cannot be fingerprinted given ``out``, or a spec that differs from
+            the study already in ``out``.
+        StudyDirectoryError: ``out`` holds something that is not a study, or another sweep
+            is writing to it.
+        StudyError: the dask cluster lost the study, a part file could not be written, or
+            ``out`` holds other runs than the study's (finished runs are kept).
         MissingExtraError: pandas, pyarrow or dask is not installed (``pin-tsmc[sweep]``).
     """
     _require(parquet=out is not None)
@@ -1688,6 +1701,10 @@ def load_spec(path: str | Path) -> dict[str, Any]:
         [perturb]
         mass_scale = ["uniform", 0.8, 1.2]
         link_mass_scale = ["normal+", 1.0, 0.1]
+
+    A dotted name may be quoted (``"payload.mass" = [0, 1]``) or not (``payload.mass = [0,
+    1]``, a nested table in TOML). TOML has no null: ``"none"`` in an ``estimator`` list, of
+    the grid or of a choice, is None (no estimator).
 
     Returns:
         ``{"scenario": ..., "laws": ..., "grid": ..., ...}``: pass it as ``sweep(**spec)``.
