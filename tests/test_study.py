@@ -835,6 +835,8 @@ def test_a_toml_choice_of_estimators_turns_none_into_no_estimator(tmp_path):
             "unknown discretization 'implict'",
         ),
         ({"executor": "foo://bar"}, "executor", "not a dask scheduler address"),
+        ({"grid": {"tde_tau": [-0.001]}}, "grid.tde_tau", "expected a time >= 0"),
+        ({"grid": {"backend": ["numbaa"]}}, "grid.backend", "unknown backend 'numbaa'"),
     ],
 )
 def test_bad_values_are_refused_before_anything_runs_naming_the_field(kwargs, field, fragment):

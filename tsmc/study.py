@@ -55,7 +55,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from .controller import DISCRETIZATIONS, ESTIMATORS
+from .controller import BACKENDS, DISCRETIZATIONS, ESTIMATORS
 from .exceptions import (
     MissingExtraError,
     StudyDirectoryError,
@@ -244,7 +244,11 @@ def _grid(grid: Mapping[str, Sequence[Any]] | None, laws) -> dict[str, tuple[Any
 
 
 # Controller options whose values are checked before a study runs (the controller's own lists).
-_OPTION_CHOICES = {"estimator": ESTIMATORS, "discretization": DISCRETIZATIONS}
+_OPTION_CHOICES = {
+    "estimator": ESTIMATORS,
+    "discretization": DISCRETIZATIONS,
+    "backend": (*BACKENDS, "numpy"),  # ("numpy": the former name of "python")
+}
 
 
 def _check_value(name: str, value: Any, where: str) -> None:
@@ -252,6 +256,10 @@ def _check_value(name: str, value: Any, where: str) -> None:
     if name in _OPTION_CHOICES and value not in _OPTION_CHOICES[name]:
         shown = ", ".join("none" if v is None else repr(v) for v in _OPTION_CHOICES[name])
         raise StudySpecError(where, f"unknown {name} {value!r}; choose from {shown}")
+    if name == "tde_tau" and not (
+        isinstance(value, int | float) and not isinstance(value, bool) and 0 <= value < math.inf
+    ):
+        raise StudySpecError(where, f"expected a time >= 0 in seconds, got {value!r}")
     if name == "payload.position":
         ok = isinstance(value, Sequence | np.ndarray) and not isinstance(value, str)
         try:
@@ -431,7 +439,8 @@ def _plan(
                 columns = {name: _cell(value, name in as_json) for name, value in point.items()}
                 for name, value in sample_draws[i].items():
                     if name == "link_mass_scale":
-                        columns.update({f"{name}.{b}": v for b, v in value.items()})
+                        encode = name in as_json
+                        columns.update({f"{name}.{b}": _cell(v, encode) for b, v in value.items()})
                     else:
                         columns[name] = _cell(value, name in as_json)
                 columns["seed"] = changes["seed"]
