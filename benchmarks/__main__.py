@@ -163,14 +163,16 @@ def main() -> None:
             )
         )
     if studies.available():
-        runs, short, long = (4, 0.2, 0.5) if args.quick else (16, 0.5, 2.0)
+        runs, lengths = (4, (0.2, 0.5)) if args.quick else (16, (0.5, 2.0))
         out += studies.table(
-            studies.overhead(runs=runs, duration=short, repeat=1 if args.quick else 5),
-            studies.scaling(runs=runs, duration=long, repeat=1 if args.quick else 3),
+            {
+                d: studies.overhead(runs=runs, duration=d, repeat=1 if args.quick else 7)
+                for d in lengths
+            },
+            studies.scaling(runs=runs, duration=lengths[-1], repeat=1 if args.quick else 5),
             studies.memory(sizes=(2, 4) if args.quick else (8, 32)),
             runs,
-            short,
-            long,
+            lengths[-1],
         )
     sizes = (2, 8, 16) if args.quick else (2, 4, 6, 8, 12, 16, 20, 25, 30)
     laws2 = ("theorem2", "barrier")

@@ -3,8 +3,8 @@
 Measured side by side in one run (interleaved rounds, this machine being shared):
 
 * **overhead**: ``tsmc.sweep`` with ``executor="processes", workers=1`` over 16 short runs of
-  ``paper-3dof`` against the same 16 runs called with ``simulate`` in a loop in this process
-  (issue 13's target: at most 1.1×, per worker);
+  ``paper-3dof`` (0.5 s and 2 s simulated) against the same 16 runs called with ``simulate``
+  in a loop in this process (issue 13's target: at most 1.1×, per worker);
 * **scaling**: the wall time of 16 runs of 2 s of ``paper-3dof`` with one worker over that with
   two, on ``"processes"`` and on a local Dask cluster (a ``dask.distributed.Client`` made
   beforehand, so the cluster's start is not counted; target: at least 1.7× on 2 cores);
@@ -150,21 +150,34 @@ def memory(sizes: tuple[int, ...] = (8, 32), duration: float = 0.2) -> dict[int,
 
 
 def table(
-    over: Ratio,
+    over: dict[float, Ratio],
     scale: dict[str, Ratio],
     mem: dict[int, float],
     runs: int = 16,
-    short: float = 0.5,
     long: float = 2.0,
 ) -> list[str]:
-    """Markdown lines for ``python -m benchmarks`` (``runs`` of ``short``/``long`` seconds)."""
+    """Markdown lines for ``python -m benchmarks``.
+
+    ``over``: :func:`overhead` per run duration [s]; ``scale``: :func:`scaling` of ``runs``
+    runs of ``long`` seconds; ``mem``: :func:`memory`.
+    """
     lines = [
         f"### Studies: a one-worker study / the same {runs} runs of `simulate` in a loop "
-        f"(paper-3dof, {short:g} s each, median [10–90 %])",
+        "(paper-3dof, median [10–90 %])",
         "",
-        "| ratio | study [s] | loop [s] |",
-        "|---|---|---|",
-        f"| {over.cell()} | {over.a_us / 1e6:.2f} | {over.b_us / 1e6:.2f} |",
+        "A study's own cost is about fixed: forking its worker and stopping it, and building the "
+        "table (tens of ms); per run it adds one task. The shorter the runs, the larger its "
+        "share.",
+        "",
+        "| each run | ratio | study [s] | loop [s] | study − loop [ms] |",
+        "|---|---|---|---|---|",
+    ]
+    for duration, r in over.items():
+        lines.append(
+            f"| {duration:g} s simulated | {r.cell()} | {r.a_us / 1e6:.2f} | "
+            f"{r.b_us / 1e6:.2f} | {(r.a_us - r.b_us) / 1e3:.0f} |"
+        )
+    lines += [
         "",
         f"### Studies: one worker / two workers, {runs} runs of {long:g} s of paper-3dof "
         "(speed-up, median [10–90 %])",
