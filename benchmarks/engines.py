@@ -27,11 +27,22 @@ def available() -> bool:
     return True
 
 
+# Periods after which the plant is started again from the scenario's state: held at gravity's
+# torque with no control, the panda's fingers drift off and blow up after about 3 s, and a
+# blown-up state (which MuJoCo no longer resets) is not what a control period costs.
+RESTART = 100
+
+
 def _advancer(plant, q, dq, tau, dt: float, substeps: int):
     plant.start(q, dq)
     plant.hold(tau)
+    periods = [0]
 
     def advance() -> None:
+        periods[0] += 1
+        if periods[0] == RESTART:  # (one start per 100 periods: both plants alike)
+            periods[0] = 0
+            plant.start(q, dq)
         plant.hold(tau)
         plant.advance(0.0, dt, substeps)
 
