@@ -1239,7 +1239,7 @@ def _require(parquet: bool = False) -> None:
         if parquet:
             import pyarrow  # noqa: F401
     except ImportError:
-        raise MissingExtraError("sweep", "tsmc.sweep and tsmc.Study") from None
+        raise MissingExtraError("sweep", "a study (tsmc.sweep, tsmc.Study, tsmc sweep)") from None
 
 
 def sweep(
