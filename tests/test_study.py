@@ -291,6 +291,24 @@ def test_time_series_are_kept_only_when_asked(tmp_path):
         ({"samples": 0}, "samples", ">= 1"),
         ({"keep": "npz"}, "keep", "needs an out= directory"),
         ({"executor": "threads"}, "executor", "expected one of serial, processes, dask"),
+        # Values that cannot run (a scalar payload.position was a raw TypeError, a misspelt
+        # option an error per run):
+        ({"grid": {"payload.position": [0.1]}}, "grid.payload.position", "expected a position"),
+        ({"grid": {"payload.position": [[0, 0]]}}, "grid.payload.position", "[x, y, z]"),
+        (
+            {"perturb": {"payload.position": ("uniform", 0.0, 0.1)}},
+            "perturb.payload.position",
+            "uniform draws a number",
+        ),
+        ({"grid": {"estimator": ["ted"]}}, "grid.estimator", "unknown estimator 'ted'"),
+        (
+            {"perturb": {"discretization": ("choice", ["explicit", "implict"])}},
+            "perturb.discretization",
+            "unknown discretization 'implict'",
+        ),
+        ({"executor": "foo://bar"}, "executor", "not a dask scheduler address"),
+        ({"grid": {"tde_tau": [-0.001]}}, "grid.tde_tau", "expected a time >= 0"),
+        ({"grid": {"backend": ["numbaa"]}}, "grid.backend", "unknown backend 'numbaa'"),
     ],
 )
 def test_bad_specs_are_refused_before_anything_runs_naming_the_field(kwargs, field, fragment):
@@ -816,35 +834,6 @@ def test_a_toml_choice_of_estimators_turns_none_into_no_estimator(tmp_path):
     assert spec["perturb"]["estimator"] == ("choice", [None, "tde"])
     runs = sweep(**spec, executor="serial").runs
     assert set(runs["status"]) == {"ok"} and runs["estimator"].isna().any()
-
-
-@pytest.mark.parametrize(
-    ("kwargs", "field", "fragment"),
-    [
-        ({"grid": {"payload.position": [0.1]}}, "grid.payload.position", "expected a position"),
-        ({"grid": {"payload.position": [[0, 0]]}}, "grid.payload.position", "[x, y, z]"),
-        (
-            {"perturb": {"payload.position": ("uniform", 0.0, 0.1)}},
-            "perturb.payload.position",
-            "uniform draws a number",
-        ),
-        ({"grid": {"estimator": ["ted"]}}, "grid.estimator", "unknown estimator 'ted'"),
-        (
-            {"perturb": {"discretization": ("choice", ["explicit", "implict"])}},
-            "perturb.discretization",
-            "unknown discretization 'implict'",
-        ),
-        ({"executor": "foo://bar"}, "executor", "not a dask scheduler address"),
-        ({"grid": {"tde_tau": [-0.001]}}, "grid.tde_tau", "expected a time >= 0"),
-        ({"grid": {"backend": ["numbaa"]}}, "grid.backend", "unknown backend 'numbaa'"),
-    ],
-)
-def test_bad_values_are_refused_before_anything_runs_naming_the_field(kwargs, field, fragment):
-    """A scalar payload.position was a raw TypeError; a misspelt option an error per run."""
-    with pytest.raises(StudySpecError) as info:
-        sweep("paper-3dof", "theorem2", **{"duration": 0.01, "executor": "serial", **kwargs})
-    assert info.value.field == field
-    assert fragment in str(info.value)
 
 
 def test_an_unreachable_scheduler_is_a_spec_error_and_writes_nothing(tmp_path):
