@@ -1043,8 +1043,12 @@ def _normalize(runs: pd.DataFrame, laws: Sequence[str] | None = None) -> pd.Data
     for name in ("tracking", "within_limits"):
         if name in runs:
             runs[name] = runs[name].astype("boolean")
-    for name in (*measures, "wall_time"):
-        runs[name] = pd.to_numeric(runs[name], errors="coerce").astype("float64")
+    numeric = [*measures, "wall_time"]
+    try:  # one conversion of the whole block (a column at a time is most of this function)
+        runs[numeric] = runs[numeric].astype("float64")
+    except (TypeError, ValueError):  # a text cell among the numbers: NaN there
+        for name in numeric:
+            runs[name] = pd.to_numeric(runs[name], errors="coerce").astype("float64")
     for name in ("law", "not_applied", "status", "message", "verdict", "warnings"):
         if name in runs:
             runs[name] = runs[name].fillna("").astype(object)
