@@ -19,6 +19,7 @@ import tsmc
 import tsmc.plant
 import tsmc.step
 from robots import TOOL_ARM, robot, with_scaled_links
+from tsmc.compiling import Once
 from tsmc.plant import Plant
 
 numba = pytest.mark.skipif(not tsmc.step.available(), reason="numba is not installed")
@@ -159,9 +160,7 @@ def test_a_plant_numba_cannot_compile_falls_back_to_python_with_a_warning(monkey
     def broken():
         raise RuntimeError("no LLVM today")
 
-    monkeypatch.setattr(tsmc.plant, "_compiled", None)
-    monkeypatch.setattr(tsmc.plant, "_failure", None)
-    monkeypatch.setattr(tsmc.plant, "_compile", broken)
+    monkeypatch.setattr(tsmc.plant, "compiled", Once(broken))
     r = robot("chain4")
     with pytest.warns(tsmc.TsmcWarning, match="numba cannot compile the plant.*no LLVM"):
         plant = Plant(every_term(True), r, np.arange(r.nv), backend="numba")

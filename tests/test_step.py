@@ -19,6 +19,7 @@ from hypothesis import strategies as st
 import tsmc
 from tsmc import InvalidInputError, TSMCController
 from tsmc import step as step_module
+from tsmc.compiling import Once
 
 pytestmark = pytest.mark.skipif(not step_module.available(), reason="numba not installed")
 
@@ -249,9 +250,7 @@ def test_a_numba_that_cannot_compile_falls_back_to_python_with_a_warning(monkeyp
     def broken():
         raise RuntimeError("LLVM says no")
 
-    monkeypatch.setattr(step_module, "_compiled", None)
-    monkeypatch.setattr(step_module, "_failure", None)
-    monkeypatch.setattr(step_module, "_compile", broken)
+    monkeypatch.setattr(step_module, "compiled", Once(broken))
     with pytest.warns(tsmc.TsmcWarning, match="using python instead: LLVM says no"):
         assert TSMCController("panda", "theorem2").backend == "python"
     with pytest.raises(InvalidInputError, match=r"^backend: numba cannot compile.*LLVM says no"):

@@ -43,6 +43,7 @@ import numpy as np
 import pinocchio as pin
 from numpy.lib.stride_tricks import as_strided
 
+from .compiling import Once
 from .exceptions import InvalidInputError, TsmcWarning, warn
 
 if TYPE_CHECKING:
@@ -215,27 +216,6 @@ def _stage_w(W, a, i, h, mode, max_speed):
     return _stage(W, W2, W3, a, i, h, mode, max_speed)
 
 
-_compiled: tuple | None = None
-_failure: Exception | None = None
-
-
-def compiled():
-    """``(hold, stage)`` compiled by numba (or loaded from its cache), once.
-
-    A failure is remembered and raised again.
-    """
-    global _compiled, _failure
-    if _failure is not None:
-        raise _failure
-    if _compiled is None:
-        try:
-            _compiled = _compile()
-        except Exception as exc:  # whatever numba raises: the caller decides
-            _failure = exc
-            raise
-    return _compiled
-
-
 def _compile():
     """Compile :func:`_hold` and :func:`_stage` on the workspace, one signature each.
 
@@ -263,6 +243,11 @@ def _compile():
     hold = jit(_hold_w, i64(matrix, vector, i64))
     stage = jit(_stage_w, i64(matrix, vector, i64, f64, i64, f64))
     return hold, stage
+
+
+compiled = Once(lambda: _compile())
+"""``compiled()``: ``(hold, stage)`` compiled by numba (or loaded from its cache), once; a
+failure is remembered and raised again."""
 
 
 def moving_bodies(model: pin.Model) -> tuple[str, ...]:

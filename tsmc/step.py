@@ -41,6 +41,7 @@ import types
 
 import numpy as np
 
+from .compiling import Once
 from .exceptions import InvalidInputError
 from .implicit import (
     barrier_power_root,
@@ -413,27 +414,6 @@ def available() -> bool:
     return importlib.util.find_spec("numba") is not None
 
 
-_compiled: tuple | None = None
-_failure: Exception | None = None
-
-
-def compiled():
-    """``(step, commit)`` compiled by numba (or loaded from its cache), once.
-
-    A failure is remembered and raised again (compiling takes about a second).
-    """
-    global _compiled, _failure
-    if _failure is not None:
-        raise _failure
-    if _compiled is None:
-        try:
-            _compiled = _compile()
-        except Exception as exc:  # whatever numba raises: the caller decides
-            _failure = exc
-            raise
-    return _compiled
-
-
 def _compile():
     """Compile :func:`_step` and :func:`_commit` for their one signature each.
 
@@ -480,6 +460,11 @@ def _compile():
         ),
     )  # fmt: skip
     return step, commit
+
+
+compiled = Once(lambda: _compile())
+"""``compiled()``: ``(step, commit)`` compiled by numba (or loaded from its cache), once; a
+failure is remembered and raised again (compiling takes about a second)."""
 
 
 def blank(size: int) -> np.ndarray:
@@ -568,7 +553,7 @@ class CompiledStep(PythonStep):
     backend = "numba"
 
     def __init__(self, spec) -> None:
-        compiled()  # compiles, or raises
+        self._kernel, self._commit = compiled()  # compiles, or raises
         super().__init__(spec)
         self.P = spec.parameters.copy()
         self.B = spec.initial.copy()
@@ -582,18 +567,19 @@ class CompiledStep(PythonStep):
     def __getstate__(self) -> dict:
         state = self.__dict__.copy()
         del state["_v"], state["_friction"]  # a pickled view would be a copy, not a view
+        del state["_kernel"], state["_commit"]  # (this process's compiled functions)
         return state
 
     def __setstate__(self, state: dict) -> None:
         # Unpickled in another process: the compiled functions are this module's, not the
         # object's; make sure they exist (numba's cache makes it quick).
-        compiled()
+        self._kernel, self._commit = compiled()
         self.__dict__.update(state)
         self._views()
 
     def run(self, x, dq, xd, dqd, ddqd, dt: float) -> tuple[int, np.ndarray]:
         """The status bits and the commanded acceleration v (a view of the block)."""
-        kernel = _compiled[0]
+        kernel = self._kernel
         B, held = self.B, self.held
         try:
             status = kernel(x, dq, xd, dqd, ddqd, self.P, B, self.mode, dt, 0, 0, held, self.held_t)
@@ -616,7 +602,7 @@ class CompiledStep(PythonStep):
     def row(self, index: int) -> np.ndarray:
         """Row ``index`` of the block (the held commit done first), as a new array."""
         if self.held >= 0:
-            _compiled[1](self.P, self.B, self.mode, self.held, self.held_t)
+            self._commit(self.P, self.B, self.mode, self.held, self.held_t)
             self.held = -1
         return self.B[index].copy()
 
