@@ -135,7 +135,7 @@ def main() -> None:
     sim = simulation.per_period(steps=300 if args.quick else 2000, repeat=3 if args.quick else 7)
     out.append(
         "### simulate() per control period / bare RK4 loop (theorem2, 1 substep, backend "
-        f"`{backends[0]}` in both)"
+        f"`{backends[0]}` in both, median [10–90 %])"
     )
     out.append("")
     out.append("| scenario | ratio | simulate [µs/period] | bare [µs/period] |")
@@ -148,7 +148,7 @@ def main() -> None:
     )
     out.append(
         "### simulate() per control period / compute() + 4 pin.aba (theorem2, 1 substep, "
-        "median [quartiles])"
+        "median [10–90 %])"
     )
     out.append("")
     out.append("| scenario | backend | ratio | simulate [µs/period] | compute + 4 aba [µs] |")

@@ -19,7 +19,6 @@ and never waits, and on a shared machine the time the thread was not running is 
 from __future__ import annotations
 
 import math
-import statistics
 import time
 
 import numpy as np
@@ -79,14 +78,7 @@ def per_period(scenarios=("paper-3dof", "panda-tracking"), law="theorem2", steps
             ratios.append(sim / bare)
             sims.append(sim)
             bares.append(bare)
-        quartiles = statistics.quantiles(ratios, n=4)
-        out[name] = Ratio(
-            statistics.median(ratios),
-            quartiles[0],
-            quartiles[2],
-            statistics.median(sims) * 1e6,
-            statistics.median(bares) * 1e6,
-        )
+        out[name] = Ratio.of(ratios, sims, bares)
     return out
 
 
@@ -207,12 +199,5 @@ def over_dynamics(
                 ratios.append(sim / base)
                 sims.append(sim)
                 bares.append(base)
-            quartiles = statistics.quantiles(ratios, n=4)
-            out[name, backend] = Ratio(
-                statistics.median(ratios),
-                quartiles[0],
-                quartiles[2],
-                statistics.median(sims) * 1e6,
-                statistics.median(bares) * 1e6,
-            )
+            out[name, backend] = Ratio.of(ratios, sims, bares)
     return out
