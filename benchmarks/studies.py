@@ -100,6 +100,21 @@ def _client(workers: int):
         yield client
 
 
+def _warm_worker() -> None:
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        tsmc.simulate(tsmc.scenario("paper-3dof"), "theorem2", duration=0.05)
+
+
+def _warm(client) -> None:
+    """Every worker warm: tsmc imported, the compiled step loaded from numba's cache.
+
+    Forked processes inherit that; a small warm-up study may miss one of the workers.
+    """
+    client.run(_warm_worker)
+    _study("paper-3dof", 2, 0.1, executor=client)
+
+
 def scaling(runs: int = 16, duration: float = 2.0, repeat: int = 2) -> dict[str, Ratio]:
     """Wall time with one worker over wall time with two, per executor."""
     out = {}
@@ -111,10 +126,10 @@ def scaling(runs: int = 16, duration: float = 2.0, repeat: int = 2) -> dict[str,
                 b = _study("paper-3dof", runs, duration, executor="processes", workers=2)
             else:
                 with _client(1) as client:
-                    _study("paper-3dof", 2, 0.1, executor=client)  # workers warm
+                    _warm(client)
                     a = _study("paper-3dof", runs, duration, executor=client)
                 with _client(2) as client:
-                    _study("paper-3dof", 2, 0.1, executor=client)
+                    _warm(client)
                     b = _study("paper-3dof", runs, duration, executor=client)
             one.append(a)
             two.append(b)
