@@ -902,3 +902,23 @@ def test_a_run_that_kills_every_dask_worker_is_a_crashed_row(tmp_path):
     while _children() and time.monotonic() < deadline:
         time.sleep(0.1)
     assert _children() == []
+
+
+def test_a_grid_over_the_plant_runs_the_same_draws_on_both_engines():
+    pytest.importorskip("mujoco")
+    study = sweep(
+        "paper-3dof",
+        "computed_torque",
+        grid={"plant": ["pinocchio", "mujoco"]},
+        perturb={"mass_scale": ("uniform", 0.9, 1.1)},
+        samples=2,
+        duration=1.0,
+        executor="serial",
+    )
+    runs = study.runs.set_index(["plant", "sample"])
+    assert set(study.runs["status"]) == {"ok"}
+    pin_, mj = runs.loc["pinocchio"], runs.loc["mujoco"]
+    assert (pin_["mass_scale"] == mj["mass_scale"]).all()  # the same draws on both engines
+    assert (pin_["max_error"] != mj["max_error"]).all()  # two engines, not one run twice
+    # ... that agree as docs/engines.md says (computed torque within 2 % per joint).
+    assert np.allclose(mj["max_error"], pin_["max_error"], rtol=0.02)
