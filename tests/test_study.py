@@ -922,3 +922,22 @@ def test_a_grid_over_the_plant_runs_the_same_draws_on_both_engines():
     assert (pin_["max_error"] != mj["max_error"]).all()  # two engines, not one run twice
     # ... that agree as docs/engines.md says (computed torque within 2 % per joint).
     assert np.allclose(mj["max_error"], pin_["max_error"], rtol=0.02)
+
+
+EXAMPLES = Path(__file__).resolve().parents[1] / "examples" / "studies"
+EXAMPLE_SPECS = sorted(EXAMPLES.glob("*.toml"))
+
+
+@pytest.mark.parametrize("path", EXAMPLE_SPECS, ids=lambda p: p.name)
+def test_every_example_spec_loads_and_runs_its_first_runs(path, tmp_path):
+    spec = load_spec(path)
+    spec.update(samples=1, duration=0.02)
+    laws = spec["laws"] if isinstance(spec["laws"], list) else [spec["laws"]]
+    spec["laws"] = laws[:1]
+    spec["grid"] = {k: v[:1] for k, v in spec.get("grid", {}).items()}
+    study = sweep(**spec, executor="serial")
+    assert study.runs["status"].tolist() == ["ok"], study.runs["message"].tolist()
+
+
+def test_the_example_specs_are_found():
+    assert {p.name for p in EXAMPLE_SPECS} >= {"quick.toml", "robustness.toml", "gains.toml"}
