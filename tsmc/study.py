@@ -592,7 +592,7 @@ def _the_bytes(data: bytes) -> bytes:
 
 def _serial(runs, sc):
     for run in runs:
-        yield [_execute(run, sc)]
+        yield _execute(run, sc)
 
 
 def _processes(runs: list[_Run], sc: Scenario, workers: int, late: list[Row]):
@@ -627,16 +627,16 @@ def _processes(runs: list[_Run], sc: Scenario, workers: int, late: list[Row]):
                 with contextlib.closing(pool):
                     for index, row in pool:
                         received.add(index)
-                        yield [row]
+                        yield row
                 todo = []
             except BrokenProcessPool:
                 for index, row in salvaged:
                     received.add(index)
-                    yield [row]
+                    yield row
                 unfinished = [i for i in todo if i not in received]
                 suspects = [i for i in unfinished if started[i]]
                 for index in suspects:
-                    yield [_alone(index, runs[index])]
+                    yield _alone(index, runs[index])
                 todo = [i for i in unfinished if not started[i]]
             except BaseException:
                 late.extend(row for _, row in salvaged)
@@ -779,7 +779,7 @@ def _dask(runs: list[_Run], client: Any, reference: tuple[str, Any], late: list[
                     "scheduler or every worker gone? The runs finished so far are kept (with "
                     "out=, the same call resumes)"
                 ) from exc
-            yield [row]
+            yield row
             future.release()
     finally:
         for future in futures:  # stopped: what finished meanwhile is kept too
@@ -1370,27 +1370,27 @@ def sweep(
 
         late: list[Row] = []  # rows a stopped executor hands over after the fact
 
-        def keep_rows(chunk: list[Row]) -> None:
-            for row, result in chunk:
+        def keep_rows(made: list[Row]) -> None:
+            for row, result in made:
                 if directory is not None and result is not None:
                     directory.series((row["law"], row["point"], row["sample"]), result)
             if directory is not None:
-                directory.add([row for row, _ in chunk])
+                directory.add([row for row, _ in made])
             else:
-                rows.extend(row for row, _ in chunk)
+                rows.extend(row for row, _ in made)
 
         if executor == "serial":
-            chunks = _serial(runs, sc)
+            made = _serial(runs, sc)
         elif executor == "processes":
-            chunks = _processes(runs, sc, workers or os.cpu_count() or 1, late)
+            made = _processes(runs, sc, workers or os.cpu_count() or 1, late)
         else:
-            chunks = _dask(runs, cluster.client, reference, late)
+            made = _dask(runs, cluster.client, reference, late)
         try:
-            with contextlib.closing(chunks):
-                for chunk in chunks:
-                    keep_rows(chunk)
-                    failures += sum(row["status"] != "ok" for row, _ in chunk)
-                    count += len(chunk)
+            with contextlib.closing(made):
+                for row, result in made:  # each run as it finishes
+                    keep_rows([(row, result)])
+                    failures += row["status"] != "ok"
+                    count += 1
                     if progress is not None:
                         progress(count, total, failures)
         finally:
@@ -1413,8 +1413,8 @@ def sweep(
                 f"({len(missing)} missing, e.g. {sorted(missing)[:3]}; {len(extra)} not of this "
                 "study): not consolidated; the part files are kept"
             )
-        directory.finish(study.runs, study.summary())
-        return Study.load(directory.path)
+        directory.finish(study.runs, study.summary())  # runs.parquet holds study.runs now
+        return study
 
 
 def _check_executor(executor: Any) -> Any:
