@@ -63,16 +63,22 @@ def run(spec_file: str, studies: Path, quick: bool, executor, workers) -> tsmc.S
     return study
 
 
+VARIANT_LABELS = ("implicit", "implicit + TDE")
+
+
+def variant_of(runs) -> np.ndarray:
+    """Each implicit run's variant: ``implicit`` (no estimator) or ``implicit + TDE``."""
+    return np.where(runs["estimator"].isna(), *VARIANT_LABELS)
+
+
 def groups(explicit: tsmc.Study, implicit: tsmc.Study) -> list[tuple[str, object]]:
     """``(label, runs)`` per law, then per implicit variant (every rate and draw pooled)."""
     out = [(f"`{law}`", explicit.runs[explicit.runs["law"] == law]) for law in explicit.laws]
     runs = implicit.runs
+    variant = variant_of(runs)
     for law in implicit.laws:
-        for estimator, label in ((None, "implicit"), ("tde", "implicit + TDE")):
-            chosen = (
-                runs["estimator"].isna() if estimator is None else runs["estimator"] == estimator
-            )
-            out.append((f"`{law}`, {label}", runs[(runs["law"] == law) & chosen]))
+        for label in VARIANT_LABELS:
+            out.append((f"`{law}`, {label}", runs[(runs["law"] == law) & (variant == label)]))
     return out
 
 
@@ -156,13 +162,9 @@ def variants(explicit: tsmc.Study, implicit: tsmc.Study) -> list[str]:
                 f"| `{law}` | explicit | {rate:g} | {len(rows)} ({len(rows) - len(ok)}) | "
                 f"{spread(ok['max_error'])} | {g(float(np.nanmedian(ok['hf_fraction'])))} | 1 |"
             )
-            for estimator, label in ((None, "implicit"), ("tde", "implicit + TDE")):
-                runs = implicit.runs
-                chosen = (
-                    runs["estimator"].isna()
-                    if estimator is None
-                    else runs["estimator"] == estimator
-                )
+            runs, variant = implicit.runs, variant_of(implicit.runs)
+            for label in VARIANT_LABELS:
+                chosen = variant == label
                 rows = runs[(runs["law"] == law) & (runs["control_rate"] == rate) & chosen]
                 ok = rows[rows["status"] == "ok"]
                 paired = ok.set_index(key)["max_error"] / base["max_error"]
@@ -292,10 +294,7 @@ def main(argv=None) -> int:
     figures.mkdir(parents=True, exist_ok=True)
     import pandas as pd
 
-    variant = implicit.runs.assign(
-        law=implicit.runs["law"]
-        + np.where(implicit.runs["estimator"].isna(), ", implicit", ", implicit + TDE")
-    )
+    variant = implicit.runs.assign(law=implicit.runs["law"] + ", " + variant_of(implicit.runs))
     every = pd.concat([explicit.runs, variant], ignore_index=True)
     every.attrs = dict(explicit.runs.attrs)
     study_scatter(every, path=figures / "robustness_scatter.png")
