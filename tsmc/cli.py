@@ -399,7 +399,7 @@ def _snapshot(args, parser) -> int:
 
 
 def _sweep(args, parser) -> int:
-    from .study import Study, load_spec, sweep
+    from .study import load_spec, sweep
 
     if args.scheduler is not None and args.workers is not None:
         # (argparse's groups cannot say "--workers with --executor, not with --scheduler")
@@ -414,12 +414,12 @@ def _sweep(args, parser) -> int:
     else:
         executor, workers = args.executor or "processes", args.workers
     bar = None
-    resumed = []  # the runs found in the directory: the first call's ``done``
+    earlier = None  # the runs found in the directory: the first call's ``done``
 
     def progress(done: int, total: int, failures: int) -> None:
-        nonlocal bar
-        if not resumed:
-            resumed.append(done)
+        nonlocal bar, earlier
+        if earlier is None:
+            earlier = done
         if args.quiet:
             return
         if bar is None:  # the first call: the total is known, and the runs resumed
@@ -437,14 +437,12 @@ def _sweep(args, parser) -> int:
     finally:
         if bar is not None:
             bar.close()
-    if not isinstance(result, Study):  # pragma: no cover - sweep always returns a Study
-        return 1
     figures = [] if args.no_figures else result.figures(out / "figures")
     if not args.quiet:
         print(_study_table(result))
         print()
     failed = int((result.runs["status"] != "ok").sum()) if len(result.runs) else 0
-    earlier = resumed[0] if resumed else 0
+    earlier = earlier or 0
     if earlier == len(result.runs):
         what = f"{len(result.runs)} runs, all {earlier} from an earlier call,"
     elif earlier:

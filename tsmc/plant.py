@@ -245,7 +245,7 @@ def _compile():
     return hold, stage
 
 
-compiled = Once(lambda: _compile())
+compiled = Once(_compile)
 """``compiled()``: ``(hold, stage)`` compiled by numba (or loaded from its cache), once; a
 failure is remembered and raised again."""
 

@@ -462,7 +462,7 @@ def _compile():
     return step, commit
 
 
-compiled = Once(lambda: _compile())
+compiled = Once(_compile)
 """``compiled()``: ``(step, commit)`` compiled by numba (or loaded from its cache), once; a
 failure is remembered and raised again (compiling takes about a second)."""
 
