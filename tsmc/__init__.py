@@ -5,9 +5,27 @@ Mode Control Technique for Disturbed Robotic Manipulator", IEEE TCAS-I 68(10), 2
 Pinocchio's rigid-body dynamics.
 """
 
-from .adaptation import AdaptationLaw, AdaptiveGain
-from .barrier import PSDBarrier
-from .controller import ControllerState, TSMCController
+from . import _moved
+from .control.controller import ControllerState, TSMCController
+from .control.laws import (
+    BASELINES,
+    LAWS,
+    PAPER_LAWS,
+    BarrierGains,
+    BoundaryLayerGains,
+    ComputedTorqueGains,
+    ComputedTorqueLaw,
+    ContinuousGains,
+    Law,
+    SignGains,
+    SlidingModeLaw,
+    SuperTwistingGains,
+    Theorem1Gains,
+    Theorem2Gains,
+)
+from .control.pieces.adaptation import AdaptationLaw, AdaptiveGain
+from .control.pieces.barrier import PSDBarrier
+from .control.pieces.reaching import PowerRate, ReachingTerm, Saturation, Sign, SuperTwisting
 from .exceptions import (
     ActuationError,
     FloatingBaseError,
@@ -32,31 +50,16 @@ from .exceptions import (
     URDFFileNotFoundError,
     URDFWarning,
 )
-from .forces import JointSpring
-from .laws import (
-    BASELINES,
-    LAWS,
-    PAPER_LAWS,
-    BarrierGains,
-    BoundaryLayerGains,
-    ComputedTorqueGains,
-    ComputedTorqueLaw,
-    ContinuousGains,
-    Law,
-    SignGains,
-    SlidingModeLaw,
-    SuperTwistingGains,
-    Theorem1Gains,
-    Theorem2Gains,
-)
-from .reaching import PowerRate, ReachingTerm, Saturation, Sign, SuperTwisting
-from .robot import REFERENCE_ROBOTS, Robot, available_robots, load_robot
-from .scenarios import SCENARIOS, robot_tracking, scenario
-from .simulation import Payload, Scenario, SimulationResult, simulate
-from .study import Study, load_spec, sweep  # (pandas, pyarrow, dask: imported when called)
-from .trajectories import JointSinusoid
+from .robots.forces import JointSpring
+from .robots.robot import REFERENCE_ROBOTS, Robot, available_robots, load_robot
+from .simulation.loop import Payload, Scenario, SimulationResult, simulate
+from .simulation.scenarios import SCENARIOS, robot_tracking, scenario
+from .simulation.trajectories import JointSinusoid
+from .studies.study import Study, load_spec, sweep  # (pandas, pyarrow, dask: imported when called)
 
 __version__ = "0.1.0.dev0"
+
+_moved.install()
 
 __all__ = [
     "BASELINES",

@@ -21,13 +21,13 @@ from collections.abc import Sequence
 from pathlib import Path
 
 from . import __version__
+from .control.laws import LAWS, REGISTRY
 from .exceptions import TsmcError, TsmcWarning
-from .laws import LAWS, REGISTRY
-from .metrics import finite_mean, worst
-from .pool import in_parallel, worker_count
-from .robot import available_robots, load_robot
-from .scenarios import SCENARIOS, robot_tracking, scenario
-from .simulation import SimulationResult, controller_option_names, simulate
+from .robots.robot import available_robots, load_robot
+from .simulation.loop import SimulationResult, controller_option_names, simulate
+from .simulation.metrics import finite_mean, worst
+from .simulation.scenarios import SCENARIOS, robot_tracking, scenario
+from .studies.pool import in_parallel, worker_count
 
 __all__ = ["get_argument_parser", "main"]
 
@@ -379,7 +379,7 @@ def _robots() -> int:
 
 
 def _snapshot(args, parser) -> int:
-    from .snapshot import write_snapshot
+    from .views.snapshot import write_snapshot
 
     if not args.result.is_file():
         parser.error(f"argument RESULT.npz: no such file: {args.result}")
@@ -399,7 +399,7 @@ def _snapshot(args, parser) -> int:
 
 
 def _sweep(args, parser) -> int:
-    from .study import load_spec, sweep
+    from .studies.study import load_spec, sweep
 
     if args.scheduler is not None and args.workers is not None:
         # (argparse's groups cannot say "--workers with --executor, not with --scheduler")
@@ -734,7 +734,7 @@ def _simulate_job(law: str) -> tuple[SimulationResult, list[str]]:
 
 
 def _figures_job(law: str) -> None:
-    from .plots import save_figures
+    from .views.plots import save_figures
 
     save_figures(_JOB["results"][law], _JOB["figures"], law)
 
@@ -771,7 +771,7 @@ def _write_outputs(directory: Path, sc, results: dict[str, SimulationResult], ar
     }
     (directory / "metrics.json").write_text(json.dumps(metrics, indent=2) + "\n")
     if not args.no_figures:
-        from .plots import save_comparison, save_figures
+        from .views.plots import save_comparison, save_figures
 
         figures = directory / "figures"
         figures.mkdir()
@@ -787,7 +787,7 @@ def _write_outputs(directory: Path, sc, results: dict[str, SimulationResult], ar
                 save_figures(result, figures, law)
         save_comparison(results, figures)
     if not args.no_snapshot:
-        from .snapshot import write_snapshot
+        from .views.snapshot import write_snapshot
 
         featured = _replayed(args, list(results))
         write_snapshot(results[featured], directory / "snapshot.html", geometry=args.geometry)

@@ -41,12 +41,12 @@ from typing import Any, ClassVar
 
 import numpy as np
 
+from ..exceptions import InvalidGainError, InvalidInputError, TsmcWarning, UnknownLawError, warn
 from . import step
-from .adaptation import AdaptationLaw, AdaptiveGain
-from .barrier import PSDBarrier
-from .exceptions import InvalidGainError, InvalidInputError, TsmcWarning, UnknownLawError, warn
 from .gains import Gain, broadcast, fraction, non_negative, odd_integer, positive, show
-from .reaching import PowerRate, ReachingTerm, Saturation, Sign, SuperTwisting
+from .pieces.adaptation import AdaptationLaw, AdaptiveGain
+from .pieces.barrier import PSDBarrier
+from .pieces.reaching import PowerRate, ReachingTerm, Saturation, Sign, SuperTwisting
 
 __all__ = [
     "BASELINES",

@@ -23,8 +23,8 @@ from collections.abc import Iterable
 import numpy as np
 import pinocchio as pin
 
-from .exceptions import InvalidInputError
-from .robot import check_inertia
+from ..exceptions import InvalidInputError
+from ..robots.robot import check_inertia
 from .step import friction_torques
 
 __all__ = ["KNOWN_TERMS", "FullyActuated", "PartialFeedbackLinearization", "known_terms"]

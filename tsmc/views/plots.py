@@ -25,10 +25,10 @@ from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
 from matplotlib.patches import Patch, Rectangle
 
-from .exceptions import InvalidInputError, MissingExtraError
-from .laws import LAWS
-from .metrics import finite_mean, worst
-from .simulation import SimulationResult
+from ..control.laws import LAWS
+from ..exceptions import InvalidInputError, MissingExtraError
+from ..simulation.loop import SimulationResult
+from ..simulation.metrics import finite_mean, worst
 
 __all__ = [
     "HF_FLOOR",

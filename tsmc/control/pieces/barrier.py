@@ -68,8 +68,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .exceptions import InvalidGainError, InvalidInputError
-from .gains import Gain, broadcast, fraction, positive, show
+from ...exceptions import InvalidGainError, InvalidInputError
+from ..gains import Gain, broadcast, fraction, positive, show
 
 __all__ = ["PSDBarrier"]
 

@@ -55,8 +55,9 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from .controller import BACKENDS, DISCRETIZATIONS, ESTIMATORS
-from .exceptions import (
+from ..control.controller import BACKENDS, DISCRETIZATIONS, ESTIMATORS
+from ..control.laws import REGISTRY, Law
+from ..exceptions import (
     MissingExtraError,
     StudyDirectoryError,
     StudyError,
@@ -64,11 +65,10 @@ from .exceptions import (
     TsmcError,
     UnknownLawError,
 )
-from .laws import REGISTRY, Law
-from .metrics import worst
-from .plant import moving_bodies
-from .robot import Robot, load_robot
-from .simulation import Payload, Scenario, SimulationResult, controller_option_names, simulate
+from ..robots.robot import Robot, load_robot
+from ..simulation.loop import Payload, Scenario, SimulationResult, controller_option_names, simulate
+from ..simulation.metrics import worst
+from ..simulation.plants.rk4 import moving_bodies
 
 if TYPE_CHECKING:
     import pandas as pd
@@ -573,7 +573,7 @@ def _dask_run(kind: str, value: Any, run: _Run) -> Row:
     sc = _RECEIVED.get(key)
     if sc is None:
         if kind == "name":
-            from .scenarios import scenario
+            from ..simulation.scenarios import scenario
 
             sc = scenario(value)
         else:
@@ -1215,7 +1215,7 @@ class Study:
 
     def figures(self, directory: str | Path) -> list[Path]:
         """Write the study's figures to ``directory`` (:func:`tsmc.plots.study_figures`)."""
-        from .plots import study_figures
+        from ..views.plots import study_figures
 
         return study_figures(self.runs, directory)
 
@@ -1225,7 +1225,7 @@ class Study:
         The figures are :func:`tsmc.plots.study_scatter`, ``study_boxplot`` and
         ``study_heatmap``, given :attr:`runs` and ``kwargs``.
         """
-        from . import plots
+        from ..views import plots
 
         draw = getattr(plots, f"study_{kind}", None)
         if draw is None:
@@ -1311,7 +1311,7 @@ def sweep(
     _require(parquet=out is not None)
     name = scenario if isinstance(scenario, str) else None
     if name is not None:
-        from .scenarios import scenario as registered
+        from ..simulation.scenarios import scenario as registered
 
         sc = registered(name)
     elif isinstance(scenario, Scenario):
@@ -1448,7 +1448,7 @@ def _check_executor(executor: Any) -> Any:
 
 
 def _spec(sc, digest, name, laws, grid, perturb, samples, seed, duration, keep) -> dict[str, Any]:
-    from . import __version__
+    from .. import __version__
 
     spec = {
         "study": _SPEC_VERSION,
@@ -1655,7 +1655,7 @@ def _robot_task(robot: str, path: Path) -> Scenario:
 
     A robot name (``tsmc robots``) or a URDF file, relative to the spec's directory.
     """
-    from .scenarios import robot_tracking
+    from ..simulation.scenarios import robot_tracking
 
     source: str | Path = robot
     if robot.endswith((".urdf", ".xml")):

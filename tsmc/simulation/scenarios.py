@@ -12,11 +12,11 @@ from collections.abc import Callable
 import numpy as np
 import pinocchio as pin
 
-from .exceptions import InvalidInputError, TsmcWarning, UnknownScenarioError, warn
-from .forces import JointSpring
-from .reference import PAPER_PENDULUM
-from .robot import Robot, load_robot
-from .simulation import Payload, Scenario, _dof_name
+from ..exceptions import InvalidInputError, TsmcWarning, UnknownScenarioError, warn
+from ..robots.forces import JointSpring
+from ..robots.reference import PAPER_PENDULUM
+from ..robots.robot import Robot, load_robot
+from .loop import Payload, Scenario, _dof_name
 from .trajectories import JointSinusoid
 
 __all__ = [

@@ -41,8 +41,8 @@ import types
 
 import numpy as np
 
-from .compiling import Once
-from .exceptions import InvalidInputError
+from ..compiling import Once
+from ..exceptions import InvalidInputError
 from .implicit import (
     barrier_power_root,
     barrier_root,

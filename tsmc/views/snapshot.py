@@ -44,9 +44,9 @@ from pathlib import Path
 import numpy as np
 import pinocchio as pin
 
-from .exceptions import SnapshotError, TsmcError
-from .robot import Robot, load_robot
-from .simulation import SimulationResult
+from ..exceptions import SnapshotError, TsmcError
+from ..robots.robot import Robot, load_robot
+from ..simulation.loop import SimulationResult
 
 __all__ = ["GEOMETRY_CHOICES", "SnapshotError", "geometry_size", "write_snapshot"]
 

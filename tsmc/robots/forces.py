@@ -21,7 +21,7 @@ import types
 
 import numpy as np
 
-from .exceptions import InvalidInputError
+from ..exceptions import InvalidInputError
 
 __all__ = ["JointSpring", "describe"]
 

@@ -43,12 +43,12 @@ import numpy as np
 import pinocchio as pin
 from numpy.lib.stride_tricks import as_strided
 
-from .compiling import Once
-from .exceptions import InvalidInputError, TsmcWarning, warn
+from ...compiling import Once
+from ...exceptions import InvalidInputError, TsmcWarning, warn
 
 if TYPE_CHECKING:
-    from .robot import Robot
-    from .simulation import Scenario
+    from ...robots.robot import Robot
+    from ..loop import Scenario
 
 __all__ = ["Plant", "actuator_limits", "compiled", "link_scales", "moving_bodies", "net_torque"]
 

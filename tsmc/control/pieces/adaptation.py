@@ -25,8 +25,8 @@ from typing import ClassVar
 
 import numpy as np
 
-from . import step
-from .gains import Gain, broadcast, non_negative, positive
+from .. import step
+from ..gains import Gain, broadcast, non_negative, positive
 
 __all__ = ["AdaptationLaw", "AdaptiveGain"]
 

@@ -24,9 +24,7 @@ from typing import Any
 import numpy as np
 import pinocchio as pin
 
-from . import step
-from .actuation import FullyActuated, PartialFeedbackLinearization, known_terms
-from .exceptions import (
+from ..exceptions import (
     ActuationError,
     InvalidGainError,
     InvalidInputError,
@@ -36,10 +34,12 @@ from .exceptions import (
     UnknownJointError,
     warn,
 )
+from ..robots.robot import Robot, load_robot
+from . import step
+from .actuation import FullyActuated, PartialFeedbackLinearization, known_terms
 from .gains import show
 from .laws import ComputedTorqueLaw, Gains, Law, make_gains, make_law
-from .reaching import SuperTwisting
-from .robot import Robot, load_robot
+from .pieces.reaching import SuperTwisting
 
 __all__ = ["BACKENDS", "DISCRETIZATIONS", "ESTIMATORS", "ControllerState", "TSMCController"]
 

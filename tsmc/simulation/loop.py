@@ -31,9 +31,9 @@ from typing import Any, ClassVar
 import numpy as np
 import pinocchio as pin
 
-from . import metrics
-from .controller import TSMCController
-from .exceptions import (
+from ..control.controller import TSMCController
+from ..control.laws import REGISTRY, Law
+from ..exceptions import (
     InvalidGainError,
     InvalidInputError,
     ResultFileError,
@@ -41,10 +41,10 @@ from .exceptions import (
     TsmcWarning,
     warn,
 )
-from .forces import describe
-from .laws import REGISTRY, Law
-from .plant import Plant as _Plant
-from .robot import Robot, check_inertia, load_robot
+from ..robots.forces import describe
+from ..robots.robot import Robot, check_inertia, load_robot
+from . import metrics
+from .plants.rk4 import Plant as _Plant
 
 __all__ = [
     "PLANTS",
@@ -894,7 +894,7 @@ def simulate(
     if q.shape != (model.nq,):
         raise InvalidInputError("q0", f"expected shape ({model.nq},), got {q.shape}")
     if engine == "mujoco":
-        from .mujoco import MujocoPlant, substeps_for
+        from .plants.mujoco import MujocoPlant, substeps_for
 
         if scenario.mjcf is None:  # the URDF's inertias and damping: tsmc's own checks apply
             _warn_stiff_joints(_Plant(scenario, robot, controller.actuated), q, dt)

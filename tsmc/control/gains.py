@@ -11,7 +11,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from .exceptions import InvalidGainError
+from ..exceptions import InvalidGainError
 
 __all__ = [
     "Gain",

@@ -18,7 +18,7 @@ from functools import cached_property
 import numpy as np
 import pinocchio as pin
 
-from .robot import Robot
+from ..robots.robot import Robot
 
 __all__ = ["JointSinusoid"]
 

@@ -42,13 +42,13 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 import pinocchio as pin
 
-from .exceptions import InvalidInputError, InvalidModelError, MissingExtraError
-from .plant import actuator_limits, link_scales
+from ...exceptions import InvalidInputError, InvalidModelError, MissingExtraError
+from .rk4 import actuator_limits, link_scales
 
 if TYPE_CHECKING:
-    from .controller import TSMCController
-    from .robot import Robot
-    from .simulation import Scenario
+    from ...control.controller import TSMCController
+    from ...robots.robot import Robot
+    from ..loop import Scenario
 
 __all__ = ["JointMap", "MujocoPlant", "attach", "model_from_mjcf", "model_from_urdf"]
 

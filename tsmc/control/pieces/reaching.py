@@ -34,8 +34,8 @@ from typing import ClassVar
 
 import numpy as np
 
-from . import step
-from .gains import Gain, broadcast, positive
+from .. import step
+from ..gains import Gain, broadcast, positive
 
 __all__ = ["PowerRate", "ReachingTerm", "Saturation", "Sign", "SuperTwisting"]
 

@@ -27,7 +27,7 @@ from pathlib import Path
 import numpy as np
 import pinocchio as pin
 
-from .exceptions import (
+from ..exceptions import (
     FloatingBaseError,
     InvalidModelError,
     RobotNotFoundError,

@@ -1,0 +1,1 @@
+"""The controller and one control step as data: laws, their pieces, actuation."""

@@ -1,0 +1,1 @@
+"""The pieces of a sliding-mode law: reaching terms, adaptation laws, the barrier."""

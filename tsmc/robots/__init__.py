@@ -1,0 +1,1 @@
+"""Robots: loading URDFs and Pinocchio models, the paper's two robots, known forces."""

@@ -1,0 +1,1 @@
+"""The plants: tsmc's RK4 plant on Pinocchio, and MuJoCo."""

@@ -1,0 +1,1 @@
+"""Studies: grids of gains and options, random draws, executors, the Parquet store."""

@@ -1,0 +1,1 @@
+"""Views: matplotlib figures and the meshcat replay."""
