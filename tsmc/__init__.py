@@ -52,10 +52,10 @@ from .exceptions import (
 )
 from .robots.forces import JointSpring
 from .robots.robot import REFERENCE_ROBOTS, Robot, available_robots, load_robot
-from .simulation.loop import Payload, Scenario, SimulationResult, simulate
+from .simulation import Payload, Scenario, SimulationResult, simulate
 from .simulation.scenarios import SCENARIOS, robot_tracking, scenario
 from .simulation.trajectories import JointSinusoid
-from .studies.study import Study, load_spec, sweep  # (pandas, pyarrow, dask: imported when called)
+from .studies import Study, load_spec, sweep  # (pandas, pyarrow, dask: imported when called)
 
 __version__ = "0.1.0.dev0"
 

@@ -31,7 +31,7 @@ MOVED: dict[str, str] = {
     "metrics": "simulation.metrics",
     "scenarios": "simulation.scenarios",
     "trajectories": "simulation.trajectories",
-    "study": "studies.study",
+    "study": "studies",
     "pool": "studies.pool",
     "plots": "views.plots",
     "snapshot": "views.snapshot",
