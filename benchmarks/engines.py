@@ -13,7 +13,8 @@ import numpy as np
 import pinocchio as pin
 
 import tsmc
-from tsmc.simulation import _Plant, stable_substeps
+from tsmc.simulation.plants.rk4 import RK4Plant
+from tsmc.simulation.plants.steps import stable_substeps
 
 from .timing import Ratio, ratio
 
@@ -63,7 +64,7 @@ def mujoco_over_pinocchio(
         q = np.array(sc.q0, dtype=float)
         dq = np.zeros(robot.nv) if sc.dq0 is None else np.array(sc.dq0, dtype=float)
         backend = "numba" if tsmc.step.available() else "python"
-        ours = _Plant(sc, robot, actuated, backend=backend)
+        ours = RK4Plant(sc, robot, actuated, backend=backend)
         theirs = MujocoPlant(sc, robot, actuated)
         # Gravity held: the arm stays about where it starts over the rounds.
         tau = pin.rnea(

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import contextlib
+import importlib.util
 import os
 import signal
 import subprocess
@@ -11,11 +12,24 @@ import textwrap
 import time
 from pathlib import Path
 
-import pandas as pd
 import pytest
 
 from processes import alive, children, default_sigint
 from tsmc.cli import main
+
+try:
+    import pandas as pd
+except ImportError:  # without the sweep extra: the tests that run a study skip
+    pd = None
+
+needs_sweep = pytest.mark.skipif(
+    pd is None or importlib.util.find_spec("pyarrow") is None,
+    reason="a study needs the sweep extra (pandas, pyarrow)",
+)
+needs_dask = pytest.mark.skipif(
+    importlib.util.find_spec("distributed") is None,
+    reason="needs dask.distributed (the sweep extra)",
+)
 
 SPEC = textwrap.dedent(
     """
@@ -50,6 +64,7 @@ def spec(tmp_path):
     return path
 
 
+@needs_sweep
 def test_sweep_writes_the_runs_the_summary_the_spec_and_figures_and_prints_a_table(
     spec, tmp_path, capsys
 ):
@@ -79,6 +94,7 @@ def test_sweep_writes_the_runs_the_summary_the_spec_and_figures_and_prints_a_tab
     assert "finished 12 runs (0 not ok)" in stdout
 
 
+@needs_sweep
 def test_sweep_run_again_resumes_and_makes_no_run_twice(spec, tmp_path, capsys):
     out = tmp_path / "study"
     assert cli(["sweep", str(spec), "--out", str(out), "-q"], capsys)[0] == 0
@@ -89,6 +105,7 @@ def test_sweep_run_again_resumes_and_makes_no_run_twice(spec, tmp_path, capsys):
     pd.testing.assert_frame_equal(first, again)  # wall times too: nothing was made again
 
 
+@needs_sweep
 def test_sweep_of_a_changed_spec_in_the_same_directory_is_a_one_line_error(spec, tmp_path, capsys):
     out = tmp_path / "study"
     assert cli(["sweep", str(spec), "--out", str(out), "-q"], capsys)[0] == 0
@@ -126,6 +143,7 @@ def test_sweep_takes_workers_or_a_scheduler_not_both(spec, capsys):
 
 
 @pytest.mark.slow
+@needs_sweep
 @pytest.mark.skipif(not Path("/proc/self/task").is_dir(), reason="reads /proc (Linux)")
 def test_sigint_to_a_sweep_exits_130_keeps_what_finished_and_the_rerun_completes_it(
     tmp_path, capsys
@@ -176,6 +194,7 @@ def test_sigint_to_a_sweep_exits_130_keeps_what_finished_and_the_rerun_completes
     assert again["wall_time"].tolist() == kept["wall_time"].tolist()  # not made again
 
 
+@needs_sweep
 def test_sweep_of_a_study_whose_every_run_fails_writes_its_files(tmp_path, capsys):
     """No run succeeding was "tsmc: error: metric: no column 'max_error'", on every rerun."""
     path = tmp_path / "allbad.toml"
@@ -197,6 +216,7 @@ def test_sweep_of_a_study_whose_every_run_fails_writes_its_files(tmp_path, capsy
     ]
 
 
+@needs_sweep
 def test_sweep_table_shows_a_none_estimator_and_counts_its_tracking_runs(tmp_path, capsys):
     """nunique() dropped None (the estimator column vanished) and None's tracking count was 0."""
     from tsmc import Study
@@ -225,6 +245,8 @@ def test_sweep_table_shows_a_none_estimator_and_counts_its_tracking_runs(tmp_pat
     ]
 
 
+@needs_sweep
+@needs_dask
 @pytest.mark.parametrize("address", ["tcp://127.0.0.1:{port}", "foo://bar"])
 def test_sweep_with_a_wrong_scheduler_is_a_one_line_error_and_writes_nothing(
     spec, tmp_path, capsys, address
@@ -246,7 +268,7 @@ def test_sweep_with_a_wrong_scheduler_is_a_one_line_error_and_writes_nothing(
 
 def test_sweep_workers_size_the_local_dask_cluster_but_not_a_scheduler(spec, capsys, monkeypatch):
     """--workers was exclusive with --executor: a local dask cluster could not be sized."""
-    import tsmc.study
+    import tsmc.studies
 
     calls = []
 
@@ -254,7 +276,7 @@ def test_sweep_workers_size_the_local_dask_cluster_but_not_a_scheduler(spec, cap
         calls.append(kwargs)
         raise KeyboardInterrupt  # (no need to run it)
 
-    monkeypatch.setattr(tsmc.study, "sweep", fake_sweep)
+    monkeypatch.setattr(tsmc.studies, "sweep", fake_sweep)
     code, _, _ = cli(["sweep", str(spec), "--executor", "dask", "--workers", "3", "-q"], capsys)
     assert code == 130 and calls[0]["executor"] == "dask" and calls[0]["workers"] == 3
     code, _, err = cli(["sweep", str(spec), "--scheduler", "tcp://x:1", "--workers", "2"], capsys)

@@ -64,13 +64,13 @@ def plant_of(scenario: Scenario) -> MujocoPlant:
 
 def test_payload_and_mass_scale_reach_the_mujoco_model_as_they_reach_tsmcs_plant():
     """Regression: a payload body fused into its link landed 0.1 m off (its ipos was unset)."""
-    from tsmc.simulation import _Plant
+    from tsmc.simulation.plants.rk4 import RK4Plant
 
     sc = tsmc.scenario("panda-tracking").with_options(
         payload=Payload(1.0, "panda_joint7", (0.1, 0.05, 0.1)), mass_scale=1.3
     )
     mj = plant_of(sc)
-    reference = _Plant(sc, tsmc.load_robot(sc.robot), np.arange(9))
+    reference = RK4Plant(sc, tsmc.load_robot(sc.robot), np.arange(9))
     q, dq = sc.q0, np.full(9, 0.3)
     M, bias = mass_and_bias(mj.model, mj.map, q, dq)
     M_pin, bias_pin = pin_mass_and_bias(reference.model, q, dq)
@@ -78,10 +78,11 @@ def test_payload_and_mass_scale_reach_the_mujoco_model_as_they_reach_tsmcs_plant
 
 
 def finely_integrated(sc: Scenario, q0, dq0, duration: float) -> tuple[np.ndarray, np.ndarray]:
-    from tsmc.simulation import _Plant, stable_substeps
+    from tsmc.simulation.plants.rk4 import RK4Plant
+    from tsmc.simulation.plants.steps import stable_substeps
 
     rob = tsmc.load_robot(sc.robot)
-    plant = _Plant(sc, rob, np.arange(rob.nv))
+    plant = RK4Plant(sc, rob, np.arange(rob.nv))
     q, dq = np.array(q0, float), np.array(dq0, float)
     substeps = 4 * stable_substeps(plant, q, 1e-3)  # RK4 well inside its stability region
     for k in range(round(duration / 1e-3)):

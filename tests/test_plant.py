@@ -1,4 +1,4 @@
-"""The plant's two backends (tsmc.plant): one source, compiled by numba or run as numpy.
+"""The plant's two backends (tsmc.simulation.plants.rk4): one source, compiled or run as numpy.
 
 The physics itself (friction, stiction, springs, disturbance, ZOH, RK4's order, divergence) is
 checked against closed forms in test_simulation.py; here, that the compiled plant computes the
@@ -16,11 +16,11 @@ import pinocchio as pin
 import pytest
 
 import tsmc
-import tsmc.plant
 import tsmc.step
 from robots import TOOL_ARM, robot, with_scaled_links
 from tsmc.compiling import Once
-from tsmc.plant import Plant
+from tsmc.simulation.plants import base, rk4
+from tsmc.simulation.plants.rk4 import RK4Plant
 
 numba = pytest.mark.skipif(not tsmc.step.available(), reason="numba is not installed")
 FIELDS = ("q", "dq", "qd", "dqd", "ddqd", "u", "tau", "e", "s", "v", "dhat")
@@ -99,8 +99,8 @@ def test_compiled_and_plain_plants_agree_step_by_step_from_random_states():
     """RK4 steps of both backends from random states, a third of the velocities at zero."""
     sc = every_term(True)
     r = robot("chain4")
-    compiled = Plant(sc, r, np.arange(r.nv), backend="numba")
-    plain = Plant(sc, r, np.arange(r.nv), backend="python")
+    compiled = RK4Plant(sc, r, np.arange(r.nv), backend="numba")
+    plain = RK4Plant(sc, r, np.arange(r.nv), backend="python")
     assert (compiled.backend, plain.backend) == ("numba", "python")
     rng = np.random.default_rng(11)
     for k in range(200):
@@ -115,7 +115,7 @@ def test_compiled_and_plain_plants_agree_step_by_step_from_random_states():
 
 def test_states_the_plant_returns_are_copies():
     r = robot("chain4")
-    plant = Plant(every_term(True), r, np.arange(r.nv))
+    plant = RK4Plant(every_term(True), r, np.arange(r.nv))
     q0, dq0 = np.full(r.nv, 0.1), np.zeros(r.nv)
     plant.start(q0, dq0)
     plant.hold(np.ones(r.nv))
@@ -131,7 +131,7 @@ def test_advance_without_a_new_hold_keeps_the_torque_held():
     """Two advance() after one hold() are two periods of the same torque, as rk4 twice."""
     r = robot("chain4")
     sc = every_term(True)
-    plant, twin = Plant(sc, r, np.arange(r.nv)), Plant(sc, r, np.arange(r.nv))
+    plant, twin = RK4Plant(sc, r, np.arange(r.nv)), RK4Plant(sc, r, np.arange(r.nv))
     q, dq, tau = np.full(r.nv, 0.1), np.full(r.nv, 0.2), np.full(r.nv, 3.0)
     plant.start(q, dq)
     plant.hold(tau, clip=False)
@@ -160,10 +160,10 @@ def test_a_plant_numba_cannot_compile_falls_back_to_python_with_a_warning(monkey
     def broken():
         raise RuntimeError("no LLVM today")
 
-    monkeypatch.setattr(tsmc.plant, "compiled", Once(broken))
+    monkeypatch.setattr(rk4, "compiled", Once(broken))
     r = robot("chain4")
     with pytest.warns(tsmc.TsmcWarning, match="numba cannot compile the plant.*no LLVM"):
-        plant = Plant(every_term(True), r, np.arange(r.nv), backend="numba")
+        plant = RK4Plant(every_term(True), r, np.arange(r.nv), backend="numba")
     assert plant.backend == "python"
     q, dq = plant.rk4(0.0, np.full(r.nv, 0.1), np.zeros(r.nv), np.ones(r.nv), 1e-3, 1)
     assert np.all(np.isfinite(q)) and np.all(np.isfinite(dq))
@@ -173,7 +173,7 @@ def test_link_mass_scale_gives_the_mass_matrix_of_the_urdf_with_that_link_scaled
     """l2 x 1.7 (the tool welded to it too) is the URDF whose l2 and tool are 1.7x heavier."""
     nominal = robot("tool_arm")
     sc = tsmc.Scenario(name="t", robot=nominal, link_mass_scale={"l2": 1.7, "l1": 0.6})
-    plant = Plant(sc, nominal, np.arange(nominal.nv))
+    plant = RK4Plant(sc, nominal, np.arange(nominal.nv))
     edited = tsmc.load_robot(with_scaled_links(TOOL_ARM, {"l1": 0.6, "l2": 1.7, "tool": 1.7}))
     rng = np.random.default_rng(3)
     for _ in range(10):
@@ -187,9 +187,9 @@ def test_link_mass_scale_gives_the_mass_matrix_of_the_urdf_with_that_link_scaled
 
 def test_link_mass_scale_of_a_body_that_does_not_move_on_its_own_is_refused():
     nominal = robot("tool_arm")
-    assert tsmc.plant.moving_bodies(nominal.model) == ("l1", "l2")
+    assert base.moving_bodies(nominal.model) == ("l1", "l2")
     sc = tsmc.Scenario(name="t", robot=nominal, link_mass_scale={"tool": 2.0})
     with pytest.raises(tsmc.InvalidInputError, match=r"'tool' is not a moving body.*l1, l2"):
-        Plant(sc, nominal, np.arange(nominal.nv))
+        RK4Plant(sc, nominal, np.arange(nominal.nv))
     with pytest.raises(tsmc.InvalidInputError, match="must be > 0"):
-        Plant(sc.with_options(link_mass_scale={"l1": -1.0}), nominal, np.arange(nominal.nv))
+        RK4Plant(sc.with_options(link_mass_scale={"l1": -1.0}), nominal, np.arange(nominal.nv))

@@ -1,10 +1,10 @@
 """tsmc.simulate and its plant: the physics against closed forms, sampling, options, export.
 
-The plant (``tsmc.simulation._Plant``, private but the thing under test) is checked against
-solutions derived by hand: viscous decay, Coulomb deceleration, a constant force, a linear
-spring and a small-amplitude pendulum. ``simulate`` is then tied to that plant step by step
-(zero-order hold), and every scenario option (friction, disturbance, model mismatch, noise,
-saturation, divergence, export, bad arguments) is shown to do what it says.
+The plant (``tsmc.simulation.plants.rk4.RK4Plant``, internal but the thing under test) is
+checked against solutions derived by hand: viscous decay, Coulomb deceleration, a constant
+force, a linear spring and a small-amplitude pendulum. ``simulate`` is then tied to that
+plant step by step (zero-order hold), and every scenario option (friction, disturbance, model
+mismatch, noise, saturation, divergence, export, bad arguments) is shown to do what it says.
 """
 
 from __future__ import annotations
@@ -24,7 +24,7 @@ import tsmc
 from robots import TWO_LINK_CONTINUOUS
 from robots import TWO_LINK_VERTICAL as TWO_LINK
 from tsmc import InvalidInputError, Payload, Scenario, SimulationResult, TsmcError, simulate
-from tsmc.simulation import _Plant
+from tsmc.simulation.plants.rk4 import RK4Plant
 
 G = 9.81
 
@@ -63,11 +63,11 @@ def one_joint(
     )
 
 
-def plant_of(robot: tsmc.Robot, **options) -> _Plant:
-    return _Plant(Scenario("plant", robot, **options), robot, np.arange(robot.nv))
+def plant_of(robot: tsmc.Robot, **options) -> RK4Plant:
+    return RK4Plant(Scenario("plant", robot, **options), robot, np.arange(robot.nv))
 
 
-def free_run(plant: _Plant, q0, dq0, duration: float, dt: float, substeps: int = 1):
+def free_run(plant: RK4Plant, q0, dq0, duration: float, dt: float, substeps: int = 1):
     """Integrate the plant with zero actuator torque; the states at t = dt, 2 dt, ..."""
     q, dq = np.array(q0, dtype=float), np.array(dq0, dtype=float)
     zero = np.zeros(plant.model.nv)
@@ -318,7 +318,7 @@ def test_each_period_is_one_rk4_run_of_the_plant_with_the_recorded_torque_held()
     sc = tsmc.scenario("paper-3dof").with_options(substeps=3)
     result = simulate(sc, "theorem2", duration=0.2)
     robot = sc.robot
-    plant = _Plant(sc, robot, np.arange(robot.nv))
+    plant = RK4Plant(sc, robot, np.arange(robot.nv))
     dt = 1 / result.control_rate
     for k in range(len(result.t) - 1):
         q, dq = plant.rk4(result.t[k], result.q[k], result.dq[k], result.tau[k], dt, 3)
@@ -771,7 +771,7 @@ def test_options_are_read_from_the_controllers_signature(monkeypatch):
             super().__init__(robot, law, **kwargs)
             self.discretization = discretization
 
-    monkeypatch.setattr(tsmc.simulation, "TSMCController", Later)
+    monkeypatch.setattr(tsmc.simulation.options, "TSMCController", Later)
     assert tsmc.simulation.controller_option_names() == ("discretization",)
     result = simulate(tsmc.scenario("paper-3dof"), "theorem2", duration=0.01, discretization="x")
     assert result.controller_options["discretization"] == "x"
@@ -1019,7 +1019,7 @@ def test_kinova_with_continuous_joints_tracks_a_sinusoid_across_the_angle_wrap()
 # --- stiction under a load ----------------------------------------------------------------------
 
 
-def loaded_run(plant: _Plant, q0, tau_act, steps: int, dt: float = 1e-3):
+def loaded_run(plant: RK4Plant, q0, tau_act, steps: int, dt: float = 1e-3):
     """Integrate the plant from rest under the constant actuator torque ``tau_act``."""
     q, dq = np.array(q0, dtype=float), np.zeros(plant.model.nv)
     tau_act = np.asarray(tau_act, dtype=float)
@@ -1102,7 +1102,7 @@ def test_stable_substeps_is_the_fewest_rk4_steps_with_h_lambda_at_most_two(
     inertia, damping, stiffness, expected
 ):
     """The count is the smallest n with (dt/n) λ_max <= 2, and RK4 at that step is stable."""
-    from tsmc.simulation import stable_substeps
+    from tsmc.simulation.plants.steps import stable_substeps
 
     dt = 1e-3
     options = {} if stiffness is None else {"stiffness": np.array([stiffness])}

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import contextlib
+import importlib.util
 import os
 import signal
 import socket
@@ -20,7 +21,6 @@ pd = pytest.importorskip("pandas")
 pytest.importorskip("pyarrow")
 
 import tsmc  # noqa: E402
-import tsmc.study  # noqa: E402
 from tsmc import (  # noqa: E402
     MissingExtraError,
     Study,
@@ -29,9 +29,13 @@ from tsmc import (  # noqa: E402
     load_spec,
     sweep,
 )
-from tsmc.study import draws, sample_seed  # noqa: E402
+from tsmc.studies import draws, executors, sample_seed  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
+needs_dask = pytest.mark.skipif(
+    importlib.util.find_spec("distributed") is None,
+    reason="needs dask.distributed (the sweep extra)",
+)
 SMALL = {
     "grid": {"eta": [0.005, 0.01]},
     "samples": 2,
@@ -76,7 +80,7 @@ def test_a_study_has_one_row_per_law_grid_point_and_sample_in_canonical_order(se
     assert (summary.failure_rate == 0).all() and (summary.p5 <= summary["median"]).all()
 
 
-@pytest.mark.parametrize("executor", ["processes", "dask"])
+@pytest.mark.parametrize("executor", ["processes", pytest.param("dask", marks=needs_dask)])
 def test_every_executor_gives_the_same_rows_to_the_bit(serial, executor):
     same_rows(serial, sweep("paper-3dof", LAWS, executor=executor, workers=2, **SMALL))
 
@@ -200,8 +204,8 @@ def test_an_interrupted_study_resumes_without_redoing_its_finished_runs(tmp_path
 
 KILLED = """
 import sys, time
-import tsmc, tsmc.study
-tsmc.study._FLUSH_ROWS = 1  # a part file per finished chunk
+import tsmc, tsmc.studies.store
+tsmc.studies.store._FLUSH_ROWS = 1  # a part file per finished chunk
 tsmc.sweep("paper-3dof", ["theorem2", "smc"], grid={{"eta": [0.005, 0.01, 0.02]}}, samples=4,
            duration=0.3, executor="processes", workers=2, out={out!r})
 """
@@ -331,6 +335,7 @@ def test_an_out_directory_of_another_study_or_of_something_else_is_refused(tmp_p
         Study.load(tmp_path / "other")
 
 
+@needs_dask
 def test_a_scenario_dask_cannot_receive_is_refused_before_the_study_starts():
     lock = threading.Lock()
 
@@ -428,6 +433,7 @@ def _closure_scenario():
     return tsmc.scenario("paper-3dof").with_options(disturbance=disturbance)
 
 
+@needs_dask
 def test_a_scheduler_and_two_workers_started_by_hand_give_the_same_rows():
     from dask.distributed import Client
 
@@ -592,7 +598,7 @@ def test_a_study_directory_with_only_its_spec_has_an_empty_summary(tmp_path):
 
 def _marking(tmp_path, kill=(), kill_once=()):
     """A _execute that leaves a file per finished run and kills its process at given keys."""
-    execute = tsmc.study._execute
+    execute = executors._execute
     marks = tmp_path / "marks"
     marks.mkdir()
 
@@ -616,7 +622,7 @@ def test_an_interrupted_processes_study_keeps_every_run_that_had_finished(tmp_pa
     import multiprocessing
 
     marked, marks = _marking(tmp_path)
-    monkeypatch.setattr(tsmc.study, "_execute", marked)  # (the forked workers inherit it)
+    monkeypatch.setattr(executors, "_execute", marked)  # (the forked workers inherit it)
     out = tmp_path / "study"
     at_interrupt = []
 
@@ -648,7 +654,7 @@ def test_a_run_that_kills_its_worker_is_a_crashed_row_and_the_study_goes_on(tmp_
     import multiprocessing
 
     marked, marks = _marking(tmp_path, kill={("smc", 0, 5)}, kill_once={("smc", 0, 9)})
-    monkeypatch.setattr(tsmc.study, "_execute", marked)
+    monkeypatch.setattr(executors, "_execute", marked)
     out = tmp_path / "study"
     study = sweep(
         "paper-3dof", "smc", samples=16, duration=0.05, executor="processes", workers=2, out=out
@@ -672,7 +678,7 @@ def test_the_fingerprint_sees_partial_arguments_bound_method_state_and_slots():
     """functools.partial, bound methods and __slots__ objects were fingerprinted by name only."""
     import functools
 
-    from tsmc.study import fingerprint
+    from tsmc.studies import fingerprint
 
     base = tsmc.scenario("paper-3dof")
 
@@ -744,7 +750,7 @@ def test_a_grid_mixing_value_types_is_one_json_text_column(tmp_path, name, value
 def test_a_table_parquet_cannot_hold_is_a_study_error_naming_the_column(tmp_path):
     """A failed Parquet write was a raw pyarrow traceback."""
     from tsmc import StudyError
-    from tsmc.study import _atomic_parquet
+    from tsmc.studies.store import _atomic_parquet
 
     frame = pd.DataFrame({"fine": [1.0, 2.0], "mixed": [1.0, [1, 2]]})
     with pytest.raises(StudyError, match="column mixed does not make one Parquet column"):
@@ -801,7 +807,7 @@ def test_a_directory_whose_rows_are_not_the_studys_runs_is_not_consolidated(tmp_
 
 def test_kept_time_series_of_laws_whose_names_sanitise_alike_do_not_collide():
     """Law names were sanitised into file names that two names could share."""
-    from tsmc.study import _file_key
+    from tsmc.studies.store import _file_key
 
     assert _file_key(("smc", 0, 1)) == "smc-p0-s1"
     assert _file_key(("my/law", 0, 1)) != _file_key(("my_law", 0, 1))
@@ -836,6 +842,7 @@ def test_a_toml_choice_of_estimators_turns_none_into_no_estimator(tmp_path):
     assert set(runs["status"]) == {"ok"} and runs["estimator"].isna().any()
 
 
+@needs_dask
 def test_an_unreachable_scheduler_is_a_spec_error_and_writes_nothing(tmp_path):
     """A closed scheduler port was a raw OSError traceback, after out= had been written."""
     import dask
@@ -864,6 +871,7 @@ def _children() -> list:
     return left
 
 
+@needs_dask
 def test_a_dask_worker_dying_once_does_not_end_the_study(tmp_path):
     """The scenario was scattered: one worker's death cancelled the whole study."""
     flag = tmp_path / "crashed-once"
@@ -883,6 +891,7 @@ def test_a_dask_worker_dying_once_does_not_end_the_study(tmp_path):
     assert _children() == []
 
 
+@needs_dask
 def test_a_run_that_kills_every_dask_worker_is_a_crashed_row(tmp_path):
     """A task that killed its workers again and again failed the study on every resume."""
     import dask

@@ -8,10 +8,12 @@ also derives from the builtin exception a Python user would expect (``ValueError
 
 from __future__ import annotations
 
+import os
 import sys
 import warnings
 from collections.abc import Iterable
 from pathlib import Path
+from types import FrameType
 
 _PACKAGE_DIR = str(Path(__file__).resolve().parent)
 
@@ -180,7 +182,7 @@ class ResultFileError(TsmcError, OSError):
         path: The file.
     """
 
-    def __init__(self, path, message: str) -> None:
+    def __init__(self, path: str | os.PathLike[str], message: str) -> None:
         super().__init__(f"{path}: {message}")
         self.path = path
 
@@ -224,7 +226,9 @@ class StudySpecError(TsmcError, ValueError):
             None.
     """
 
-    def __init__(self, field: str, message: str, source=None) -> None:
+    def __init__(
+        self, field: str, message: str, source: str | os.PathLike[str] | None = None
+    ) -> None:
         where = f"{source}: " if source is not None else ""
         super().__init__(f"{where}{field}: {message}")
         self.field = field
@@ -239,7 +243,7 @@ class StudyDirectoryError(TsmcError, OSError):
         path: the directory.
     """
 
-    def __init__(self, path, message: str) -> None:
+    def __init__(self, path: str | os.PathLike[str], message: str) -> None:
         super().__init__(f"{path}: {message}")
         self.path = path
 
@@ -251,7 +255,7 @@ def warn(message: str, category: type[Warning]) -> None:
     no ``skip_file_prefixes``.)
     """
 
-    def internal(frame) -> bool:
+    def internal(frame: FrameType) -> bool:
         name = frame.f_code.co_filename
         # A dataclass's generated __init__ ("<string>") called from tsmc counts as tsmc.
         generated = name == "<string>" and frame.f_back is not None and internal(frame.f_back)

@@ -18,6 +18,7 @@ leaves only what it does not know to the disturbance d.
 from __future__ import annotations
 
 import types
+from collections.abc import Callable, Sequence
 
 import numpy as np
 
@@ -38,7 +39,11 @@ class JointSpring:
         rest: :math:`q_0`, the configuration where the spring exerts no force; default 0.
     """
 
-    def __init__(self, stiffness, rest=0.0) -> None:
+    def __init__(
+        self,
+        stiffness: float | Sequence[float] | np.ndarray,
+        rest: float | Sequence[float] | np.ndarray = 0.0,
+    ) -> None:
         self.stiffness = _finite("stiffness", stiffness)
         self.rest = _finite("rest", rest)
 
@@ -59,7 +64,7 @@ class JointSpring:
         return f"JointSpring(stiffness={stiffness}, rest={self.rest.tolist()})"
 
 
-def describe(forces) -> str:
+def describe(forces: Callable[..., object]) -> str:
     """How a result records a callable: ``module.qualname`` of a function, else its repr."""
     if isinstance(forces, types.FunctionType | types.BuiltinFunctionType | types.MethodType | type):
         module = getattr(forces, "__module__", None)
@@ -68,7 +73,7 @@ def describe(forces) -> str:
     return repr(forces)
 
 
-def _finite(name: str, value) -> np.ndarray:
+def _finite(name: str, value: float | Sequence[float] | np.ndarray) -> np.ndarray:
     try:
         array = np.array(value, dtype=float)
     except (TypeError, ValueError):

@@ -180,7 +180,10 @@ PAPER_PENDULUM = RotaryPendulumParameters()
 """Example 2 exactly as printed in eq. 42 (plus the documented arm mass, limits)."""
 
 
-def _origin(xyz: tuple[float, float, float] = (0.0, 0.0, 0.0), rpy=(0.0, 0.0, 0.0)) -> np.ndarray:
+def _origin(
+    xyz: tuple[float, float, float] = (0.0, 0.0, 0.0),
+    rpy: tuple[float, float, float] = (0.0, 0.0, 0.0),
+) -> np.ndarray:
     """Homogeneous transform from a translation and roll-pitch-yaw angles."""
     cr, sr = math.cos(rpy[0]), math.sin(rpy[0])
     cp, sp = math.cos(rpy[1]), math.sin(rpy[1])
@@ -213,7 +216,9 @@ def _combine(bodies: list[tuple[float, np.ndarray, np.ndarray]]) -> yourdfpy.Ine
     return yourdfpy.Inertial(origin=_origin(tuple(com)), mass=mass, inertia=inertia)
 
 
-def _visual(geometry: yourdfpy.Geometry, origin: np.ndarray, material: yourdfpy.Material):
+def _visual(
+    geometry: yourdfpy.Geometry, origin: np.ndarray, material: yourdfpy.Material
+) -> yourdfpy.Visual:
     import yourdfpy
 
     return yourdfpy.Visual(origin=origin, geometry=geometry, material=material)
@@ -234,6 +239,71 @@ def _write(robot: yourdfpy.Robot, comment: str) -> str:
     root.insert(0, etree.Comment(comment))
     text = etree.tostring(root, pretty_print=True, encoding="unicode")
     return '<?xml version="1.0"?>\n' + text
+
+
+def _arm_link(p: ThreeLinkArmParameters, i: int, name: str) -> yourdfpy.Link:
+    """Link ``i`` of Example 1's arm, with rotor ``i`` lumped into its inertial.
+
+    Args:
+        p: The arm's parameters.
+        i: The link's index, 0-based.
+        name: The link's name.
+    """
+    import yourdfpy
+
+    grey, orange, _ = _materials()
+    y_axis_cylinder = (math.pi / 2, 0.0, 0.0)  # URDF cylinders lie along z; turn them onto y
+    link_body = (
+        p.m_l[i],
+        np.array([p.l[i], 0.0, 0.0]),
+        # A slender link: I_l about the joint axis (y) and about z, a little about x.
+        np.diag([0.01 * p.I_l[i], p.I_l[i], p.I_l[i]]),
+    )
+    rotor = (
+        p.m_m[i],
+        np.zeros(3),
+        # A thin disc spinning about y: I_m about its axis, I_m / 2 about the others.
+        np.diag([0.5 * p.I_m[i], p.I_m[i], 0.5 * p.I_m[i]]),
+    )
+    bar = yourdfpy.Geometry(box=yourdfpy.Box(size=np.array([p.a[i], 0.06, 0.06])))
+    motor = yourdfpy.Geometry(cylinder=yourdfpy.Cylinder(radius=0.08, length=0.12))
+    return yourdfpy.Link(
+        name=name,
+        inertial=_combine([link_body, rotor]),
+        visuals=[
+            _visual(bar, _origin((p.a[i] / 2, 0.0, 0.0)), orange),
+            _visual(motor, _origin(rpy=y_axis_cylinder), grey),
+        ],
+        collisions=[_collision(bar, _origin((p.a[i] / 2, 0.0, 0.0)))],
+    )
+
+
+def _arm_joint(p: ThreeLinkArmParameters, i: int, parent: str, child: str) -> yourdfpy.Joint:
+    """Joint ``i`` of Example 1's arm: revolute about -y, at the end of link ``i - 1``.
+
+    Args:
+        p: The arm's parameters.
+        i: The joint's index, 0-based (joint 0 sits at the base's origin).
+        parent: The link it is on.
+        child: The link it moves.
+    """
+    import yourdfpy
+
+    return yourdfpy.Joint(
+        name=f"joint{i + 1}",
+        type="revolute",
+        parent=parent,
+        child=child,
+        origin=_origin((p.a[i - 1], 0.0, 0.0) if i > 0 else (0.0, 0.0, 0.0)),
+        axis=np.array([0.0, -1.0, 0.0]),
+        dynamics=yourdfpy.Dynamics(damping=p.f_d, friction=p.f_s),
+        limit=yourdfpy.Limit(
+            effort=p.effort,
+            velocity=p.velocity,
+            lower=-p.position_limit,
+            upper=p.position_limit,
+        ),
+    )
 
 
 def three_link_arm_urdf(p: ThreeLinkArmParameters = PAPER_3DOF) -> str:
@@ -276,51 +346,10 @@ def three_link_arm_urdf(p: ThreeLinkArmParameters = PAPER_3DOF) -> str:
     ]
     joints = []
     parent = "base_link"
-    y_axis_cylinder = (math.pi / 2, 0.0, 0.0)  # URDF cylinders lie along z; turn them onto y
     for i in range(3):
         name = f"link{i + 1}"
-        link_body = (
-            p.m_l[i],
-            np.array([p.l[i], 0.0, 0.0]),
-            # A slender link: I_l about the joint axis (y) and about z, a little about x.
-            np.diag([0.01 * p.I_l[i], p.I_l[i], p.I_l[i]]),
-        )
-        rotor = (
-            p.m_m[i],
-            np.zeros(3),
-            # A thin disc spinning about y: I_m about its axis, I_m / 2 about the others.
-            np.diag([0.5 * p.I_m[i], p.I_m[i], 0.5 * p.I_m[i]]),
-        )
-        bar = yourdfpy.Geometry(box=yourdfpy.Box(size=np.array([p.a[i], 0.06, 0.06])))
-        motor = yourdfpy.Geometry(cylinder=yourdfpy.Cylinder(radius=0.08, length=0.12))
-        links.append(
-            yourdfpy.Link(
-                name=name,
-                inertial=_combine([link_body, rotor]),
-                visuals=[
-                    _visual(bar, _origin((p.a[i] / 2, 0.0, 0.0)), orange),
-                    _visual(motor, _origin(rpy=y_axis_cylinder), grey),
-                ],
-                collisions=[_collision(bar, _origin((p.a[i] / 2, 0.0, 0.0)))],
-            )
-        )
-        joints.append(
-            yourdfpy.Joint(
-                name=f"joint{i + 1}",
-                type="revolute",
-                parent=parent,
-                child=name,
-                origin=_origin((p.a[i - 1], 0.0, 0.0) if i > 0 else (0.0, 0.0, 0.0)),
-                axis=np.array([0.0, -1.0, 0.0]),
-                dynamics=yourdfpy.Dynamics(damping=p.f_d, friction=p.f_s),
-                limit=yourdfpy.Limit(
-                    effort=p.effort,
-                    velocity=p.velocity,
-                    lower=-p.position_limit,
-                    upper=p.position_limit,
-                ),
-            )
-        )
+        links.append(_arm_link(p, i, name))
+        joints.append(_arm_joint(p, i, parent, name))
         parent = name
     links.append(yourdfpy.Link(name="tool"))
     joints.append(

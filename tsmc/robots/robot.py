@@ -23,6 +23,7 @@ from collections.abc import Iterator
 from dataclasses import dataclass, field
 from importlib import resources
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 import pinocchio as pin
@@ -38,6 +39,9 @@ from ..exceptions import (
     URDFWarning,
     warn,
 )
+
+if TYPE_CHECKING:
+    from example_robot_data.robots_loader import RobotLoader
 
 __all__ = [
     "REFERENCE_ROBOTS",
@@ -247,7 +251,7 @@ def reference_urdf_dir() -> Path:
     try:
         return Path(str(resources.files("tsmc.urdf")))
     except ModuleNotFoundError:
-        return Path(__file__).resolve().parent.parent / "urdf"
+        return Path(__file__).resolve().parents[2] / "urdf"  # tsmc/robots/ → the checkout
 
 
 def available_robots() -> dict[str, str]:
@@ -411,7 +415,11 @@ def _joint_of_dof(model: pin.Model, index: int) -> int:
     raise IndexError(index)  # pragma: no cover - every DoF belongs to a joint
 
 
-def _load(source, package_dirs, mimic: bool) -> Robot:
+def _load(
+    source: str | os.PathLike | pin.Model | Robot,
+    package_dirs: list[str | os.PathLike] | None,
+    mimic: bool,
+) -> Robot:
     dirs = tuple(str(d) for d in package_dirs) if package_dirs is not None else None
     if isinstance(source, Robot):
         return source
@@ -443,7 +451,7 @@ def _load(source, package_dirs, mimic: bool) -> Robot:
     raise RobotNotFoundError(text, available_robots())
 
 
-def _from_file(path: Path, package_dirs, mimic: bool) -> Robot:
+def _from_file(path: Path, package_dirs: tuple[str, ...] | None, mimic: bool) -> Robot:
     if not path.exists():
         raise URDFFileNotFoundError(f"URDF file not found: {path}")
     if path.is_dir():
@@ -457,7 +465,7 @@ def _from_file(path: Path, package_dirs, mimic: bool) -> Robot:
     return _from_xml(text, str(path), package_dirs, mimic)
 
 
-def _from_xml(text: str, source: str, package_dirs, mimic: bool) -> Robot:
+def _from_xml(text: str, source: str, package_dirs: tuple[str, ...] | None, mimic: bool) -> Robot:
     root = _parse_urdf(text, source)
     with _captured_c_stderr() as stderr:
         try:
@@ -615,7 +623,7 @@ def _renamed(robot: Robot, name: str, source: str) -> Robot:
     )
 
 
-def _with_armature(robot: Robot, armature) -> Robot:
+def _with_armature(robot: Robot, armature: float | np.ndarray) -> Robot:
     values = np.broadcast_to(np.asarray(armature, dtype=float), (robot.nv,)).copy()
     if not np.all(np.isfinite(values)) or np.any(values < 0):
         raise ValueError(f"armature: expected finite values >= 0 [kg m²], got {values}")
@@ -631,21 +639,21 @@ def _with_armature(robot: Robot, armature) -> Robot:
     )
 
 
-def _erd_loaders() -> dict:
+def _erd_loaders() -> dict[str, type[RobotLoader]]:
     from example_robot_data.robots_loader import ROBOTS
 
     return ROBOTS
 
 
-def _erd_is_fixed_base(name: str, loader) -> bool:
+def _erd_is_fixed_base(name: str, loader: type[RobotLoader]) -> bool:
     return not loader.free_flyer or name in _ERD_ARMS_DESPITE_FREE_FLYER
 
 
-def _erd_urdf_filename(name: str, loader) -> str:
+def _erd_urdf_filename(name: str, loader: type[RobotLoader]) -> str:
     return _ERD_URDF_OVERRIDES.get(name, loader.urdf_filename)
 
 
-def _from_erd(name: str, package_dirs, mimic: bool) -> Robot:
+def _from_erd(name: str, package_dirs: tuple[str, ...] | None, mimic: bool) -> Robot:
     from example_robot_data.robots_loader import getModelPath
 
     loader = _erd_loaders()[name]

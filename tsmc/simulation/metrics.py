@@ -133,14 +133,14 @@ def control_effort(t: np.ndarray, u: np.ndarray, window_start: float = 0.0) -> n
     return np.trapezoid(uw**2, tw, axis=0)
 
 
-def worst(values) -> float:
+def worst(values: np.ndarray | list[float] | tuple[float, ...]) -> float:
     """The largest finite value of ``values`` (NaN if none): a table's worst joint."""
     array = np.asarray(values, dtype=float)
     array = array[np.isfinite(array)]
     return float(array.max()) if array.size else math.nan
 
 
-def finite_mean(values) -> float:
+def finite_mean(values: np.ndarray | list[float] | tuple[float, ...]) -> float:
     """The mean of the finite values of ``values`` (NaN if none): a table's joints' mean."""
     array = np.asarray(values, dtype=float)
     array = array[np.isfinite(array)]

@@ -16,7 +16,8 @@ from ..exceptions import InvalidInputError, TsmcWarning, UnknownScenarioError, w
 from ..robots.forces import JointSpring
 from ..robots.reference import PAPER_PENDULUM
 from ..robots.robot import Robot, load_robot
-from .loop import Payload, Scenario, _dof_name
+from .dofs import dof_name
+from .scenario import Payload, Scenario
 from .trajectories import JointSinusoid
 
 __all__ = [
@@ -108,7 +109,15 @@ _PENDULUM_JOINTS = {"actuated": ("arm_joint",), "outputs": ("pendulum_joint",)}
 _PENDULUM_GAINS = {"*": {"lam": 8.0, "mu": 0.4, "eta": 0.005, "psi": 0.3, "eps": 0.1}}
 
 
-def _pendulum(name, center, amplitude, q0, dq0, description):
+def _pendulum(
+    name: str,
+    center: float,
+    amplitude: float,
+    q0: tuple[float, float],
+    dq0: tuple[float, float],
+    description: str,
+) -> Scenario:
+    """Example 2's pendulum: alpha tracks ``center + amplitude sin t`` from ``(q0, dq0)``."""
     robot = load_robot("mobayen2021_pendulum")
     p = PAPER_PENDULUM
     spring = np.array([p.H_p, 0.0])  # eq. 42's H_p θ on the arm
@@ -278,7 +287,7 @@ def robot_tracking(
     reference = JointSinusoid(model, center, amplitude, omega)
     q0 = pin.integrate(model, reference(0.0)[0], np.where(amplitude > 0, initial_error, 0.0))
     reduced = [
-        f"{_dof_name(model, i)} {amplitude[i]:.2g} of {full[i]:.2g}"
+        f"{dof_name(model, i)} {amplitude[i]:.2g} of {full[i]:.2g}"
         for i in range(robot.nv)
         if amplitude[i] < full[i]
     ]
@@ -334,7 +343,7 @@ def _lighter_center(robot: Robot, middle: np.ndarray, amplitude: np.ndarray) -> 
         )
     data = model.createData()
 
-    def load(q):
+    def load(q: np.ndarray) -> float:
         gravity = np.abs(pin.computeGeneralizedGravity(model, data, q))
         return float(np.max(gravity[limited] / limit[limited]))
 
@@ -375,7 +384,7 @@ def _within_effort(
     held = limited & (ratio > 1.0)
     if held.any():
         names = ", ".join(
-            f"{_dof_name(model, i)} ({need[i]:.3g} of {limit[i]:.3g})" for i in np.flatnonzero(held)
+            f"{dof_name(model, i)} ({need[i]:.3g} of {limit[i]:.3g})" for i in np.flatnonzero(held)
         )
         warn(
             f"{robot.name} cannot hold its posture within its effort limits while the others "

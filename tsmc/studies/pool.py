@@ -14,7 +14,7 @@ import multiprocessing
 import os
 import signal
 import time
-from collections.abc import Callable, Iterator, Sequence
+from collections.abc import Callable, Iterable, Iterator, Sequence
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from typing import Any
 
@@ -95,7 +95,9 @@ def in_parallel(
     pool.shutdown(wait=True)
 
 
-def stop_workers(pool: ProcessPoolExecutor, workers) -> None:
+def stop_workers(
+    pool: ProcessPoolExecutor, workers: Iterable[multiprocessing.process.BaseProcess]
+) -> None:
     """Terminate the pool's worker processes, abandoning their jobs, and release the pool.
 
     ``workers`` are the child processes started since the pool was made: the executor has

@@ -37,23 +37,29 @@ import warnings
 import xml.etree.ElementTree as ET
 from collections.abc import Callable, Mapping
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from types import ModuleType
+from typing import TYPE_CHECKING
 
 import numpy as np
 import pinocchio as pin
 
 from ...exceptions import InvalidInputError, InvalidModelError, MissingExtraError
-from .rk4 import actuator_limits, link_scales
+from .base import Plant as BasePlant
+from .base import actuator_limits, link_scales
+from .rk4 import RK4Plant
+from .steps import warn_stiff_joints
 
 if TYPE_CHECKING:
+    import mujoco as mj
+
     from ...control.controller import TSMCController
     from ...robots.robot import Robot
-    from ..loop import Scenario
+    from ..scenario import Payload, Scenario
 
 __all__ = ["JointMap", "MujocoPlant", "attach", "model_from_mjcf", "model_from_urdf"]
 
 
-def _mujoco():
+def _mujoco() -> ModuleType:
     """The mujoco module, or a :class:`MissingExtraError` naming the extra."""
     try:
         import mujoco
@@ -97,7 +103,7 @@ def _urdf_without_geometry(urdf: str) -> str:
 _INERTIA = ("ixx", "ixy", "ixz", "iyy", "iyz", "izz")
 
 
-def _make_positive(element) -> None:
+def _make_positive(element: ET.Element) -> None:
     """Give a URDF inertia with a zero principal moment a tiny one, as MuJoCo requires.
 
     A slender rod (the paper's pendulum, eq. 42) has no moment about its axis; MuJoCo refuses
@@ -117,7 +123,7 @@ def _make_positive(element) -> None:
             element.set(key, repr(value + floor))
 
 
-def _spec_from_urdf(robot: Robot):
+def _spec_from_urdf(robot: Robot) -> mj.MjSpec:
     mujoco = _mujoco()
     if not robot.urdf:
         raise InvalidInputError(
@@ -130,7 +136,7 @@ def _spec_from_urdf(robot: Robot):
     return spec
 
 
-def _spec_from_mjcf(path: str | Path):
+def _spec_from_mjcf(path: str | Path) -> mj.MjSpec:
     mujoco = _mujoco()
     path = Path(path)
     if not path.is_file():
@@ -141,14 +147,14 @@ def _spec_from_mjcf(path: str | Path):
         raise InvalidInputError("mjcf", f"MuJoCo cannot read {path}: {exc}") from None
 
 
-def _compile(spec, what: str):
+def _compile(spec: mj.MjSpec, what: str) -> mj.MjModel:
     try:
         return spec.compile()
     except ValueError as exc:
         raise InvalidModelError(f"MuJoCo cannot compile {what}: {exc}") from None
 
 
-def model_from_urdf(robot: Robot):
+def model_from_urdf(robot: Robot) -> mj.MjModel:
     """The ``mujoco.MjModel`` of ``robot``, compiled from its URDF by MuJoCo's importer.
 
     Geometry is dropped (see the module's notes); kinematics, inertias, damping and friction are
@@ -157,7 +163,7 @@ def model_from_urdf(robot: Robot):
     return _compile(_spec_from_urdf(robot), f"{robot.name}'s URDF")
 
 
-def model_from_mjcf(path: str | Path):
+def model_from_mjcf(path: str | Path) -> mj.MjModel:
     """The ``mujoco.MjModel`` of an MJCF file (``InvalidInputError`` naming ``mjcf`` if not)."""
     return _compile(_spec_from_mjcf(path), str(path))
 
@@ -183,7 +189,7 @@ class JointMap:
     """
 
     def __init__(
-        self, model: pin.Model, mj_model, joint_map: Mapping[str, str] | None = None
+        self, model: pin.Model, mj_model: mj.MjModel, joint_map: Mapping[str, str] | None = None
     ) -> None:
         mujoco = _mujoco()
         joint_map = dict(joint_map or {})
@@ -280,12 +286,14 @@ class JointMap:
 # --- the plant ---------------------------------------------------------------------------------
 
 
-def _scale_masses(spec, scale: float) -> None:
+def _scale_masses(spec: mj.MjSpec, scale: float) -> None:
     for body in spec.bodies[1:]:  # (the world body first)
         _scale_body(body, scale)
 
 
-def _scale_links(spec, model: pin.Model, scales, joint_map: Mapping[str, str]) -> None:
+def _scale_links(
+    spec: mj.MjSpec, model: pin.Model, scales: Mapping[str, float], joint_map: Mapping[str, str]
+) -> None:
     """``Scenario.link_mass_scale`` on MuJoCo's bodies: each named body and those welded to it.
 
     The body is the one that carries the robot joint's MuJoCo joint; the bodies below it
@@ -303,13 +311,15 @@ def _scale_links(spec, model: pin.Model, scales, joint_map: Mapping[str, str]) -
             stack.extend(child for child in body.bodies if not child.joints)
 
 
-def _scale_body(body, scale: float) -> None:
+def _scale_body(body: mj.MjsBody, scale: float) -> None:
     body.mass = body.mass * scale
     body.inertia = np.asarray(body.inertia) * scale
     body.fullinertia = np.asarray(body.fullinertia) * scale
 
 
-def _add_payload(spec, model: pin.Model, payload, joint_map: Mapping[str, str]) -> None:
+def _add_payload(
+    spec: mj.MjSpec, model: pin.Model, payload: Payload, joint_map: Mapping[str, str]
+) -> None:
     name = model.names[model.njoints - 1] if payload.joint is None else payload.joint
     if name not in list(model.names):
         raise InvalidInputError("payload", f"the robot has no joint {name!r}")
@@ -328,7 +338,7 @@ def _add_payload(spec, model: pin.Model, payload, joint_map: Mapping[str, str]) 
     )
 
 
-class MujocoPlant:
+class MujocoPlant(BasePlant):
     """A scenario's robot stepped by MuJoCo, with the interface of tsmc's own plant.
 
     :meth:`start` sets the state, :meth:`hold` the actuator torque of the period,
@@ -344,9 +354,11 @@ class MujocoPlant:
     """
 
     engine = "mujoco"
+    divergence_report = "MuJoCo found the acceleration not finite or huge (and reset its state)"
 
     def __init__(self, scenario: Scenario, nominal: Robot, actuated: np.ndarray) -> None:
         mujoco = self._mj = _mujoco()
+        self.name = f"mujoco:{scenario.mjcf}" if scenario.mjcf else "mujoco"
         joint_map = dict(scenario.joint_map or {})
         from_mjcf = scenario.mjcf is not None
         spec = _spec_from_mjcf(scenario.mjcf) if from_mjcf else _spec_from_urdf(nominal)
@@ -408,6 +420,36 @@ class MujocoPlant:
         self._views = (q_view, dq_view)
         self._q = pin.neutral(nominal.model)
         self._dq = np.zeros(nv)
+
+    @classmethod
+    def for_run(
+        cls,
+        scenario: Scenario,
+        robot: Robot,
+        actuated: np.ndarray,
+        *,
+        q0: np.ndarray,
+        dt: float,
+        substeps: int | None,
+        backend: str,
+    ) -> tuple[MujocoPlant, int]:
+        """The plant of a run, and its MuJoCo steps per control period.
+
+        Without ``substeps``, :func:`substeps_for`. A plant compiled from the URDF has its
+        inertias and damping: the warning about joints whose damping outruns the control
+        period (:func:`warn_stiff_joints`, on tsmc's plant of the same scenario) applies.
+        ``backend`` is not used: MuJoCo is compiled.
+
+        Raises:
+            MissingExtraError: MuJoCo is not installed.
+            SingularInertiaError: (from the URDF) M(q0) is singular or nearly so.
+        """
+        if scenario.mjcf is None:  # the URDF's inertias and damping: tsmc's own checks apply
+            warn_stiff_joints(RK4Plant(scenario, robot, actuated), q0, dt)
+        plant = cls(scenario, robot, actuated)
+        if substeps is None:
+            substeps = substeps_for(plant, q0, dt)
+        return plant, substeps
 
     def start(self, q: np.ndarray, dq: np.ndarray) -> None:
         """Set the state (Pinocchio coordinates), MuJoCo's time to 0 and its warnings cleared."""
@@ -530,13 +572,13 @@ def substeps_for(plant: MujocoPlant, q: np.ndarray, dt: float) -> int:
 
 def attach(
     controller: TSMCController,
-    model,
-    data,
+    model: mj.MjModel,
+    data: mj.MjData,
     reference: Callable[[float], tuple[np.ndarray, np.ndarray, np.ndarray]],
     *,
     joint_map: Mapping[str, str] | None = None,
     rate: float | None = None,
-) -> Callable[[Any, Any], None]:
+) -> Callable[[mj.MjModel, mj.MjData], None]:
     """A control callback that runs ``controller`` in the user's own MuJoCo loop or viewer.
 
     The callback reads the state from ``data`` at the controller's rate, computes the torque
@@ -568,7 +610,7 @@ def attach(
     applied = np.zeros(model.nv)
     actuated = controller.actuated
 
-    def callback(model, data) -> None:
+    def callback(model: mj.MjModel, data: mj.MjData) -> None:
         # The next control instant is samples * period: compute there, hold in between.
         if data.time + 1e-9 * period >= callback.samples * period:
             q, dq = mapping.from_mujoco(data.qpos, data.qvel)

@@ -1,6 +1,6 @@
 r"""The simulated robot: forward dynamics plus what ``pin.aba`` leaves out, integrated by RK4.
 
-The plant's equation (see :mod:`tsmc.simulation`) is
+The plant's equation (see :mod:`tsmc.simulation.loop`) is
 
 .. math:: M_p(q)\ddot q + n_p(q, \dot q) = \tau - F_d \dot q - F_s \operatorname{sgn}(\dot q)
           - K q + \tau_{ext}(t, q, \dot q)
@@ -27,7 +27,7 @@ themselves when compiled), ufuncs with their output given positionally, ``.any()
 IEEE arithmetic without reassociation, and the order of every sum is the one written).
 
 Rare events stay in Python on both backends: Karnopp stiction at a zero crossing of a Coulomb
-joint's velocity (:meth:`Plant._stick`, with a CRBA), and configuration spaces that are not
+joint's velocity (:meth:`RK4Plant._stick`, with a CRBA), and configuration spaces that are not
 vector spaces (continuous joints), whose stage configurations are ``pin.integrate`` of the
 tangent displacements the kernel computes.
 """
@@ -45,12 +45,28 @@ from numpy.lib.stride_tricks import as_strided
 
 from ...compiling import Once
 from ...exceptions import InvalidInputError, TsmcWarning, warn
+from .base import Plant as BasePlant
+from .base import actuator_limits, link_scales, moving_bodies
+from .steps import stable_substeps, warn_long_run, warn_stiff_joints
 
 if TYPE_CHECKING:
-    from ...robots.robot import Robot
-    from ..loop import Scenario
+    from collections.abc import Callable
 
-__all__ = ["Plant", "actuator_limits", "compiled", "link_scales", "moving_bodies", "net_torque"]
+    from ...robots.robot import Robot
+    from ..scenario import Scenario
+
+    Rows = tuple[np.ndarray, ...] | np.ndarray
+    """The workspace's rows (or blocks of rows): views made once, or the array (compiled)."""
+
+__all__ = [
+    "Plant",
+    "RK4Plant",
+    "actuator_limits",
+    "compiled",
+    "link_scales",
+    "moving_bodies",
+    "net_torque",
+]
 
 # Rows of the workspace W (nv columns each). Stage i of an RK4 step (1 to 4) is at the
 # configuration Q_i (or, without a vector space, at the tangent displacement Q_i from the
@@ -93,7 +109,7 @@ CROSSED = 1  # a Coulomb joint's velocity crossed (or reached) zero: stiction to
 SUSPECT = 2  # the end state may have diverged (not finite, or faster than max_speed)
 
 
-def blocks(W):
+def blocks(W: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """``(W2, W3)``: views of ``W`` whose item r is a block starting at row r.
 
     ``W2[r]`` is rows r, r + 1 (``W2[Q2]`` = [q2; v2], ``W2[V2]`` = [v2; a2]); ``W3[r]`` is
@@ -105,7 +121,19 @@ def blocks(W):
     return W2, W3
 
 
-def net_torque(tau, z, v, kd, coulomb, mode, out, pp, pk, pd, tmp):
+def net_torque(
+    tau: np.ndarray,
+    z: np.ndarray,
+    v: np.ndarray,
+    kd: np.ndarray,
+    coulomb: np.ndarray,
+    mode: int,
+    out: np.ndarray,
+    pp: np.ndarray,
+    pk: np.ndarray,
+    pd: np.ndarray,
+    tmp: np.ndarray,
+) -> None:
     r"""``out`` ← :math:`\tau - ((F_d v + F_s \operatorname{sgn}(v)) + K q)`, sgn(0) = 0.
 
     The actuator torque less the passive torques of friction and springs, with ``z`` = [q; v]
@@ -122,7 +150,7 @@ def net_torque(tau, z, v, kd, coulomb, mode, out, pp, pk, pd, tmp):
     np.subtract(tau, pd, out)
 
 
-def suspect(q, v, max_speed):
+def suspect(q: np.ndarray, v: np.ndarray, max_speed: float) -> bool:
     """Whether (q, v) may have diverged: a NaN, an inf, or a speed above ``max_speed``.
 
     One sum stands for the finiteness test of q (it can overflow where no coordinate is
@@ -131,14 +159,14 @@ def suspect(q, v, max_speed):
     return not np.abs(v).max() <= max_speed or not math.isfinite(q.sum())
 
 
-def _net(R, R2, q, v, mode):
+def _net(R: Rows, R2: Rows, q: int, v: int, mode: int) -> None:
     """NET at the stage whose state [q; v] starts at row ``q``."""
     net_torque(
         R[TAU], R2[q], R[v], R2[STIFFNESS], R[COULOMB], mode, R[NET], R2[PK], R[PK], R[PD], R[TMP]
     )
 
 
-def _hold(R, R2, tau, mode):
+def _hold(R: Rows, R2: Rows, tau: np.ndarray, mode: int) -> int:
     """Hold the actuator torque ``tau`` (clipped with ``mode & LIMITED``), then NET at the start.
 
     ``R`` holds the rows of the workspace, ``R2`` its blocks of two rows (:func:`blocks`).
@@ -151,7 +179,16 @@ def _hold(R, R2, tau, mode):
     return 0
 
 
-def _stage(R, R2, R3, a, i, h, mode, max_speed):
+def _stage(
+    R: Rows,
+    R2: Rows,
+    R3: Rows,
+    a: np.ndarray,
+    i: int,
+    h: float,
+    mode: int,
+    max_speed: float,
+) -> int:
     r"""Stage ``i`` of an RK4 step of length ``h``, given the acceleration ``a`` of that stage.
 
     ``R`` holds the rows of the workspace, ``R2`` and ``R3`` its blocks (:func:`blocks`).
@@ -205,18 +242,18 @@ def _stage(R, R2, R3, a, i, h, mode, max_speed):
     return 0
 
 
-def _hold_w(W, tau, mode):
+def _hold_w(W: np.ndarray, tau: np.ndarray, mode: int) -> int:
     """:func:`_hold` on the workspace ``W`` (compiled: its blocks made inside)."""
     return _hold(W, blocks(W)[0], tau, mode)
 
 
-def _stage_w(W, a, i, h, mode, max_speed):
+def _stage_w(W: np.ndarray, a: np.ndarray, i: int, h: float, mode: int, max_speed: float) -> int:
     """:func:`_stage` on the workspace ``W`` (compiled: its blocks made inside)."""
     W2, W3 = blocks(W)
     return _stage(W, W2, W3, a, i, h, mode, max_speed)
 
 
-def _compile():
+def _compile() -> tuple[Callable[..., int], Callable[..., int]]:
     """Compile :func:`_hold` and :func:`_stage` on the workspace, one signature each.
 
     As in :mod:`tsmc.step`, the helpers are compiled first into a copy of this module's
@@ -227,7 +264,7 @@ def _compile():
 
     namespace = dict(globals())
 
-    def jit(function, signature=None):
+    def jit(function: Callable[..., object], signature: object = None) -> Callable[..., int]:
         copy = types.FunctionType(function.__code__, namespace, function.__name__)
         copy.__qualname__, copy.__module__ = function.__qualname__, function.__module__
         if signature is None:  # a helper: inlined, so that its views cost nothing
@@ -250,56 +287,41 @@ compiled = Once(_compile)
 failure is remembered and raised again."""
 
 
-def moving_bodies(model: pin.Model) -> tuple[str, ...]:
-    """The name of each joint's body (its URDF child link), in joint order.
-
-    The bodies a joint moves with nothing between them: Pinocchio holds their inertia as one
-    (the joint's), the links welded to it by fixed joints included.
-    """
-    names = []
-    for j in range(1, model.njoints):
-        body = next(
-            (f.name for f in model.frames if f.type == pin.FrameType.BODY and f.parentJoint == j),
-            model.names[j],
-        )
-        names.append(body)
-    return tuple(names)
-
-
-def link_scales(model: pin.Model, scales) -> dict[int, float]:
-    """``Scenario.link_mass_scale`` checked: ``{joint index: factor}``.
+def _mismatched(nominal: pin.Model, scenario: Scenario) -> pin.Model:
+    """A copy of the nominal model with the scenario's mismatch: mass scales and payload.
 
     Raises:
-        InvalidInputError: a name that is not one of :func:`moving_bodies` (they are listed),
-            or a factor that is not a finite number > 0.
+        InvalidInputError: a ``mass_scale`` not > 0, a bad ``link_mass_scale`` (see
+            :func:`link_scales`), or a ``payload`` on a joint the robot does not have.
     """
-    if not scales:
-        return {}
-    bodies = moving_bodies(model)
-    found = {}
-    for name, value in dict(scales).items():
-        if name not in bodies:
-            raise InvalidInputError(
-                "link_mass_scale",
-                f"{name!r} is not a moving body of {model.name or 'the robot'}; its moving "
-                f"bodies: {', '.join(bodies)}",
+    model = nominal.copy()
+    if scenario.mass_scale != 1.0:
+        if not scenario.mass_scale > 0:
+            raise InvalidInputError("mass_scale", f"must be > 0, got {scenario.mass_scale}")
+        for j in range(1, model.njoints):
+            inertia = model.inertias[j]
+            model.inertias[j] = pin.Inertia(
+                inertia.mass * scenario.mass_scale,
+                inertia.lever,
+                inertia.inertia * scenario.mass_scale,
             )
-        factor = float(value)
-        if not (math.isfinite(factor) and factor > 0):
-            raise InvalidInputError(
-                "link_mass_scale", f"the factor of {name!r} must be > 0, got {value}"
-            )
-        found[bodies.index(name) + 1] = factor
-    return found
+    for j, scale in link_scales(model, scenario.link_mass_scale).items():
+        inertia = model.inertias[j]
+        model.inertias[j] = pin.Inertia(
+            inertia.mass * scale, inertia.lever, inertia.inertia * scale
+        )
+    if scenario.payload is not None:
+        p = scenario.payload
+        j = model.njoints - 1 if p.joint is None else model.getJointId(p.joint)
+        if j >= model.njoints:
+            raise InvalidInputError("payload", f"the robot has no joint {p.joint!r}")
+        model.inertias[j] = model.inertias[j] + pin.Inertia(
+            p.mass, np.array(p.position, dtype=float), np.zeros((3, 3))
+        )
+    return model
 
 
-def actuator_limits(robot: Robot, actuated: np.ndarray) -> np.ndarray:
-    """The URDF effort limits of the actuated joints, inf where a joint has none (0 or inf)."""
-    limits = robot.effort_limit[actuated]
-    return np.where(np.isfinite(limits) & (limits > 0), limits, np.inf)
-
-
-class Plant:
+class RK4Plant(BasePlant):
     """The simulated robot: its own model, friction, springs, disturbance, actuators.
 
     Args:
@@ -317,34 +339,12 @@ class Plant:
     """
 
     engine = "pinocchio"  # the physics: Pinocchio's forward dynamics, integrated by RK4
+    name = "pinocchio"
 
     def __init__(
         self, scenario: Scenario, nominal: Robot, actuated: np.ndarray, backend: str = "python"
     ) -> None:
-        model = nominal.model.copy()
-        if scenario.mass_scale != 1.0:
-            if not scenario.mass_scale > 0:
-                raise InvalidInputError("mass_scale", f"must be > 0, got {scenario.mass_scale}")
-            for j in range(1, model.njoints):
-                inertia = model.inertias[j]
-                model.inertias[j] = pin.Inertia(
-                    inertia.mass * scenario.mass_scale,
-                    inertia.lever,
-                    inertia.inertia * scenario.mass_scale,
-                )
-        for j, scale in link_scales(model, scenario.link_mass_scale).items():
-            inertia = model.inertias[j]
-            model.inertias[j] = pin.Inertia(
-                inertia.mass * scale, inertia.lever, inertia.inertia * scale
-            )
-        if scenario.payload is not None:
-            p = scenario.payload
-            j = model.njoints - 1 if p.joint is None else model.getJointId(p.joint)
-            if j >= model.njoints:
-                raise InvalidInputError("payload", f"the robot has no joint {p.joint!r}")
-            model.inertias[j] = model.inertias[j] + pin.Inertia(
-                p.mass, np.array(p.position, dtype=float), np.zeros((3, 3))
-            )
+        model = _mismatched(nominal.model, scenario)
         self.model = model
         self.data = model.createData()
         self.euclidean = nominal.is_euclidean  # the same joints as the nominal model
@@ -364,16 +364,59 @@ class Plant:
         self.actuated = actuated
         self.max_speed = scenario.max_speed
         self.limit = actuator_limits(nominal, actuated) if scenario.torque_limit else None
+        self._make_workspace()
+        self._choose_kernel(backend)
 
-        W = np.zeros((N_ROWS, nv))
+    @classmethod
+    def check(cls, scenario: Scenario) -> None:
+        """Refuse an MJCF: it is a MuJoCo plant.
+
+        Raises:
+            InvalidInputError: (``mjcf``) the scenario gives one.
+        """
+        if scenario.mjcf is not None:
+            raise InvalidInputError("mjcf", "an MJCF is a MuJoCo plant: give plant='mujoco' too")
+
+    @classmethod
+    def for_run(
+        cls,
+        scenario: Scenario,
+        robot: Robot,
+        actuated: np.ndarray,
+        *,
+        q0: np.ndarray,
+        dt: float,
+        substeps: int | None,
+        backend: str,
+    ) -> tuple[RK4Plant, int]:
+        """The plant of a run (on the controller's backend), and its RK4 steps per period.
+
+        The plant runs compiled when the controller does (same results). Without
+        ``substeps``, as many as its fastest passive mode needs (:func:`stable_substeps`),
+        with a warning when that is many (:func:`warn_long_run`); a warning too for joints
+        whose damping outruns the control period (:func:`warn_stiff_joints`).
+
+        Raises:
+            SingularInertiaError: M(q0) is singular or nearly so: no forward dynamics.
+        """
+        plant = cls(scenario, robot, actuated, backend=backend)
+        if substeps is None:
+            substeps = stable_substeps(plant, q0, dt)
+            warn_long_run(plant, q0, dt, substeps)
+        warn_stiff_joints(plant, q0, dt)
+        return plant, substeps
+
+    def _make_workspace(self) -> None:
+        """The workspace W of the kernel (its constant rows set), its views, and the mode."""
+        W = np.zeros((N_ROWS, self.model.nv))
         W[DAMPING] = self.damping
         W[COULOMB] = self.coulomb
         if self.stiffness is not None:
             W[STIFFNESS] = self.stiffness
         W[LOWER], W[UPPER] = -np.inf, np.inf
         if self.limit is not None:
-            W[UPPER, actuated] = self.limit
-            W[LOWER, actuated] = -self.limit
+            W[UPPER, self.actuated] = self.limit
+            W[LOWER, self.actuated] = -self.limit
         W[THRESHOLD] = np.where(self.sticky_mask, 0.0, -np.inf)
         self._W = W
         self._rows = tuple(W)  # views of each row, made once
@@ -390,8 +433,12 @@ class Plant:
             view.flags.writeable = False  # what the disturbance sees: it cannot move the plant
             readonly.append(view)
         self._readonly = tuple(readonly)
-        self._q = pin.neutral(model)  # the configuration, without a vector space
+        self._q = pin.neutral(self.model)  # the configuration, without a vector space
         self._held = False  # NET is up to date with the state and the held torque
+
+    def _choose_kernel(self, backend: str) -> None:
+        """The kernel's functions on the workspace: compiled for ``"numba"`` if it can be."""
+        W = self._W
         self.backend = "python"
         W2, W3 = blocks(W)
         R2, R3 = tuple(W2), tuple(W3)  # made once, for the uncompiled kernel
@@ -411,7 +458,7 @@ class Plant:
         self._loop = (
             self._stage,
             pin.aba,
-            model,
+            self.model,
             self.data,
             self._states,
             self._rows[NET],
@@ -549,7 +596,15 @@ class Plant:
         else:
             self._q = q_end
 
-    def rk4(self, t: float, q, dq, tau_act, dt: float, substeps: int):
+    def rk4(
+        self,
+        t: float,
+        q: np.ndarray,
+        dq: np.ndarray,
+        tau_act: np.ndarray,
+        dt: float,
+        substeps: int,
+    ) -> tuple[np.ndarray, np.ndarray]:
         """Advance (q, dq) by ``dt`` with ``substeps`` RK4 steps, torques held (not clipped).
 
         Returns the new ``(q, dq)``, new arrays.
@@ -561,7 +616,9 @@ class Plant:
 
     # --- the dynamics, one evaluation -------------------------------------------------------
 
-    def acceleration(self, t: float, q: np.ndarray, dq: np.ndarray, tau_act: np.ndarray):
+    def acceleration(
+        self, t: float, q: np.ndarray, dq: np.ndarray, tau_act: np.ndarray
+    ) -> np.ndarray:
         """q̈ for the actuator torques ``tau_act`` (nv,) at (t, q, dq)."""
         nv = self.model.nv
         z = np.stack((q if self.euclidean else np.zeros(nv), dq))
@@ -576,7 +633,9 @@ class Plant:
         """The configuration q ⊕ h v (plain addition for vector-space joints)."""
         return q + h * v if self.euclidean else pin.integrate(self.model, q, h * v)
 
-    def _stick(self, t, q, dq, tau_act, crossed):
+    def _stick(
+        self, t: float, q: np.ndarray, dq: np.ndarray, tau_act: np.ndarray, crossed: np.ndarray
+    ) -> np.ndarray:
         """Karnopp-style stiction at zero crossings of the velocity of Coulomb joints.
 
         sgn(q̇) alone makes a stopped joint chatter across q̇ = 0 and creep. A joint whose
@@ -592,3 +651,7 @@ class Plant:
         stuck = crossed & holding
         trial[~stuck] = dq[~stuck]
         return trial
+
+
+Plant = RK4Plant
+"""tsmc 0.1's name of :class:`RK4Plant` (``tsmc.plant.Plant``)."""

@@ -1,0 +1,136 @@
+"""The controller of a run: simulate's keyword arguments split into options and gains, and built.
+
+:func:`simulate` passes on to :class:`tsmc.TSMCController` every keyword-only option of its
+constructor (:func:`controller_option_names`, read from its signature) except those it sets
+itself; the other keyword arguments are gains of the law. :func:`run_controller` builds the
+run's controller from them, or checks and resets the one given.
+"""
+
+from __future__ import annotations
+
+import inspect
+from collections.abc import Mapping
+from dataclasses import fields
+from typing import TYPE_CHECKING, Any
+
+from ..control.controller import TSMCController
+from ..control.laws import REGISTRY, Law
+from ..exceptions import InvalidGainError, InvalidInputError
+from ..robots.robot import load_robot
+
+if TYPE_CHECKING:
+    from .scenario import Scenario
+
+__all__ = ["SIMULATE_SETS", "controller_option_names", "run_controller"]
+
+SIMULATE_SETS = {
+    "known": "simulate takes it from the scenario: set Scenario.known",
+    "actuated": "simulate takes it from the scenario: set Scenario.actuated",
+    "outputs": "simulate takes it from the scenario: set Scenario.outputs",
+    "dt": "simulate sets it from the control rate: give control_rate= instead",
+}
+"""Keyword arguments of TSMCController that simulate sets itself, and why."""
+
+
+def controller_option_names() -> tuple[str, ...]:
+    """The options :func:`simulate` passes on to :class:`tsmc.TSMCController`.
+
+    Every keyword-only parameter of ``TSMCController.__init__`` (read from its signature, so
+    the list follows the controller) except those simulate sets itself: ``known``,
+    ``actuated``, ``outputs`` (from the scenario) and ``dt`` (from the control rate).
+    """
+    parameters = inspect.signature(TSMCController.__init__).parameters.values()
+    return tuple(
+        p.name for p in parameters if p.kind is p.KEYWORD_ONLY and p.name not in SIMULATE_SETS
+    )
+
+
+def _split_options(
+    law: str | Law, given: Mapping[str, Any], scenario: Scenario
+) -> tuple[dict[str, Any], dict[str, Any]]:
+    """``(options, gains)`` of simulate's keyword arguments, each name checked.
+
+    Options override the scenario's ``controller_options``; a name simulate sets itself is an
+    :class:`InvalidInputError`, a name that is neither an option nor a gain of the law an
+    :class:`InvalidGainError`, both naming it.
+    """
+    for name in scenario.controller_options:
+        if name in SIMULATE_SETS:
+            raise InvalidInputError(
+                "controller_options", f"{name!r} is not an option here: {SIMULATE_SETS[name]}"
+            )
+    names = controller_option_names()
+    options, gains = {}, {}
+    for name, value in given.items():
+        if name in SIMULATE_SETS:
+            raise InvalidInputError(name, SIMULATE_SETS[name])
+        (options if name in names else gains)[name] = value
+    spec = REGISTRY.get(law) if isinstance(law, str) else None
+    if isinstance(law, Law) or spec is not None:  # (an unknown law name: the controller says)
+        gain_names = () if spec is None else tuple(f.name for f in fields(spec.gains))
+        for name in gains:
+            if name not in gain_names:
+                whose = (
+                    "a law object carries its own gains (set them on the object)"
+                    if spec is None
+                    else f"law {law!r} has no such gain (its gains: {', '.join(gain_names)})"
+                )
+                raise InvalidGainError(
+                    name,
+                    f"{whose}, and TSMCController has no such option (its options: "
+                    f"{', '.join(names)})",
+                )
+    return {**scenario.controller_options, **options}, gains
+
+
+def run_controller(
+    scenario: Scenario,
+    law: str | Law,
+    controller: TSMCController | None,
+    dt: float,
+    options: Mapping[str, Any],
+) -> TSMCController:
+    """The run's controller: built from the scenario and ``options``, or ``controller`` reset.
+
+    Args:
+        scenario: the run's scenario (robot, known terms, actuation, options, gains).
+        law: the law of a controller to build.
+        controller: a controller of the user's own, or None.
+        dt: the control period [s].
+        options: simulate's other keyword arguments: options of the controller and gains of
+            the law (none beside ``controller``).
+
+    Raises:
+        InvalidInputError: an argument simulate sets itself, or an option beside
+            ``controller``.
+        InvalidGainError: a name that is neither an option nor a gain, or a gain beside
+            ``controller``.
+    """
+    if controller is None:
+        options, gains = _split_options(law, options, scenario)
+        return TSMCController(
+            load_robot(scenario.robot),
+            law,
+            known=scenario.known,
+            actuated=scenario.actuated,
+            outputs=scenario.outputs,
+            dt=dt,
+            **options,
+            **{**scenario.gains_for(law), **gains},
+        )
+    for name in options:  # nothing can reach a controller that is already built
+        if name in SIMULATE_SETS:
+            raise InvalidInputError(name, SIMULATE_SETS[name])
+        if name in controller_option_names():
+            raise InvalidInputError(
+                name,
+                "controller= is already built: give its options to TSMCController(...), "
+                "or leave controller= out",
+            )
+        raise InvalidGainError(
+            name,
+            "controller= is already built: give its gains to TSMCController(...), or "
+            "leave controller= out",
+        )
+    controller.reset()
+    return controller

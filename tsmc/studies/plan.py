@@ -1,0 +1,183 @@
+"""A study's plan: every run to make, one per law, grid point and sample, in canonical order.
+
+A run holds what to simulate (its law, gains, controller options and scenario changes) and
+its row's identity and settings columns, so that any executor makes the same row of it.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import itertools
+import json
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from ..control.laws import Law
+from ..robots.robot import load_robot
+from ..simulation.loop import Payload, Scenario
+from ..simulation.plants.rk4 import moving_bodies
+from .sampling import _Distribution, draws, sample_seed
+from .spec import _gain_names, _jsonable, _kind_of, _law_name
+
+
+@dataclass(frozen=True)
+class _Run:
+    """One run to make: what to simulate, and the row's identity and settings columns."""
+
+    law_index: int
+    point: int
+    sample: int
+    law: str | Law
+    gains: dict[str, Any]
+    options: dict[str, Any]
+    changes: dict[str, Any]
+    columns: dict[str, Any]
+    keep: bool = False
+
+    @property
+    def key(self) -> tuple[str, int, int]:
+        """``(law, point, sample)``: the run's identity in its study."""
+        return _law_name(self.law), self.point, self.sample
+
+
+def _plan(
+    sc: Scenario,
+    laws: Sequence[str | Law],
+    grid: Mapping[str, tuple[Any, ...]],
+    perturb: Mapping[str, _Distribution],
+    samples: int,
+    seed: int,
+    duration: float | None,
+    keep: bool,
+) -> list[_Run]:
+    """Every run of the study, in canonical order (law, grid point, sample)."""
+    bodies = moving_bodies(load_robot(sc.robot).model) if "link_mass_scale" in perturb else ()
+    kinds = {name: _kind_of(name, laws, name) for name in (*grid, *perturb)}
+    points = list(itertools.product(*grid.values()))
+    sample_draws = [draws(perturb, seed, i, bodies) for i in range(samples)]
+    as_json = _json_columns(grid, perturb)
+    runs = []
+    for li, law in enumerate(laws):
+        has = set(_gain_names(law))
+        for p, values in enumerate(points):
+            point = dict(zip(grid, values, strict=True))
+            for i in range(samples):
+                settings = {**point, **sample_draws[i]}
+                gains, options, changes, not_applied = _applied(settings, kinds, has, sc)
+                changes["seed"] = sample_seed(seed, i)
+                if duration is not None:
+                    changes["duration"] = float(duration)
+                columns = _columns(point, sample_draws[i], as_json)
+                columns["seed"] = changes["seed"]
+                columns["not_applied"] = ",".join(not_applied)
+                runs.append(_Run(li, p, i, law, gains, options, changes, columns, keep))
+    return runs
+
+
+def _applied(
+    settings: Mapping[str, Any], kinds: Mapping[str, str], has: set[str], sc: Scenario
+) -> tuple[dict[str, Any], dict[str, Any], dict[str, Any], list[str]]:
+    """A run's settings as its gains, controller options, scenario changes, and gains it lacks.
+
+    Args:
+        settings: the grid point's values and the sample's draws, by name.
+        kinds: how each name is applied (:func:`~tsmc.studies.spec._kind_of`).
+        has: the gains of the run's law.
+        sc: the study's scenario (its payload, which ``payload.*`` settings change).
+    """
+    gains, options, changes, payload = {}, {}, {}, {}
+    not_applied = []
+    for name, value in settings.items():
+        kind = kinds[name]
+        if kind == "gain":
+            if name in has:
+                gains[name] = value
+            else:
+                not_applied.append(name)
+        elif kind == "option":
+            options[name] = value
+        elif name.startswith("payload."):
+            payload[name.removeprefix("payload.")] = value
+        else:
+            changes[name] = _field_value(name, value)
+    if payload:
+        base = sc.payload or Payload(mass=0.0)
+        if "position" in payload:
+            payload["position"] = tuple(float(x) for x in payload["position"])
+        changes["payload"] = dataclasses.replace(base, **payload)
+    return gains, options, changes, not_applied
+
+
+def _columns(
+    point: Mapping[str, Any], drawn: Mapping[str, Any], as_json: set[str]
+) -> dict[str, Any]:
+    """A run's settings columns: its grid values, then its draws (one column per body)."""
+    columns = {name: _cell(value, name in as_json) for name, value in point.items()}
+    for name, value in drawn.items():
+        if name == "link_mass_scale":
+            encode = name in as_json
+            columns.update({f"{name}.{b}": _cell(v, encode) for b, v in value.items()})
+        else:
+            columns[name] = _cell(value, name in as_json)
+    return columns
+
+
+def _field_value(name: str, value: Any) -> Any:
+    """A setting as the scenario field takes it (arrays, tuples, frozensets)."""
+    if name in ("q0", "dq0", "stiffness", "input_gain") and value is not None:
+        return np.asarray(value, dtype=float)
+    if name == "encoder_resolution" and isinstance(value, list):
+        return tuple(value)
+    if name == "known" and value is not None:
+        return frozenset(value)
+    return value
+
+
+def _scenario_of(run: _Run, sc: Scenario) -> Scenario:
+    """The scenario of one run: the study's with the run's changes."""
+    sc = sc.with_options(**run.changes)
+    if sc.window_start >= sc.duration:
+        # A short run: measure over its second half rather than report empty windows (as the
+        # tsmc run command does).
+        sc = sc.with_options(window_start=sc.duration / 2)
+    return sc
+
+
+def _cell(value: Any, as_json: bool = False) -> Any:
+    """A table cell: numbers and text as they are, lists and mappings (or all) as JSON text."""
+    if isinstance(value, np.generic):
+        value = value.item()
+    if as_json or isinstance(value, Mapping | list | tuple | np.ndarray):
+        return json.dumps(_jsonable(value))
+    return value
+
+
+def _value_type(value: Any) -> str | None:
+    """``"bool"``, ``"number"``, ``"text"`` or ``"other"`` (None for None)."""
+    if value is None:
+        return None
+    if isinstance(value, bool | np.bool_):
+        return "bool"
+    if isinstance(value, int | float | np.integer | np.floating):
+        return "number"
+    return "text" if isinstance(value, str) else "other"
+
+
+def _json_columns(
+    grid: Mapping[str, tuple[Any, ...]], perturb: Mapping[str, _Distribution]
+) -> set[str]:
+    """The settings columns written as JSON text, every value of them: one type per column.
+
+    A column whose values are not all numbers, all booleans or all text (None beside any of
+    them) would not be one Parquet column: a list among numbers, a number among text.
+    """
+    columns = set()
+    values = {**grid, **{k: d.params[0] for k, d in perturb.items() if d.kind == "choice"}}
+    for name, options in values.items():
+        types_ = {_value_type(v) for v in options} - {None}
+        if "other" in types_ or len(types_) > 1:
+            columns.add(name)
+    return columns

@@ -1,0 +1,116 @@
+"""A study's table: the measures of a run's row (:data:`METRICS`), its columns' order and types.
+
+Every row is made of a run's result the same way, and every table (in memory, a part file, the
+consolidated ``runs.parquet``) has the same canonical columns and dtypes, however it was made.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+from ..simulation.metrics import worst
+
+if TYPE_CHECKING:
+    import pandas as pd
+
+    from ..simulation.loop import SimulationResult
+
+__all__ = ["METRICS"]
+
+# Per output coordinate, per actuated input, and per run: the measures of a row, named as in
+# SimulationResult.summary() and metrics.json; the first two as the worst joint's value plus
+# one column per joint, f"{metric}.{joint}".
+_PER_OUTPUT = ("max_error", "rms_error", "reaching_time", "final_Dhat", "guard_events")
+_PER_INPUT = ("hf_fraction", "tv_per_s", "effort", "max_abs_u", "peak_abs_u", "limit_ratio")
+METRICS = (*_PER_OUTPUT[:2], "settle_time", *_PER_INPUT, *_PER_OUTPUT[2:], "singular_steps")
+"""The measures of a run in :attr:`Study.runs` (worst joint; ``metric.joint`` per joint)."""
+
+_KEY = ("law", "point", "sample")  # a run's identity: resumed runs are matched by it
+_FIRST = ("law", "point", "sample")
+_STATUS = ("seed", "not_applied", "status", "message", "verdict", "tracking", "within_limits")
+_LAST = ("wall_time", "warnings")
+
+
+def _measures(result: SimulationResult) -> dict[str, Any]:
+    """A run's measures: each of :data:`METRICS` (worst joint) and one column per joint."""
+    row: dict[str, Any] = {"tracking": result.tracking, "within_limits": result.within_limits}
+    per_output = {
+        "max_error": result.max_error(),
+        "rms_error": result.rms_error(),
+        "reaching_time": result.reaching_time(),
+        "final_Dhat": result.final_dhat(),
+        "guard_events": result.guard_events,
+    }
+    per_input = {
+        "hf_fraction": result.hf_fraction(),
+        "tv_per_s": result.tv_per_s(),
+        "effort": result.effort(),
+        "max_abs_u": result.max_abs_u(),
+        "peak_abs_u": result.peak_abs_u(),
+        "limit_ratio": result.limit_ratio(),
+    }
+    per_run = {
+        "settle_time": result.settle_time(),
+        "singular_steps": float(np.count_nonzero(result.singular)),
+    }
+    for name in METRICS:
+        if name in per_run:
+            row[name] = float(per_run[name])
+            continue
+        values = per_output.get(name, per_input.get(name))
+        joints = result.output_names if name in per_output else result.input_names
+        if values is None:
+            continue
+        values = np.asarray(values, dtype=float)
+        row[name] = worst(values)
+        row.update({f"{name}.{j}": float(v) for j, v in zip(joints, values, strict=True)})
+    return row
+
+
+def _normalize(runs: pd.DataFrame, laws: Sequence[str] | None = None) -> pd.DataFrame:
+    """Canonical columns, dtypes and (given the laws' order) rows: the same table however made."""
+    import pandas as pd
+
+    # Every measure has its column, NaN where no run gave it (a study in which no run
+    # succeeded has no measure at all, and is a table all the same).
+    missing = {name: np.nan for name in METRICS if name not in runs.columns}
+    if missing and len(runs.columns):
+        runs = runs.assign(**missing)
+    columns = list(runs.columns)
+    settings = [c for c in columns if c not in (*_FIRST, *_STATUS, *_LAST) and not _metric(c)]
+    measures = []
+    for name in METRICS:
+        if name in columns:
+            measures.append(name)
+        measures += [c for c in columns if c.startswith(f"{name}.")]
+    order = [c for c in (*_FIRST, *settings, *_STATUS, *measures, *_LAST) if c in columns]
+    runs = runs[order].copy()
+    for name in ("point", "sample", "seed"):
+        if name in runs:
+            runs[name] = runs[name].astype("int64")
+    for name in ("tracking", "within_limits"):
+        if name in runs:
+            runs[name] = runs[name].astype("boolean")
+    numeric = [*measures, "wall_time"]
+    try:  # one conversion of the whole block (a column at a time is most of this function)
+        runs[numeric] = runs[numeric].astype("float64")
+    except (TypeError, ValueError):  # a text cell among the numbers: NaN there
+        for name in numeric:
+            runs[name] = pd.to_numeric(runs[name], errors="coerce").astype("float64")
+    for name in ("law", "not_applied", "status", "message", "verdict", "warnings"):
+        if name in runs:
+            runs[name] = runs[name].fillna("").astype(object)
+    if laws is not None:
+        rank = {law: i for i, law in enumerate(laws)}
+        runs = runs.assign(_rank=runs["law"].map(rank))
+        runs = runs.sort_values(["_rank", "point", "sample"], kind="stable").drop(columns="_rank")
+        runs = runs.reset_index(drop=True)
+    return runs
+
+
+def _metric(column: str) -> bool:
+    """Whether a column is a measure: one of :data:`METRICS` or ``metric.joint``."""
+    return column in METRICS or any(column.startswith(f"{m}.") for m in METRICS)
