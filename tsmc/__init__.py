@@ -25,7 +25,7 @@ from .control.laws import (
 )
 from .control.pieces.adaptation import AdaptationLaw, AdaptiveGain
 from .control.pieces.barrier import PSDBarrier
-from .control.pieces.reaching import PowerRate, ReachingTerm, Saturation, Sign, SuperTwisting
+from .control.pieces import PowerRate, ReachingTerm, Saturation, Sign, SuperTwisting
 from .exceptions import (
     ActuationError,
     FloatingBaseError,

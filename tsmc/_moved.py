@@ -23,7 +23,7 @@ MOVED: dict[str, str] = {
     "laws": "control.laws",
     "gains": "control.gains",
     "implicit": "control.implicit",
-    "reaching": "control.pieces.reaching",
+    "reaching": "control.pieces",
     "adaptation": "control.pieces.adaptation",
     "barrier": "control.pieces.barrier",
     "plant": "simulation.plants.rk4",

@@ -1,24 +1,33 @@
-"""Compiling once: a numba compilation made on first use, its result kept, its failure remembered.
+"""Compiling with numba: a function and every plain function it calls, once, cached on disk.
 
-The compiled step (:mod:`tsmc.step`) and the compiled plant (:mod:`tsmc.plant`) are each
-compiled (or loaded from numba's cache) the first time they are needed. A compilation that
-fails is not tried again: it would fail again, after as long (about a second), at every
-controller or plant made; its exception is raised again instead, for the caller to fall back
-on the uncompiled code.
+The control step (:mod:`tsmc.control.step`), the pieces' kernels
+(:mod:`tsmc.control.pieces`) and the plant (:mod:`tsmc.simulation.plants.rk4`) are written in
+the subset of Python that CPython (on floats) and numba's ``njit`` both run. Uncompiled, they
+call each other as plain functions; :func:`njit_tree` compiles a copy of a function whose
+globals that are plain functions are compiled copies too (recursively), so that the same
+source runs compiled without a decorator in it. A compilation is made on first use and cached
+on disk by numba; :class:`Once` keeps a result, or remembers a failure.
 """
 
 from __future__ import annotations
 
-from collections.abc import Callable
-from typing import Generic, TypeVar
+import hashlib
+import marshal
+import types
+from collections.abc import Callable, Mapping
+from typing import Any, Generic, TypeVar
 
-__all__ = ["Once"]
+__all__ = ["Once", "code_digest", "njit_tree"]
 
 T = TypeVar("T")
 
 
 class Once(Generic[T]):
     """``build()`` called on the first call, its result returned by every call after.
+
+    A compilation that fails is not tried again: it would fail again, after as long (about a
+    second), at every controller or plant made; its exception is raised again instead, for the
+    caller to fall back on the uncompiled code.
 
     Args:
         build: makes the compiled functions (or raises).
@@ -40,3 +49,113 @@ class Once(Generic[T]):
                 self._failure = exc
                 raise
         return self._result
+
+
+def _called(function: types.FunctionType) -> list[tuple[str, types.FunctionType]]:
+    """The plain Python functions that ``function``'s code reaches by global name."""
+    names: set[str] = set()
+    stack = [function.__code__]
+    while stack:
+        code = stack.pop()
+        names.update(code.co_names)
+        stack.extend(c for c in code.co_consts if isinstance(c, types.CodeType))
+    return [
+        (name, value)
+        for name in sorted(names)
+        if isinstance(value := function.__globals__.get(name), types.FunctionType)
+    ]
+
+
+def code_digest(function: Callable[..., Any]) -> str:
+    """A digest of ``function``'s code and of every plain function it calls (recursively).
+
+    It names a specialisation of the step in numba's disk cache, which checks only the stamp
+    of the step's own source file: a changed kernel gets a new name, not a stale entry.
+    """
+    seen: dict[int, bytes] = {}
+
+    def visit(f: types.FunctionType) -> None:
+        if id(f.__code__) in seen:
+            return
+        seen[id(f.__code__)] = (
+            f.__module__.encode() + f.__qualname__.encode() + marshal.dumps(f.__code__)
+        )
+        for _, g in _called(f):
+            visit(g)
+
+    if isinstance(function, types.FunctionType):
+        visit(function)
+    else:  # a numba dispatcher: its Python function
+        visit(function.py_func)
+    return hashlib.sha256(b"".join(sorted(seen.values()))).hexdigest()[:16]
+
+
+_TREES: dict[tuple[int, str], Any] = {}
+
+
+def _uses(function: types.FunctionType, names: Mapping[str, Any], seen: set[int]) -> bool:
+    """Whether ``function`` or a plain function it calls refers to one of ``names``."""
+    if id(function.__code__) in seen:
+        return False
+    seen.add(id(function.__code__))
+    stack, referred = [function.__code__], set()
+    while stack:
+        code = stack.pop()
+        referred.update(code.co_names)
+        stack.extend(c for c in code.co_consts if isinstance(c, types.CodeType))
+    if referred & set(names):
+        return True
+    return any(_uses(callee, names, seen) for _, callee in _called(function))
+
+
+def njit_tree(
+    function: types.FunctionType,
+    signature: Any = None,
+    *,
+    bindings: Mapping[str, Any] | None = None,
+    name: str | None = None,
+) -> Any:
+    """Numba's ``njit`` of a copy of ``function`` calling compiled copies of its callees.
+
+    The plain functions it calls are compiled copies too (made by this function, once
+    each); everything is cached on disk.
+
+    Args:
+        function: a function written in the compiled subset.
+        signature: numba's explicit signature, or None (compiled at the first call).
+        bindings: globals to replace in the copy and in the copies of the functions it calls
+            that refer to them (a specialisation: the kernels of a law's pieces, constants);
+            compiled like the others if they are plain functions.
+        name: the copy's qualified name, which numba's cache is keyed by; required with
+            ``bindings`` (two specialisations of one source must not share a cache entry).
+
+    Raises:
+        Exception: whatever numba raises when it cannot compile (the caller decides).
+    """
+    import numba
+
+    bindings = dict(bindings or {})
+    key = (id(function.__code__), name or "")
+    if not bindings and key in _TREES:
+        return _TREES[key]
+    namespace = dict(function.__globals__)
+    for bound_name, value in bindings.items():
+        namespace[bound_name] = njit_tree(value) if isinstance(value, types.FunctionType) else value
+    for callee_name, callee in _called(function):
+        if callee_name in bindings:
+            continue
+        if bindings and _uses(callee, bindings, set()):
+            specialised = f"{callee.__qualname__}_{name}"
+            namespace[callee_name] = njit_tree(callee, bindings=bindings, name=specialised)
+        else:
+            namespace[callee_name] = njit_tree(callee)
+    copy = types.FunctionType(
+        function.__code__, namespace, function.__name__, function.__defaults__
+    )
+    copy.__qualname__ = name or function.__qualname__
+    copy.__module__ = function.__module__
+    options = {"cache": True, "nogil": True}
+    compiled = numba.njit(signature, **options)(copy) if signature else numba.njit(**options)(copy)
+    if not bindings:
+        _TREES[key] = compiled
+    return compiled

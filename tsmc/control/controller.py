@@ -39,7 +39,6 @@ from . import step
 from .actuation import FullyActuated, PartialFeedbackLinearization, known_terms
 from .gains import show
 from .laws import ComputedTorqueLaw, Gains, Law, make_gains, make_law
-from .pieces.reaching import SuperTwisting
 
 __all__ = ["BACKENDS", "DISCRETIZATIONS", "ESTIMATORS", "ControllerState", "TSMCController"]
 
@@ -285,11 +284,8 @@ class TSMCController:
         mode = spec.mode | (step.PRINTED_LAMBDA if self.printed_lambda else 0)
         P = spec.parameters.copy()
         if self.discretization == "implicit":
-            _check_implicit(self.law)
+            self.law.check_implicit()
             mode |= step.IMPLICIT
-            reaching = self.law.reaching
-            if reaching is not None and reaching.kind == step.CUSTOM:
-                spec = replace(spec, rho=reaching.implicit_root)
         if self.estimator == "tde":
             mode |= step.TDE
             P[step.TAU] = self.tde_tau
@@ -473,7 +469,7 @@ class TSMCController:
             switched=self.switched,
             switch_time=row(step.SWITCH_TIME) if barrier else None,
             guard_events=self.guard_events,
-            z=row(step.Z) if isinstance(law.reaching, SuperTwisting) else None,
+            z=row(step.Z) if self._step.spec.kernels.stateful else None,
             disturbance=self.disturbance,
             saturated=self._saturated.copy(),
             singular=self.actuation.singular,
@@ -577,34 +573,12 @@ def _check_tau(tau, estimator) -> float:
     return value
 
 
-def _check_implicit(law: Law) -> None:
-    """Refuse a law whose robust part has no implicit step (a combination no named law uses).
-
-    Computed torque has no sliding term: implicit changes nothing for it.
-    """
-    if isinstance(law, ComputedTorqueLaw):
-        return
-    kind = None if law.reaching is None else law.reaching.kind
-    if law.adaptation is not None and kind in (step.SATURATION, step.SUPER_TWISTING):
-        raise InvalidInputError(
-            "discretization",
-            f"no implicit step for {type(law.reaching).__name__} with an adaptive gain: "
-            "use 'explicit'",
-        )
-    if law.barrier is not None and law.barrier.keep_reaching and kind not in (None, step.POWER):
-        raise InvalidInputError(
-            "discretization",
-            f"no implicit step for the barrier with {type(law.reaching).__name__} kept after "
-            "the switch: use 'explicit'",
-        )
-
-
 def _resolve_backend(backend: str, spec) -> str:
     """``"python"`` or ``"numba"`` for a ``backend`` argument, or a clear error.
 
-    ``"auto"`` is numba where it can be used: numba installed and a law of tsmc's own pieces;
-    it falls back to python, with a warning, if numba is installed but cannot compile the
-    step (an incompatible numba release).
+    ``"auto"`` is numba where it can be used: numba installed and every piece given by
+    kernels that numba compiles; else python, with a warning that says why when numba is
+    installed (a piece given by a method, or kernels outside the compiled subset).
     """
     if backend == "numpy":
         backend = "python"
@@ -612,28 +586,29 @@ def _resolve_backend(backend: str, spec) -> str:
         raise InvalidInputError("backend", f"expected one of {list(BACKENDS)}, got {backend!r}")
     if backend == "python":
         return backend
-    if backend == "auto":
-        if not (spec.compilable and step.available()):
-            return "python"
-        try:
-            step.compiled()
-        except Exception as exc:  # whatever numba raises, the python step still works
-            warn(f"numba cannot compile tsmc's step, using python instead: {exc}", TsmcWarning)
-            return "python"
-        return "numba"
-    if not spec.compilable:
-        raise InvalidInputError(
-            "backend",
-            "the compiled step knows tsmc's own reaching terms and adaptation laws only; "
-            "this law has one of its own: use 'python' (or 'auto')",
-        )
     if not step.available():
+        if backend == "auto":
+            return "python"
         raise InvalidInputError("backend", "'numba' needs numba: pip install 'pin-tsmc[fast]'")
-    try:
-        step.compiled()
-    except Exception as exc:
-        raise InvalidInputError("backend", f"numba cannot compile tsmc's step: {exc}") from exc
-    return backend
+    why = spec.kernels.uncompiled
+    if why is None:
+        try:
+            step.specialise(spec.kernels, "numba")
+        except Exception as exc:  # whatever numba raises, the python step still works
+            why = _compile_failure(spec.kernels, exc)
+    if why is None:
+        return "numba"
+    if backend == "numba":
+        raise InvalidInputError("backend", f"the step cannot run compiled: {why}; use 'python'")
+    warn(f"the step runs uncompiled (backend='python'): {why}", TsmcWarning)
+    return "python"
+
+
+def _compile_failure(kernels, exc: Exception) -> str:
+    """What numba's failure to compile a law's kernels says, in one line."""
+    first = next((line for line in str(exc).splitlines() if line.strip()), type(exc).__name__)
+    pieces = " and ".join(kernels.names) or "the law"
+    return f"numba cannot compile the kernels of {pieces}: {first.strip()}"
 
 
 def _vector(name: str, value, size: int) -> np.ndarray:

@@ -26,27 +26,35 @@ and the classical baselines ``computed_torque`` (PD on e, ė), ``smc``
 ``super_twisting``. Here :math:`k = \mu n / (\eta m)`, :math:`r = b + 1 - m/n`.
 
 A law is an object: :class:`SlidingModeLaw` (a surface and the pieces of
-:mod:`tsmc.reaching`, :mod:`tsmc.adaptation`, :mod:`tsmc.barrier`) or
-:class:`ComputedTorqueLaw`; ``TSMCController(robot, law)`` takes one, or the name of one in
-:data:`REGISTRY`. Each named law's gains are a frozen dataclass whose fields are the paper's
-symbols; scalars broadcast to every output coordinate, sequences give one value per
-coordinate. Every law is computed by the one control step of :mod:`tsmc.step`.
+:mod:`tsmc.control.pieces`) or :class:`ComputedTorqueLaw`; ``TSMCController(robot, law)``
+takes one, or the name of one in :data:`REGISTRY`. A named law is a **preset of pieces**: its
+gains are a frozen dataclass whose fields are the paper's symbols (scalars broadcast to every
+output coordinate, sequences give one value per coordinate), and :meth:`Gains.law` builds the
+pieces from them; the pieces check the gains (one vocabulary: the check of ``eta`` is the
+power rate's, named ``eta``). Every law is computed by the one control step of
+:mod:`tsmc.control.step`, specialised with its pieces' kernels.
 """
 
 from __future__ import annotations
 
+import dataclasses
+import warnings
 from collections.abc import Callable
-from dataclasses import dataclass, fields
-from typing import Any, ClassVar
+from dataclasses import dataclass, field, fields
+from typing import Any
 
 import numpy as np
 
-from ..exceptions import InvalidGainError, InvalidInputError, TsmcWarning, UnknownLawError, warn
+from ..exceptions import InvalidGainError, InvalidInputError, TsmcWarning, UnknownLawError
 from . import step
-from .gains import Gain, broadcast, fraction, non_negative, odd_integer, positive, show
+from .gains import Gain, broadcast, positive
 from .pieces.adaptation import AdaptationLaw, AdaptiveGain
 from .pieces.barrier import PSDBarrier
-from .pieces.reaching import PowerRate, ReachingTerm, Saturation, Sign, SuperTwisting
+from .pieces.power_rate import PowerRate, terminal_gains
+from .pieces.reaching import ReachingTerm, identity_root, zero_rho
+from .pieces.saturation import Saturation
+from .pieces.sign import Sign
+from .pieces.super_twisting import SuperTwisting
 
 __all__ = [
     "BASELINES",
@@ -71,23 +79,35 @@ __all__ = [
     "make_law",
 ]
 
+_SCALAR = {"scalar": True}
+"""Field metadata of a gain that is one number for every coordinate (δ)."""
+
 
 @dataclass(frozen=True)
 class Gains:
-    """Base of the gains dataclasses: validated at construction, broadcast by :meth:`arrays`."""
-
-    _checks: ClassVar[dict[str, Callable]] = {}
+    """Base of the named laws' gains: a preset of pieces, checked by the pieces it builds."""
 
     def __post_init__(self) -> None:
-        for f in fields(self):
-            check = self._checks.get(f.name)
-            if check is not None:
-                check(f.name, getattr(self, f.name))
+        self.law("gains")  # each piece checks its own gains, named as here
 
-    def arrays(self, size: int) -> dict[str, np.ndarray]:
-        """Every gain as an array of length ``size`` (scalars broadcast), validated again."""
+    def law(self, name: str, **options: Any) -> Law:
+        """The law these gains make, named ``name`` (``options``: the preset's variants).
+
+        Raises:
+            InvalidGainError: a gain out of its range (named), from the piece that takes it.
+        """
+        raise NotImplementedError
+
+    def arrays(self, size: int) -> dict[str, Any]:
+        """Every gain as an array of length ``size`` (scalars broadcast; δ stays one number).
+
+        Raises:
+            InvalidGainError: a gain has a length other than 1 or ``size`` (named).
+        """
         return {
-            f.name: self._checks.get(f.name, broadcast)(f.name, getattr(self, f.name), size)
+            f.name: getattr(self, f.name)
+            if f.metadata.get("scalar")
+            else broadcast(f.name, getattr(self, f.name), size)
             for f in fields(self)
         }
 
@@ -101,8 +121,6 @@ class SurfaceGains(Gains):
     """
 
     lam: Gain = 8.0
-
-    _checks: ClassVar[dict[str, Callable]] = {"lam": positive}
 
 
 @dataclass(frozen=True)
@@ -124,54 +142,23 @@ class ContinuousGains(SurfaceGains):
     n: Gain = 3
     b: Gain = 1
 
-    _checks: ClassVar[dict[str, Callable]] = {
-        "lam": positive,
-        "mu": positive,
-        "eta": positive,
-        "m": odd_integer,
-        "n": odd_integer,
-        "b": odd_integer,
-    }
+    def law(self, name: str, **options: Any) -> Law:
+        """Eq. (7): the power rate alone."""
+        return SlidingModeLaw(self.lam, self.power_rate(), name=name)
 
-    def __post_init__(self) -> None:
-        super().__post_init__()
-        m, n, b = (np.asarray(x, dtype=float) for x in (self.m, self.n, self.b))
-        try:
-            np.broadcast_shapes(m.shape, n.shape, b.shape)
-        except ValueError:
-            raise InvalidGainError(
-                "m",
-                f"m, n and b must be scalars or have the same length, got m = {show(self.m)}, "
-                f"n = {show(self.n)}, b = {show(self.b)}",
-            ) from None
-        if not np.all(m > n):
-            raise InvalidGainError("m", f"must be > n, got m = {show(self.m)}, n = {show(self.n)}")
-        r = b + 1 - m / n
-        if not np.all(r > 0):
-            raise InvalidGainError(
-                "b",
-                f"b + 1 - m/n must be > 0 (else the reaching term |s|^(b+1-m/n) is singular "
-                f"at s = 0), got {show(r)} with m = {show(self.m)}, n = {show(self.n)}, "
-                f"b = {show(self.b)}",
-            )
-        if not np.all(r < 1):
-            warn(
-                f"b = {show(self.b)} >= m/n = {show(m / n)}: the reaching exponent "
-                f"b + 1 - m/n = {show(r)} is >= 1, so reaching is asymptotic, not finite-time",
-                TsmcWarning,
-            )
+    def power_rate(self) -> PowerRate:
+        """The reaching term of eq. (7) (:meth:`PowerRate.terminal`)."""
+        return PowerRate.terminal(self.mu, self.eta, self.m, self.n, self.b)
 
     @property
     def k(self) -> np.ndarray:
         r""":math:`k = \mu n / (\eta m)`, the gain of the reaching term of eq. (7)."""
-        return (
-            np.asarray(self.mu) * np.asarray(self.n) / (np.asarray(self.eta) * np.asarray(self.m))
-        )
+        return np.asarray(terminal_gains(self.mu, self.eta, self.m, self.n, self.b)[0])
 
     @property
     def r(self) -> np.ndarray:
         """:math:`r = b + 1 - m/n`, the exponent of the reaching term of eq. (7)."""
-        return np.asarray(self.b) + 1 - np.asarray(self.m) / np.asarray(self.n)
+        return np.asarray(terminal_gains(self.mu, self.eta, self.m, self.n, self.b)[1])
 
 
 @dataclass(frozen=True)
@@ -187,11 +174,11 @@ class Theorem1Gains(SurfaceGains):
     psi: Gain = 3.0
     dhat0: Gain = 0.0
 
-    _checks: ClassVar[dict[str, Callable]] = {
-        "lam": positive,
-        "psi": positive,
-        "dhat0": non_negative,
-    }
+    def law(self, name: str, **options: Any) -> Law:
+        """Eqs. (16)-(17): the adaptive gain alone."""
+        return SlidingModeLaw(
+            self.lam, None, AdaptiveGain.theorem1(self.psi, self.dhat0), name=name
+        )
 
 
 @dataclass(frozen=True)
@@ -207,11 +194,13 @@ class Theorem2Gains(ContinuousGains):
     psi: Gain = 0.3
     dhat0: Gain = 0.0
 
-    _checks: ClassVar[dict[str, Callable]] = {
-        **ContinuousGains._checks,
-        "psi": positive,
-        "dhat0": non_negative,
-    }
+    def law(self, name: str, **options: Any) -> Law:
+        """Eqs. (23)-(24); ``sign_robust=False``: eq. (24) as printed."""
+        return SlidingModeLaw(self.lam, self.power_rate(), self.adaptation(), name=name, **options)
+
+    def adaptation(self) -> AdaptiveGain:
+        """The adaptation of eq. (23) (:meth:`AdaptiveGain.theorem2`)."""
+        return AdaptiveGain.theorem2(self.psi, self.m, self.n, self.dhat0)
 
 
 @dataclass(frozen=True)
@@ -223,23 +212,21 @@ class BarrierGains(Theorem2Gains):
         eps: ε of eq. (33), the region :math:`|s| < \varepsilon` the barrier keeps, > 0
             [rad/s]. While it holds, the tracking error tends to at most ε/λ. Sampled at
             period T it holds only if :math:`\varepsilon > T(1 + |d|)^2/2` (see
-            :mod:`tsmc.barrier`).
-        delta: δ of tsmc's sampled-data guard (see :mod:`tsmc.barrier`), in (0, 1): the
-            barrier gain is at most :math:`\min(|s|/T, (1 - \delta)/\delta)` [rad/s²].
+            :mod:`tsmc.control.pieces.barrier`).
+        delta: δ of tsmc's sampled-data guard (see :mod:`tsmc.control.pieces.barrier`), in
+            (0, 1): the barrier gain is at most :math:`\min(|s|/T, (1 - \delta)/\delta)`
+            [rad/s²].
     """
 
     eps: Gain = 0.2
-    delta: float = 1e-3
+    delta: float = field(default=1e-3, metadata=_SCALAR)
 
-    _checks: ClassVar[dict[str, Callable]] = {
-        **Theorem2Gains._checks,
-        "eps": positive,
-        "delta": fraction,
-    }
-
-    def __post_init__(self) -> None:
-        super().__post_init__()
-        PSDBarrier(self.eps, self.delta)  # its own checks (a representable δε)
+    def law(self, name: str, **options: Any) -> Law:
+        """Remark 3; ``keep_reaching=True``: the reading of eq. (31) that keeps eq. (24)."""
+        barrier = PSDBarrier(
+            self.eps, self.delta, keep_reaching=options.get("keep_reaching", False)
+        )
+        return SlidingModeLaw(self.lam, self.power_rate(), self.adaptation(), barrier, name=name)
 
 
 @dataclass(frozen=True)
@@ -254,7 +241,9 @@ class ComputedTorqueGains(Gains):
     kp: Gain = 64.0
     kd: Gain = 16.0
 
-    _checks: ClassVar[dict[str, Callable]] = {"kp": positive, "kd": positive}
+    def law(self, name: str, **options: Any) -> Law:
+        """PD on e."""
+        return ComputedTorqueLaw(self.kp, self.kd, name=name)
 
 
 @dataclass(frozen=True)
@@ -268,7 +257,9 @@ class SignGains(SurfaceGains):
 
     K: Gain = 30.0
 
-    _checks: ClassVar[dict[str, Callable]] = {"lam": positive, "K": positive}
+    def law(self, name: str, **options: Any) -> Law:
+        """K sgn(s)."""
+        return SlidingModeLaw(self.lam, Sign(self.K), name=name)
 
 
 @dataclass(frozen=True)
@@ -283,12 +274,14 @@ class BoundaryLayerGains(SignGains):
 
     phi: Gain = 0.05
 
-    _checks: ClassVar[dict[str, Callable]] = {**SignGains._checks, "phi": positive}
+    def law(self, name: str, **options: Any) -> Law:
+        """K sat(s/φ)."""
+        return SlidingModeLaw(self.lam, Saturation(self.K, self.phi), name=name)
 
 
 @dataclass(frozen=True)
 class SuperTwistingGains(SurfaceGains):
-    r"""Gains of the super-twisting baseline (see :class:`tsmc.reaching.SuperTwisting`).
+    r"""Gains of the super-twisting baseline (see :class:`tsmc.SuperTwisting`).
 
     Defaults follow :math:`k_1 = 1.5\sqrt{L}`, :math:`k_2 = 1.1 L` for L = 100 rad/s³.
 
@@ -301,40 +294,44 @@ class SuperTwistingGains(SurfaceGains):
     k1: Gain = 15.0
     k2: Gain = 110.0
 
-    _checks: ClassVar[dict[str, Callable]] = {"lam": positive, "k1": positive, "k2": positive}
+    def law(self, name: str, **options: Any) -> Law:
+        """k₁|s|^½ sgn(s) − z, ż = −k₂ sgn(s)."""
+        return SlidingModeLaw(self.lam, SuperTwisting(self.k1, self.k2), name=name)
 
 
 @dataclass(frozen=True, eq=False)
 class StepSpec:
-    """What the control step of :mod:`tsmc.step` runs for one law on ``size`` coordinates.
+    """What the control step of :mod:`tsmc.control.step` runs for one law on ``size`` coordinates.
 
     Attributes:
-        mode: the bits of :mod:`tsmc.step` that select the law's pieces.
+        mode: the bits of :mod:`tsmc.control.step` that select the law's options.
         parameters: the parameter rows ``P`` (``step.N_PARAMETERS``, size).
+        reaching_gains: the reaching term's gains ``R``, one row per coordinate.
+        adaptation_gains: the adaptation law's gains ``A``, one row per coordinate.
         initial: the block ``B`` of a fresh controller (``step.N_ROWS``, size).
-        rho: the law's own reaching term ``rho(s, i)``, or None (a built-in term).
-        rate: the law's own adaptation rate ``rate(s, i)``, or None (a built-in one).
+        kernels: the pieces' kernels the step is specialised with.
         on_commit: ``on_commit(s, dt)`` after each accepted step (a term of one's own with
-            state), or None.
+            state of its own), or None.
         on_reset: called by ``TSMCController.reset()``, or None.
     """
 
     mode: int
     parameters: np.ndarray
+    reaching_gains: np.ndarray
+    adaptation_gains: np.ndarray
     initial: np.ndarray
-    rho: Callable[[float, int], float] | None = None
-    rate: Callable[[float, int], float] | None = None
+    kernels: step.Kernels
     on_commit: Callable[[np.ndarray, float], None] | None = None
     on_reset: Callable[[], None] | None = None
 
     @property
     def compilable(self) -> bool:
-        """Whether the compiled step knows every piece (no term or rate of one's own)."""
-        return self.rho is None and self.rate is None
+        """Whether every piece is given by kernels (none by a method of its own)."""
+        return self.kernels.uncompiled is None
 
 
 class Law:
-    r"""Base class of a control law: it says how :mod:`tsmc.step` computes it.
+    r"""Base class of a control law: it says how :mod:`tsmc.control.step` computes it.
 
     Attributes:
         name: the law's name (in reports, tables and file names).
@@ -360,6 +357,13 @@ class Law:
         """The law's gains by name, for reports."""
         raise NotImplementedError
 
+    def check_implicit(self) -> None:
+        """Refuse ``discretization="implicit"`` where a piece has no implicit step (naming it).
+
+        Raises:
+            InvalidInputError: naming ``discretization`` and the piece.
+        """
+
 
 class SlidingModeLaw(Law):
     r"""A sliding-mode law: surface, optional reaching term, adaptive gain and barrier.
@@ -369,8 +373,7 @@ class SlidingModeLaw(Law):
     with :math:`\sigma(s) = \operatorname{sgn}(s)` (or 1 for the printed eq. 24) and
     :math:`\hat D` the adaptive estimate, replaced per coordinate by the PSD barrier gain once
     that coordinate has switched (Remark 3). Every named law but computed torque is one; a law
-    of one's own is one with pieces of one's own (see :mod:`tsmc.reaching` and
-    :mod:`tsmc.adaptation`).
+    of one's own is one with pieces of one's own (see :mod:`tsmc.control.pieces`).
 
     Args:
         lam: λ of eq. (4), > 0 [1/s] (a scalar or one value per output coordinate).
@@ -424,27 +427,49 @@ class SlidingModeLaw(Law):
         P = np.zeros((step.N_PARAMETERS, size))
         B = step.blank(size)
         P[step.LAM] = positive("lam", self.lam, size)
-        reaching, adaptation, barrier = self.reaching, self.adaptation, self.barrier
         mode = step.SIGN_ROBUST if self.sign_robust else 0
-        rho = rate = on_commit = on_reset = None
-        if reaching is None:
-            mode |= step.NONE
-        else:
-            mode |= reaching.kind
-            P[step.RHO_A], P[step.RHO_B] = reaching.rows(size)
-            if reaching.kind == step.CUSTOM:
-                rho, on_commit, on_reset = reaching.value, reaching.commit, reaching.reset
+        rho, root, barrier_root, R, stateful, hooks, reasons = _reaching(self.reaching, size)
+        increment, A = step._absent, np.zeros((size, 0))
+        adaptation = self.adaptation
         if adaptation is not None:
             mode |= step.ADAPTIVE
-            P[step.P_EXP], P[step.PSI] = adaptation.rows(size)
             B[step.DHAT] = B[step.DHAT_USED] = adaptation.initial_value(size)
-            if adaptation.kind == step.CUSTOM:
-                mode |= step.CUSTOM_RATE
-                rate = adaptation.rate
-        if barrier is not None:
-            mode |= step.BARRIER | (step.KEEP_REACHING if barrier.keep_reaching else 0)
-            P[step.EPS], P[step.KNEE], P[step.FLOOR] = barrier.rows(size)
-        return StepSpec(mode, P, B, rho, rate, on_commit, on_reset)
+            if adaptation.kernels():
+                increment, A = type(adaptation).increment, adaptation.gains(size)
+            else:
+                increment, A = step.MethodRate(adaptation), step.index_rows(size)
+                reasons.append(step.uncompiled_reason(adaptation, "rate(s, i)", "increment"))
+        if self.barrier is not None:
+            mode |= step.BARRIER | (step.KEEP_REACHING if self.barrier.keep_reaching else 0)
+            P[step.EPS], P[step.KNEE], P[step.FLOOR] = self.barrier.rows(size)
+        names = tuple(type(p).__name__ for p in (self.reaching, adaptation) if p is not None)
+        kernels = step.Kernels(
+            rho, root, barrier_root, increment, stateful, "; ".join(reasons) or None, names
+        )
+        return StepSpec(mode, P, R, A, B, kernels, *hooks)
+
+    def check_implicit(self) -> None:
+        """See :meth:`Law.check_implicit`: every piece's implicit kernel, or an error naming it."""
+        term, kind = self.reaching, None if self.reaching is None else type(self.reaching)
+        if kind is not None and kind.kernels() and kind.root is None:
+            raise InvalidInputError(
+                "discretization",
+                f"{kind.__name__} has no implicit root (its kernel root(st, T, g) is None): "
+                "give it one, or use 'explicit'",
+            )
+        if self.adaptation is not None and kind is not None and not kind.with_adaptive_gain:
+            raise InvalidInputError(
+                "discretization",
+                f"no implicit step for {kind.__name__} with an adaptive gain (its root is not a "
+                "shift of s by T D-hat): use 'explicit'",
+            )
+        keep = self.barrier is not None and self.barrier.keep_reaching
+        if keep and term is not None and (not kind.kernels() or kind.barrier_root is None):
+            raise InvalidInputError(
+                "discretization",
+                f"no implicit step for the barrier with {kind.__name__} kept after the switch "
+                "(it has no kernel barrier_root): use 'explicit'",
+            )
 
     def parameters(self) -> dict[str, Any]:
         """λ and the pieces' fields (or, for pieces of one's own, their repr)."""
@@ -494,8 +519,10 @@ class ComputedTorqueLaw(Law):
         """See :meth:`Law.step_spec`."""
         P = np.zeros((step.N_PARAMETERS, size))
         kp, kd = positive("kp", self.kp, size), positive("kd", self.kd, size)
-        P[step.LAM], P[step.RHO_A] = kp / kd, kd
-        return StepSpec(step.COMPUTED_TORQUE, P, step.blank(size))
+        P[step.LAM] = kp / kd
+        kernels = step.Kernels(pd_rho, None, None, step._absent, names=("ComputedTorqueLaw",))
+        R, A = kd.reshape(size, 1).copy(), np.zeros((size, 0))
+        return StepSpec(step.PD, P, R, A, step.blank(size), kernels)
 
     def parameters(self) -> dict[str, Any]:
         """``kp`` and ``kd``."""
@@ -505,54 +532,36 @@ class ComputedTorqueLaw(Law):
         return f"ComputedTorqueLaw(kp={self.kp!r}, kd={self.kd!r}, name={self.name!r})"
 
 
-def _power_rate(g: dict) -> PowerRate:
-    return PowerRate(g["mu"] * g["n"] / (g["eta"] * g["m"]), g["b"] + 1.0 - g["m"] / g["n"])
+def pd_rho(s: float, g: np.ndarray) -> float:
+    """The kernel of computed torque: w = k_d s (k_d ė + k_p e with λ = k_p/k_d)."""
+    return g[0] * s
 
 
-def _theorem2_adaptation(g: dict) -> AdaptiveGain:
-    return AdaptiveGain(g["psi"], g["m"] / g["n"] - 1.0, g["dhat0"])
+def _reaching(term: ReachingTerm | None, size: int) -> tuple:
+    """A reaching term's kernels (or adapters of its methods), its gains, state and hooks.
 
+    ``(rho, root, barrier_root, R, stateful, (on_commit, on_reset), reasons)``, the reasons
+    why it is not compiled (none for a term of kernels).
 
-def _continuous(g: dict, name: str) -> SlidingModeLaw:
-    return SlidingModeLaw(g["lam"], _power_rate(g), name=name)
-
-
-def _theorem1(g: dict, name: str) -> SlidingModeLaw:
-    return SlidingModeLaw(g["lam"], None, AdaptiveGain(g["psi"], 1.0, g["dhat0"]), name=name)
-
-
-def _theorem2(g: dict, name: str) -> SlidingModeLaw:
-    return SlidingModeLaw(g["lam"], _power_rate(g), _theorem2_adaptation(g), name=name)
-
-
-def _theorem2_printed(g: dict, name: str) -> SlidingModeLaw:
-    return SlidingModeLaw(
-        g["lam"], _power_rate(g), _theorem2_adaptation(g), sign_robust=False, name=name
-    )
-
-
-def _barrier(keep_reaching: bool) -> Callable[[dict, str], SlidingModeLaw]:
-    def build(g: dict, name: str) -> SlidingModeLaw:
-        barrier = PSDBarrier(g["eps"], g["delta"], keep_reaching=keep_reaching)
-        return SlidingModeLaw(g["lam"], _power_rate(g), _theorem2_adaptation(g), barrier, name=name)
-
-    return build
-
-
-def _computed_torque(g: dict, name: str) -> ComputedTorqueLaw:
-    return ComputedTorqueLaw(g["kp"], g["kd"], name=name)
-
-
-def _smc(g: dict, name: str) -> SlidingModeLaw:
-    return SlidingModeLaw(g["lam"], Sign(g["K"]), name=name)
-
-
-def _boundary_layer(g: dict, name: str) -> SlidingModeLaw:
-    return SlidingModeLaw(g["lam"], Saturation(g["K"], g["phi"]), name=name)
-
-
-def _super_twisting(g: dict, name: str) -> SlidingModeLaw:
-    return SlidingModeLaw(g["lam"], SuperTwisting(g["k1"], g["k2"]), name=name)
+    Raises:
+        InvalidInputError: a term given by kernels that is not a dataclass of its gains.
+    """
+    if term is None:
+        return zero_rho, identity_root, None, np.zeros((size, 0)), False, (None, None), []
+    kind = type(term)
+    if not kind.kernels():
+        reason = step.uncompiled_reason(term, "value(s, i)", "rho(s, g)")
+        hooks = (term.commit, term.reset)
+        rows = step.index_rows(size)
+        return step.MethodValue(term), step.MethodRoot(term), None, rows, False, hooks, [reason]
+    if not dataclasses.is_dataclass(term):
+        raise InvalidInputError(
+            "reaching",
+            f"{kind.__name__} is given by kernels, so its gains must be the fields of a "
+            "dataclass (the kernels read them as g[0], g[1], ... in the fields' order)",
+        )
+    R = term.gains(size)
+    return kind.rho, kind.root, kind.barrier_root, R, kind.stateful, (None, None), []
 
 
 @dataclass(frozen=True)
@@ -561,19 +570,26 @@ class LawSpec:
 
     Attributes:
         name: the law's name, as passed to ``TSMCController(law=...)``.
-        gains: its gains dataclass.
-        build: ``build(gain arrays, name) -> Law``, the arrays one value per coordinate.
+        gains: its gains dataclass, whose :meth:`Gains.law` is the preset of pieces.
         equations: where it comes from (the paper's equation numbers, or the literature).
         summary: one line for tables and ``--help``.
         paper: whether it is one of the paper's laws (else a classical baseline).
+        options: the variant of the preset (``sign_robust=False``, ``keep_reaching=True``).
     """
 
     name: str
     gains: type[Gains]
-    build: Callable[[dict[str, np.ndarray], str], Law]
     equations: str
     summary: str
     paper: bool
+    options: dict[str, Any] = field(default_factory=dict)
+
+    def build(self, gains: Gains, size: int) -> Law:
+        """The law of ``gains``, each broadcast to ``size`` output coordinates."""
+        with warnings.catch_warnings():  # said once, when the gains were made
+            warnings.simplefilter("ignore", TsmcWarning)
+            sized = self.gains(**gains.arrays(size))
+        return sized.law(self.name, **self.options)
 
 
 REGISTRY: dict[str, LawSpec] = {
@@ -582,7 +598,6 @@ REGISTRY: dict[str, LawSpec] = {
         LawSpec(
             "continuous",
             ContinuousGains,
-            _continuous,
             "eq. (7)",
             "continuous terminal law, k sig(s)^r",
             paper=True,
@@ -590,7 +605,6 @@ REGISTRY: dict[str, LawSpec] = {
         LawSpec(
             "theorem1",
             Theorem1Gains,
-            _theorem1,
             "eqs. (16)-(17)",
             "adaptive switching, dD = psi|s|, D sgn(s)",
             paper=True,
@@ -598,7 +612,6 @@ REGISTRY: dict[str, LawSpec] = {
         LawSpec(
             "theorem2",
             Theorem2Gains,
-            _theorem2,
             "eqs. (23)-(24), corrected",
             "adaptive terminal, k sig(s)^r + D sgn(s), dD = psi|s|^(m/n-1)",
             paper=True,
@@ -606,15 +619,14 @@ REGISTRY: dict[str, LawSpec] = {
         LawSpec(
             "theorem2_printed",
             Theorem2Gains,
-            _theorem2_printed,
             "eq. (24) as printed",
             "eq. (24) literally: k sig(s)^r + D (no sgn)",
             paper=True,
+            options={"sign_robust": False},
         ),
         LawSpec(
             "barrier",
             BarrierGains,
-            _barrier(keep_reaching=False),
             "Remark 3, eqs. (31)-(34)",
             "theorem2, then the PSD barrier |s|/(eps-|s|) sgn(s) once |s| <= eps",
             paper=True,
@@ -622,26 +634,22 @@ REGISTRY: dict[str, LawSpec] = {
         LawSpec(
             "barrier_tsmc",
             BarrierGains,
-            _barrier(keep_reaching=True),
             "eqs. (24) and (31)",
             "theorem2, then k sig(s)^r + PSD barrier once |s| <= eps",
             paper=True,
+            options={"keep_reaching": True},
         ),
         LawSpec(
             "computed_torque",
             ComputedTorqueGains,
-            _computed_torque,
             "baseline",
             "computed torque, PD on e",
             paper=False,
         ),
-        LawSpec(
-            "smc", SignGains, _smc, "baseline", "classical sliding mode, K sgn(s)", paper=False
-        ),
+        LawSpec("smc", SignGains, "baseline", "classical sliding mode, K sgn(s)", paper=False),
         LawSpec(
             "boundary_layer",
             BoundaryLayerGains,
-            _boundary_layer,
             "baseline",
             "boundary-layer sliding mode, K sat(s/phi)",
             paper=False,
@@ -649,7 +657,6 @@ REGISTRY: dict[str, LawSpec] = {
         LawSpec(
             "super_twisting",
             SuperTwistingGains,
-            _super_twisting,
             "baseline",
             "super-twisting, k1|s|^1/2 sgn(s) + int k2 sgn(s)",
             paper=False,
@@ -689,4 +696,4 @@ def make_gains(law: str, **gains) -> Gains:
 
 def make_law(law: str, gains: Gains, size: int) -> Law:
     """The named ``law`` with ``gains``, each broadcast to ``size`` output coordinates."""
-    return REGISTRY[law].build(gains.arrays(size), law)
+    return REGISTRY[law].build(gains, size)

@@ -1,74 +1,74 @@
-r"""The control step of every law, per output coordinate: the one implementation.
+r"""The control step of every law, per output coordinate: one source, specialised per law.
 
-Every law of :mod:`tsmc.laws` commands, for each output coordinate i,
+Every law of :mod:`tsmc.control.laws` commands, for each output coordinate i,
 
 .. math:: s_i = \dot e_i + \lambda_i e_i \quad \text{(eq. 4)}, \qquad
           v_i = \ddot q_{d,i} - \lambda_i \dot e_i - w_i, \qquad
           w_i = \rho_i(s_i) + \hat D_i \sigma(s_i)
 
-with ρ the law's reaching term (:mod:`tsmc.reaching`), :math:`\hat D` its adaptive gain
-(:mod:`tsmc.adaptation`) or, once coordinate i has switched, the PSD barrier gain
-(:mod:`tsmc.barrier`), and σ = sgn (or 1 for the printed eq. 24). On the nominal model this
-makes :math:`\dot s_i = -w_i + d_i`: w is the law's robust part.
+with ρ the law's reaching term, :math:`\hat D` its adaptive gain or, once coordinate i has
+switched, the PSD barrier gain, and σ = sgn (or 1 for the printed eq. 24). On the nominal model
+this makes :math:`\dot s_i = -w_i + d_i`: w is the law's robust part.
 
-:func:`_step` computes all of that in one loop over the coordinates, on plain floats, with the
-law's pieces selected by the bits of ``mode``; :func:`_commit` then advances the law's state
-(:math:`\hat D`, the super-twisting integral, the barrier latch and its guard counts). The two
-functions are the only implementation of the arithmetic of a control step. They run in one
-of two ways, from the same source:
+:func:`_step` computes all of that in one loop over the coordinates, on plain floats;
+:func:`_commit` then advances the law's state (:math:`\hat D`, a reaching term's state z, the
+barrier latch and its guard counts). The arithmetic of each piece is not here: it is the
+piece's own **kernels** (:mod:`tsmc.control.pieces`: a reaching term's ``rho``, ``root`` and
+``barrier_root``, an adaptation law's ``increment``, the barrier's ``gain`` and ``root``),
+which this source calls by the names ``reaching_rho``, ``reaching_root``, … A law's step is
+this source **specialised** with its pieces' kernels bound to those names
+(:class:`Kernels`, :func:`specialise`), in one of two ways:
 
-* **compiled** by numba (the optional extra ``pin-tsmc[fast]``), on numpy arrays;
+* **compiled** by numba (the optional extra ``pin-tsmc[fast]``), on numpy arrays: a copy of
+  the source per combination of piece types, compiled once and cached on disk under a name
+  made of the kernels' code (:func:`tsmc.compiling.njit_tree`);
 * **uncompiled**, as plain Python on lists of floats (each numpy call on a 7-vector costs
   0.3–0.4 µs whatever its arithmetic, so plain floats are faster than numpy here).
 
 The source therefore uses only what both understand: ``len``, indexing of rows (``P[LAM]``,
-then ``row[i]``), float arithmetic, ``abs`` and :mod:`math`. Scalar helpers that the loop calls
-(:func:`friction_torque`) are compiled along with it (see :func:`compiled`).
+then ``row[i]``), float arithmetic, ``abs`` and :mod:`math`. ``STATEFUL`` (whether the reaching
+term carries a state z) is bound as a constant: it decides the kernels' signatures, and numba
+removes the branch not taken.
 
-Layout: ``P`` holds the law's parameters, one row per name below (read only); ``B`` holds what
-a step writes (v, e, s, the pending increments, the friction torque, the barrier gain) and
-the law's state (:math:`\hat D`, z, the latch, its switch times and guard counts), one row
-each. A step changes no state: :func:`_step` writes only the output rows and the pending
-increments, and returns status bits; :func:`_commit` applies the increments once the
-controller knows the torque is finite, so that a NaN input never corrupts :math:`\hat D`.
+Layout: ``P`` holds the law's parameters, one row per name below (read only); ``R`` and ``A``
+the gains of the reaching term and of the adaptation law, one row per coordinate (``g =
+R[i]`` is what a kernel gets); ``B`` holds what a step writes (v, e, s, the pending increments,
+the friction torque, the barrier gain) and the law's state (:math:`\hat D`, z, the latch, its
+switch times and guard counts), one row each. A step changes no state: :func:`_step` writes
+only the output rows and the pending values, and returns status bits; :func:`_commit` applies
+them once the controller knows the torque is finite, so that a NaN input never corrupts
+:math:`\hat D`.
 """
 
 from __future__ import annotations
 
+import hashlib
 import importlib.util
 import math
 import types
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 
-from ..compiling import Once
+from ..compiling import code_digest, njit_tree
 from ..exceptions import InvalidInputError
-from .implicit import (
-    barrier_power_root,
-    barrier_root,
-    power_const_root,
-    power_sign_root,
-    saturation_root,
-    sign_root,
-    super_twisting_implicit,
-)
+from .pieces.barrier import PSDBarrier
 
 __all__ = [
     "CompiledStep",
+    "Kernels",
     "PythonStep",
     "available",
-    "compiled",
     "friction_torque",
     "friction_torques",
+    "specialise",
 ]
 
-# ``mode``: the reaching term ρ (or the whole law, for computed torque) in the low bits, then
-# one bit per option.
-NONE, POWER, SIGN, SATURATION, SUPER_TWISTING, COMPUTED_TORQUE, CUSTOM = range(7)
-KIND = 7
+# ``mode``: one bit per option of the law and the controller.
 (
     ADAPTIVE,  # a D̂ term (D̂ sgn(s), or D̂ with SIGN_ROBUST off)
-    CUSTOM_RATE,  # D̂' from the adaptation law's own rate(s, i), else ψ|s|^p
     BARRIER,  # Remark 3: the PSD barrier gain once |s_i| <= ε_i
     SIGN_ROBUST,  # D̂ sgn(s), else D̂ (the printed eq. 24)
     KEEP_REACHING,  # keep ρ on a coordinate that has switched to the barrier (barrier_tsmc)
@@ -76,17 +76,17 @@ KIND = 7
     VISCOUS,  # add the known viscous friction F_d q̇ to the FRICTION row
     DRY,  # add the known Coulomb friction F_s sgn(·) to the FRICTION row
     COULOMB_MEASURED,  # sgn(q̇) for the Coulomb term, else sgn(q̇_d)
-    IMPLICIT,  # w solved at the predicted next s (tsmc.implicit), else w(s_k)
+    IMPLICIT,  # w solved at the predicted next s (the kernels' roots), else w(s_k)
     TDE,  # feed forward the time-delay estimate of the lumped disturbance
-) = (1 << i for i in range(3, 14))
+    PD,  # computed torque: v = q̈_d − w, no λė term (w = k_d s)
+) = (1 << i for i in range(11))
 # The status _step returns.
 NON_FINITE, LATCH, GUARD = 1, 2, 4
-# Rows of P: λ; the reaching term's two parameters (k, r | K | K, φ | k₁, k₂ | k_d); the
-# adaptation's exponent p and rate ψ; the barrier's ε, knee (1 − δ)ε and floor δε; friction;
-# the time constant τ of the estimate's low-pass filter (TDE).
-LAM, RHO_A, RHO_B, P_EXP, PSI, EPS, KNEE, FLOOR, DAMPING, COULOMB, TAU = range(11)
-N_PARAMETERS = 11
-# Rows of B: outputs of a step, pending increments, then the law's state.
+# Rows of P: λ; the barrier's ε, knee (1 − δ)ε and floor δε; friction; the time constant τ of
+# the estimate's low-pass filter (TDE).
+LAM, EPS, KNEE, FLOOR, DAMPING, COULOMB, TAU = range(7)
+N_PARAMETERS = 7
+# Rows of B: outputs of a step, pending values, then the law's state.
 (
     V,  # commanded acceleration v
     E,  # error x − x_d
@@ -94,10 +94,10 @@ N_PARAMETERS = 11
     FRICTION,  # known friction torque (fully actuated)
     PSD,  # the barrier gain D̂_psd of this command (switched coordinates)
     PENDING_DHAT,  # dt D̂' of this step
-    PENDING_Z,  # dt k₂ sgn(s) of this step (super-twisting)
+    Z_NEXT,  # the reaching term's state after this step (a stateful term: super-twisting's z)
     DHAT,  # D̂_a, the adaptive estimate (frozen once a coordinate has switched)
     DHAT_USED,  # the gain the last committed command used: D̂_a, or D̂_psd where switched
-    Z,  # the super-twisting integral z
+    Z,  # the reaching term's state z
     SWITCHED,  # 1.0 once the coordinate has switched to the barrier (eq. 31), else 0.0
     SWITCH_TIME,  # t̄ (NaN until the switch)
     GUARDS,  # samples with |s| >= ε after the switch (counts, exact as floats)
@@ -111,7 +111,9 @@ N_PARAMETERS = 11
 N_ROWS = 19
 
 
-def friction_torque(dq, direction, damping, coulomb, viscous, dry):
+def friction_torque(
+    dq: float, direction: float, damping: float, coulomb: float, viscous: bool, dry: bool
+) -> float:
     r"""The known friction of one DoF: :math:`F_d \dot q + F_s \operatorname{sgn}(\cdot)`.
 
     ``direction`` is the velocity whose sign the Coulomb term takes (q̇, or q̇_d for
@@ -125,94 +127,57 @@ def friction_torque(dq, direction, damping, coulomb, viscous, dry):
     return f
 
 
-def friction_torques(dq, direction, damping, coulomb, viscous, dry, out):
+def friction_torques(
+    dq: Any, direction: Any, damping: Any, coulomb: Any, viscous: bool, dry: bool, out: Any
+) -> None:
     """:func:`friction_torque` of every DoF, written into ``out`` (the underactuated map's)."""
     for i in range(len(dq)):
         out[i] = friction_torque(dq[i], direction[i], damping[i], coulomb[i], viscous, dry)
 
 
-def call_custom(function, s, i):
-    """A law's own ρ or adaptation rate, ``function(s, i)``, as a float (the uncompiled step).
+# --- the kernels' names in the source, bound by specialise() -------------------------------
 
-    Raises:
-        InvalidInputError: ``function`` returned something that is not one real number.
-    """
-    return _number(function, "(s, i)", function(s, i))
+STATEFUL = False
 
 
-def _number(function, arguments: str, value) -> float:
-    """``value``, which ``function`` returned, as a float, or an error naming ``law``."""
-    try:
-        return float(value)
-    except (TypeError, ValueError):
-        name = getattr(function, "__qualname__", repr(function))
-        raise InvalidInputError(
-            "law", f"{name}{arguments} must return one number, got {value!r}"
-        ) from None
+def reaching_rho(*args: Any) -> Any:
+    """Bound per law: the reaching term's ``rho`` (see :mod:`tsmc.control.pieces.reaching`)."""
+    raise NotImplementedError("the step runs specialised (tsmc.control.step.specialise)")
 
 
-def no_custom(function, s, i):
-    """What :func:`call_custom` is in the compiled step, which runs tsmc's own pieces only."""
-    return math.nan
+reaching_root = reaching_barrier_root = adaptation_increment = reaching_rho
+barrier_gain, barrier_root = PSDBarrier.gain, PSDBarrier.root
 
 
-def call_custom_implicit(function, st, T, D, i):
-    """A reaching term of one's own, solved implicitly: ``function(s̃, T, D, i)``, the root x.
-
-    Raises:
-        InvalidInputError: ``function`` returned something that is not one real number.
-    """
-    return _number(function, "(s, T, D, i)", function(st, T, D, i))
-
-
-def no_custom_implicit(function, st, T, D, i):
-    """What :func:`call_custom_implicit` is in the compiled step (tsmc's own pieces only)."""
-    return math.nan
-
-
-def _step(x, dq, xd, dqd, ddqd, P, B, mode, dt, rho, rate, held, held_t):
+def _step(
+    x: Any, dq: Any, xd: Any, dqd: Any, ddqd: Any, P: Any, R: Any, A: Any, B: Any,
+    mode: int, dt: float, held: int, held_t: float,
+) -> int:  # fmt: skip
     """One step's arithmetic for every coordinate (see the module docstring); status bits.
 
     ``held`` is the status of the last accepted step if its commit was held back, else −1:
     the compiled step commits it here, at the start of the next call, which saves a call
     across numba's boundary per step (see :class:`CompiledStep`); ``held_t`` its time.
-
     The error is ``x − xd``; ``dq``, ``dqd``, ``ddqd`` are the velocities and the reference
-    acceleration of the coordinates; ``rho`` and ``rate`` are the law's own reaching term
-    (``rho(s, i)``, or with IMPLICIT ``rho(s̃, T, D, i)``, its implicit root) and adaptation
-    rate (``rate(s, i)``), for ``CUSTOM`` and ``CUSTOM_RATE`` only; anything, e.g. 0, where
-    the law has none: the compiled step takes integers there.
+    acceleration of the coordinates.
     """
     if held >= 0:
         _commit(P, B, mode, held, held_t)
-    kind = mode & KIND
     adaptive = (mode & ADAPTIVE) != 0
-    custom_rate = (mode & CUSTOM_RATE) != 0
     barrier = (mode & BARRIER) != 0
-    sign_robust = (mode & SIGN_ROBUST) != 0
     keep_reaching = (mode & KEEP_REACHING) != 0
     printed = (mode & PRINTED_LAMBDA) != 0
     viscous = (mode & VISCOUS) != 0
     dry = (mode & DRY) != 0
-    friction = viscous or dry
     coulomb_measured = (mode & COULOMB_MEASURED) != 0
-    implicit = (mode & IMPLICIT) != 0 and kind != COMPUTED_TORQUE
+    pd = (mode & PD) != 0
+    implicit = (mode & IMPLICIT) != 0 and not pd
     tde = (mode & TDE) != 0
-    lam_, rho_a, rho_b, p_, psi_ = P[LAM], P[RHO_A], P[RHO_B], P[P_EXP], P[PSI]
-    eps_, knee_, floor_, damping_, coulomb_ = P[EPS], P[KNEE], P[FLOOR], P[DAMPING], P[COULOMB]
-    v_, e_, s_, friction_, psd_ = B[V], B[E], B[S], B[FRICTION], B[PSD]
-    pending_dhat, pending_z, dhat_, z_, switched_ = (
-        B[PENDING_DHAT],
-        B[PENDING_Z],
-        B[DHAT],
-        B[Z],
-        B[SWITCHED],
-    )
+    lam_, damping_, coulomb_ = P[LAM], P[DAMPING], P[COULOMB]
+    v_, e_, s_, friction_, switched_ = B[V], B[E], B[S], B[FRICTION], B[SWITCHED]
+    z_, z_next = B[Z], B[Z_NEXT]
     a_f = 0.0
-    pending_dist = pending_r = dist_ = s_prev = r_prev = primed_ = v_  # bound on every path
     if tde:
-        pending_dist, pending_r, dist_ = B[PENDING_DIST], B[PENDING_R], B[DIST]
-        s_prev, r_prev, primed_ = B[S_PREV], B[R_PREV], B[PRIMED]
         # The estimate's low-pass filter d̂_f ← a d̂_f + (1 − a) d̂_k, a = exp(−T/τ) (τ = 0: none)
         tau = P[TAU][0] if len(x) > 0 else 0.0
         if tau > 0.0:
@@ -225,167 +190,152 @@ def _step(x, dq, xd, dqd, ddqd, P, B, mode, dt, rho, rate, held, held_t):
         si = lam * e + de
         e_[i] = e
         s_[i] = si
-        a = abs(si)
-        sg = 1.0 if si > 0.0 else (-1.0 if si < 0.0 else si * 0.0)  # sgn(0) = 0, sgn(NaN) NaN
         on_barrier = barrier and switched_[i] != 0.0
+        g = R[i]
         # w: the robust part of the law, v = q̈_d − λė − w − d̂_f.
-        if kind == COMPUTED_TORQUE:
+        if pd:
             v = ddqd[i]
-            w = rho_a[i] * si  # k_d ė + k_p e = k_d s with λ = k_p / k_d
+            w = 0.0
+            if not STATEFUL:  # (a constant: numba types only the branch taken)
+                w = reaching_rho(si, g)  # k_d ė + k_p e = k_d s with λ = k_p / k_d
         else:
             v = ddqd[i] - lam * (dq[i] if printed else de)
             if implicit:
-                w = _implicit_w(
-                    kind, on_barrier, adaptive, sign_robust, keep_reaching, si, dt, i,
-                    rho_a[i], rho_b[i], dhat_[i], eps_[i], z_, pending_z, psd_, rho,
-                )  # fmt: skip
+                w = _implicit_w(mode, on_barrier, si, dt, i, g, P, B)
+            elif on_barrier and not keep_reaching:
+                w = 0.0  # eq. 34 drops the reaching term after the switch
+                if STATEFUL:
+                    z_next[i] = z_[i]
+            elif STATEFUL:
+                w, z_next[i] = reaching_rho(si, dt, g, z_[i])
             else:
-                w = 0.0
-                if on_barrier and not keep_reaching:
-                    if kind == SUPER_TWISTING:
-                        pending_z[i] = 0.0  # eq. 34 drops the reaching term after the switch
-                elif kind == POWER:
-                    w = rho_a[i] * a ** rho_b[i] * sg  # k sig(s)^r, eq. (7)
-                elif kind == SIGN:
-                    w = rho_a[i] * sg
-                elif kind == SATURATION:
-                    y = si / rho_b[i]
-                    w = rho_a[i] * (1.0 if y > 1.0 else (-1.0 if y < -1.0 else y))
-                elif kind == SUPER_TWISTING:
-                    w = rho_a[i] * math.sqrt(a) * sg - z_[i]
-                    pending_z[i] = sg * rho_b[i] * dt
-                elif kind == CUSTOM:
-                    w = call_custom(rho, si, i)
+                w = reaching_rho(si, g)
         if adaptive:
+            w += _adaptive_w(mode, on_barrier, implicit, si, dt, i, A[i], P, B)
             if on_barrier:
-                if not implicit:
-                    # Eq. 33 with the guard of tsmc.barrier: min(|s|, knee) / max(ε − ·, floor),
-                    # and at most |s|/T: one period of it never carries s past the surface.
-                    c = a if a < knee_[i] else knee_[i]
-                    den = eps_[i] - c
-                    if den < floor_[i]:
-                        den = floor_[i]
-                    gain = c / den
-                    limit = a / dt
-                    if gain > limit:
-                        gain = limit
-                    psd_[i] = gain
-                    w += gain * sg
-                pending_dhat[i] = 0.0  # D̂_a is frozen after t̄
-                if a >= eps_[i]:
+                if abs(si) >= P[EPS][i]:
                     status |= GUARD
-            else:
-                if not implicit:
-                    w += dhat_[i] * sg if sign_robust else dhat_[i]
-                if custom_rate:
-                    pending_dhat[i] = dt * call_custom(rate, si, i)
-                else:
-                    pending_dhat[i] = psi_[i] * dt * a ** p_[i]  # dt ψ|s|^p, eqs. (16), (23)
-                if barrier and a <= eps_[i]:
-                    status |= LATCH
+            elif barrier and abs(si) <= P[EPS][i]:
+                status |= LATCH
         v -= w
         if tde:
-            # Time-delay estimation: d̂_k = (s_k − s_{k−1})/T + r_{k−1}, the lumped disturbance
-            # that explains the last period (r_{k−1} its whole robust command), fed forward;
-            # 0 on the first step.
-            d_f = 0.0
-            if primed_[i] != 0.0:
-                d_f = a_f * dist_[i] + (1.0 - a_f) * ((si - s_prev[i]) / dt + r_prev[i])
-            v -= d_f
-            pending_dist[i] = d_f
-            pending_r[i] = d_f + w
+            v -= _tde(si, dt, i, w, a_f, B)
         v_[i] = v
-        if friction:
+        if viscous or dry:
             friction_[i] = friction_torque(
                 dq[i], dq[i] if coulomb_measured else dqd[i], damping_[i], coulomb_[i], viscous, dry
             )
         finite = math.isfinite(si) and math.isfinite(v)
         if adaptive:
-            finite = finite and math.isfinite(pending_dhat[i])  # ψ|s|^p can overflow alone
+            finite = finite and math.isfinite(B[PENDING_DHAT][i])  # ψ|s|^p can overflow alone
         if not finite:
             status |= NON_FINITE
     return status
 
 
-def _implicit_w(
-    kind, on_barrier, adaptive, sign_robust, keep_reaching, st, T, i, ka, kb, dhat, eps, z_,
-    pending_z, psd_, rho
-):  # fmt: skip
-    r"""The robust part :math:`w = (\tilde s - x)/T` of an implicit step, x the law's root.
+def _adaptive_w(
+    mode: int, on_barrier: bool, implicit: bool, si: float, dt: float, i: int, a: Any, P: Any,
+    B: Any,
+) -> float:  # fmt: skip
+    r"""The adaptive part of w (explicit; the implicit root includes it), and D̂'s increment.
 
-    x solves :math:`x = \tilde s - T w(x)` for the law's w (:mod:`tsmc.implicit`):
-    :math:`\rho(x) + \hat D \operatorname{sgn}(x)` in phase 1 (:math:`\hat D` a constant
-    without sgn for the printed eq. 24: ``power_const_root``, or for another term the root
-    without it for the shifted :math:`\tilde s - T\hat D`), the barrier's
-    :math:`x/(\varepsilon - |x|)` (plus the power term for ``barrier_tsmc``) once switched.
-    Writes the super-twisting's pending z increment and the barrier gain of a switched
-    coordinate, :math:`|x|/(\varepsilon - |x|)`.
+    Before the switch: :math:`\hat D \operatorname{sgn}(s)` (or :math:`\hat D` for the printed
+    eq. 24) and the pending :math:`T\dot{\hat D}` of the adaptation's kernel; after: the barrier
+    gain of its kernel (eq. 33, guarded) times sgn(s), :math:`\hat D_a` frozen.
     """
-    D = dhat if adaptive else 0.0
-    constant = adaptive and not sign_robust and not on_barrier  # D̂ without sgn (eq. 24 printed)
+    sg = 1.0 if si > 0.0 else (-1.0 if si < 0.0 else si * 0.0)  # sgn(0) = 0, sgn(NaN) NaN
+    w = 0.0
     if on_barrier:
-        if keep_reaching and kind == POWER:
-            x = barrier_power_root(st, T, ka, kb, eps)
-        else:
-            x = barrier_root(st, T, eps)
-            if kind == SUPER_TWISTING:
-                pending_z[i] = 0.0  # eq. 34 drops the reaching term after the switch
-    elif kind == POWER:
-        if constant:  # noqa: SIM108 (a function chosen as a value does not compile)
-            x = power_const_root(st, T, ka, kb, D)
-        else:
-            x = power_sign_root(st, T, ka, kb, D)
-    elif constant:
-        # Any other term with a constant D̂: the same root as without it, for s̃ − T D̂.
-        x = _implicit_x(kind, st - T * D, T, i, ka, kb, 0.0, z_, pending_z, rho)
+        if not implicit:
+            gain = barrier_gain(abs(si), dt, P[EPS][i], P[KNEE][i], P[FLOOR][i])
+            B[PSD][i] = gain
+            w = gain * sg
+        B[PENDING_DHAT][i] = 0.0  # D̂_a is frozen after t̄
     else:
-        x = _implicit_x(kind, st, T, i, ka, kb, D, z_, pending_z, rho)
-    w = (st - x) / T
-    if on_barrier:
-        # The barrier gain |x|/(ε − |x|), read off w (ε − |x| loses digits near ε; w does not).
-        psd_[i] = abs(w) - (ka * abs(x) ** kb if keep_reaching and kind == POWER else 0.0)
+        if not implicit:
+            dhat = B[DHAT][i]
+            w = dhat * sg if (mode & SIGN_ROBUST) != 0 else dhat
+        B[PENDING_DHAT][i] = adaptation_increment(si, dt, a)  # dt ψ|s|^p, eqs. (16), (23)
     return w
 
 
-def _implicit_x(kind, st, T, i, ka, kb, D, z_, pending_z, rho):
-    """The root x of a phase-1 term other than the power rate, with D̂ sgn(x) (D ≥ 0)."""
-    if kind == SIGN:
-        return sign_root(st, T, ka + D)
-    if kind == SATURATION:
-        return saturation_root(st, T, ka, kb)  # no D̂ with a saturation (refused at build)
-    if kind == SUPER_TWISTING:
-        x, z_next = super_twisting_implicit(st, z_[i], T, ka, kb)
-        pending_z[i] = z_[i] - z_next
-        return x
-    if kind == CUSTOM:
-        return call_custom_implicit(rho, st, T, D, i)
-    return sign_root(st, T, D)  # NONE: D̂ sgn(x) alone (theorem1), or nothing
+def _tde(si: float, dt: float, i: int, w: float, a_f: float, B: Any) -> float:
+    """The time-delay estimate d̂_f fed forward, recorded as pending (0 on the first step).
+
+    d̂_k = (s_k − s_{k−1})/T + r_{k−1}: the lumped disturbance that explains the last period
+    (r_{k−1} its whole robust command), low-pass filtered by a_f.
+    """
+    d_f = 0.0
+    if B[PRIMED][i] != 0.0:
+        d_f = a_f * B[DIST][i] + (1.0 - a_f) * ((si - B[S_PREV][i]) / dt + B[R_PREV][i])
+    B[PENDING_DIST][i] = d_f
+    B[PENDING_R][i] = d_f + w
+    return d_f
 
 
-def _commit(P, B, mode, status, t):
+def _implicit_w(
+    mode: int, on_barrier: bool, st: float, T: float, i: int, g: Any, P: Any, B: Any
+) -> float:
+    r"""The robust part :math:`w = (\tilde s - x)/T` of an implicit step, x the law's root.
+
+    x solves :math:`x = \tilde s - T w(x)` for the law's w (:mod:`tsmc.control.implicit`):
+    in phase 1 the reaching term's root at :math:`\tilde s` shifted by the adaptive gain —
+    :math:`\tilde s - T\hat D \operatorname{sgn}\tilde s` past the set-valued part
+    :math:`|\tilde s| \le T\hat D` (where x = 0), or :math:`\tilde s - T\hat D` for the printed
+    eq. 24; once switched, the barrier's root :math:`x/(\varepsilon - |x|)`, or the reaching
+    term's ``barrier_root`` for ``barrier_tsmc``. Writes the term's next state and the barrier
+    gain of a switched coordinate, :math:`|x|/(\varepsilon - |x|)`.
+    """
+    z_, z_next = B[Z], B[Z_NEXT]
+    keep_reaching = (mode & KEEP_REACHING) != 0
+    if on_barrier:
+        if keep_reaching:
+            x = reaching_barrier_root(st, T, g, P[EPS][i])
+        else:
+            x = barrier_root(st, T, P[EPS][i])
+            if STATEFUL:
+                z_next[i] = z_[i]  # eq. 34 drops the reaching term after the switch
+        w = (st - x) / T
+        # The barrier gain |x|/(ε − |x|), read off w (ε − |x| loses digits near ε; w does not).
+        psd = abs(w)
+        if not STATEFUL:  # noqa: SIM102 (a constant on its own: numba prunes the branch)
+            if keep_reaching:
+                psd -= abs(reaching_rho(x, g))
+        B[PSD][i] = psd
+        return w
+    shifted = st
+    if (mode & ADAPTIVE) != 0:
+        b = T * B[DHAT][i]
+        if (mode & SIGN_ROBUST) == 0:
+            shifted = st - b  # D̂ without sgn (eq. 24 as printed)
+        elif abs(st) <= b:
+            if STATEFUL:
+                z_next[i] = z_[i]
+            return st / T  # x = 0: the set-valued sgn absorbs s̃ (the surface in one period)
+        else:
+            shifted = st - b if st > 0.0 else st + b
+    if STATEFUL:
+        x, z_next[i] = reaching_root(shifted, T, g, z_[i])
+    else:
+        x = reaching_root(shifted, T, g)
+    return (st - x) / T
+
+
+def _commit(P: Any, B: Any, mode: int, status: int, t: float) -> None:
     r"""Advance the law's state by the step :func:`_step` computed (a finite one) at time t.
 
-    :math:`\hat D_a` += its pending increment (not where switched), z −= its own, guard
-    events are counted, and every coordinate with :math:`|s_i| \le \varepsilon_i` for the
-    first time switches, at t (eq. 31: that sample's command was still phase 1, so the gain
-    reported for it is its :math:`\hat D_a`; the barrier gain from the next sample on).
+    :math:`\hat D_a` += its pending increment (not where switched), z takes its next value,
+    guard events are counted, and every coordinate with :math:`|s_i| \le \varepsilon_i` for
+    the first time switches, at t (eq. 31: that sample's command was still phase 1, so the
+    gain reported for it is its :math:`\hat D_a`; the barrier gain from the next sample on).
     """
     adaptive = (mode & ADAPTIVE) != 0
     barrier = (mode & BARRIER) != 0
-    super_twisting = (mode & KIND) == SUPER_TWISTING
     tde = (mode & TDE) != 0
     eps_ = P[EPS]
-    s_, psd_, pending_dhat, pending_z = B[S], B[PSD], B[PENDING_DHAT], B[PENDING_Z]
-    dhat_, used_, z_ = B[DHAT], B[DHAT_USED], B[Z]
+    s_, psd_, pending_dhat = B[S], B[PSD], B[PENDING_DHAT]
+    dhat_, used_, z_, z_next = B[DHAT], B[DHAT_USED], B[Z], B[Z_NEXT]
     switched_, time_, guards_ = B[SWITCHED], B[SWITCH_TIME], B[GUARDS]
-    dist_, pending_dist, s_prev, r_prev, pending_r, primed_ = (
-        B[DIST],
-        B[PENDING_DIST],
-        B[S_PREV],
-        B[R_PREV],
-        B[PENDING_R],
-        B[PRIMED],
-    )
     guard = (status & GUARD) != 0
     latch = (status & LATCH) != 0
     for i in range(len(s_)):
@@ -400,71 +350,132 @@ def _commit(P, B, mode, status, t):
             if latch and abs(s_[i]) <= eps_[i]:
                 switched_[i] = 1.0
                 time_[i] = t
-        if super_twisting:
-            z_[i] -= pending_z[i]
+        if STATEFUL:
+            z_[i] = z_next[i]
         if tde:
-            dist_[i] = pending_dist[i]
-            s_prev[i] = s_[i]
-            r_prev[i] = pending_r[i]
-            primed_[i] = 1.0
+            B[DIST][i] = B[PENDING_DIST][i]
+            B[S_PREV][i] = s_[i]
+            B[R_PREV][i] = B[PENDING_R][i]
+            B[PRIMED][i] = 1.0
 
 
-def available() -> bool:
-    """Whether numba is installed (the compiled step can be used)."""
-    return importlib.util.find_spec("numba") is not None
+# --- specialisation --------------------------------------------------------------------------
 
 
-def _compile():
-    """Compile :func:`_step` and :func:`_commit` for their one signature each.
+def _absent(*args: Any) -> float:
+    """What an absent kernel is bound to: NaN (unreachable: the controller refuses the law)."""
+    return math.nan
 
-    The helpers they call are compiled first and put where the compiled functions look them
-    up: a copy of this module's globals, so that the uncompiled functions keep calling the
-    plain Python ones. There :func:`call_custom` is :func:`no_custom`: the compiled step runs
-    tsmc's own pieces only.
+
+def _absent_stateful(st: float, T: float, g: Any, z: float) -> tuple[float, float]:
+    """An absent kernel of a term with state: NaN, NaN (unreachable, like :func:`_absent`)."""
+    return math.nan, math.nan
+
+
+def _absent_barrier_root(st: float, T: float, g: Any, eps: float) -> float:
+    """An absent ``barrier_root`` (unreachable: the controller refuses the law)."""
+    return math.nan
+
+
+@dataclass(frozen=True, eq=False)
+class Kernels:
+    """The functions a law's step is specialised with (the pieces' kernels, or adapters).
+
+    Attributes:
+        rho: the reaching term's explicit kernel (``zero_rho`` for none).
+        root: its implicit kernel, or None (no implicit step).
+        barrier_root: its implicit kernel with the barrier added, or None.
+        increment: the adaptation law's kernel (``_absent`` for none).
+        stateful: whether ``rho`` and ``root`` take and return a state z.
+        uncompiled: why the step cannot be compiled (a piece given by a method), or None.
+        names: the pieces' class names, for the compiled step's name and messages.
     """
+
+    rho: Callable[..., Any]
+    root: Callable[..., Any] | None
+    barrier_root: Callable[..., float] | None
+    increment: Callable[..., float]
+    stateful: bool = False
+    uncompiled: str | None = None
+    names: tuple[str, ...] = field(default=())
+
+    def bindings(self) -> dict[str, Any]:
+        """The names of the source and what each is bound to."""
+        absent_root = _absent_stateful if self.stateful else _absent
+        return {
+            "reaching_rho": self.rho,
+            "reaching_root": self.root or absent_root,
+            "reaching_barrier_root": self.barrier_root or _absent_barrier_root,
+            "adaptation_increment": self.increment,
+            "STATEFUL": self.stateful,
+        }
+
+    def digest(self) -> str:
+        """A name for this specialisation: its kernels' code and the source's (16 hex digits)."""
+        parts = [code_digest(_step), code_digest(_implicit_w), code_digest(_commit)]
+        for name, value in sorted(self.bindings().items()):
+            parts.append(f"{name}={code_digest(value) if callable(value) else value!r}")
+        return hashlib.sha256("|".join(parts).encode()).hexdigest()[:16]
+
+
+_SOURCE = ("_step", "_commit", "_implicit_w", "_adaptive_w", "_tde")
+
+
+def _python(kernels: Kernels) -> tuple[Callable[..., int], Callable[..., None]]:
+    """The step and commit of ``kernels`` as plain Python: copies in a namespace of their own."""
+    namespace = {**globals(), **kernels.bindings()}
+    for name in _SOURCE:
+        source = globals()[name]
+        namespace[name] = types.FunctionType(source.__code__, namespace, name)
+    return namespace["_step"], namespace["_commit"]
+
+
+_COMPILED: dict[str, tuple[Any, Any]] = {}
+
+
+def _numba(kernels: Kernels) -> tuple[Any, Any]:
+    """The step and commit of ``kernels`` compiled by numba (once per specialisation)."""
+    key = kernels.digest()
+    if key in _COMPILED:
+        return _COMPILED[key]
     import numba
 
-    from . import implicit
-
-    namespace = {**vars(implicit), **globals()}
-
-    def jit(function, signature=None, name=None):
-        copy = types.FunctionType(function.__code__, namespace, function.__name__)
-        copy.__qualname__, copy.__module__ = function.__qualname__, function.__module__
-        options = dict(cache=True, nogil=True)
-        compiled = numba.njit(signature, **options) if signature else numba.njit(**options)
-        namespace[name or function.__name__] = compiled(copy)
-        return namespace[name or function.__name__]
-
-    for value in list(vars(implicit).values()):  # every root and the helpers they call
-        if isinstance(value, types.FunctionType) and value.__module__ == implicit.__name__:
-            jit(value)
-    jit(friction_torque)
-    jit(no_custom_implicit, name="call_custom_implicit")
-    jit(_implicit_x)
-    jit(_implicit_w)
-    jit(no_custom, name="call_custom")
     i64, f64, matrix = numba.int64, numba.float64, numba.float64[:, ::1]
     # The inputs are read, never written: typed read-only, they match writable and read-only
     # arrays alike (a read-only array did not match a writable type: numba's TypeError cost
     # about 250 µs a call before the copy).
     vector = numba.types.Array(numba.float64, 1, "A", readonly=True)
-    commit = jit(_commit, numba.void(matrix, matrix, i64, i64, f64))
-    step = jit(
+    bindings = kernels.bindings()
+    commit = njit_tree(
+        _commit, numba.void(matrix, matrix, i64, i64, f64), bindings=bindings,
+        name=f"_commit_{key}",
+    )  # fmt: skip
+    step = njit_tree(
         _step,
         i64(
             vector, vector, vector, vector, vector,  # x, dq, xd, dqd, ddqd (any layout)
-            matrix, matrix, i64, f64,  # P, B, mode, dt
-            i64, i64,  # rho, rate: no function of one's own
+            matrix, matrix, matrix, matrix, i64, f64,  # P, R, A, B, mode, dt
             i64, f64,  # held, held_t: the commit held back from the last step
         ),
+        bindings={**bindings, "_commit": commit},
+        name=f"_step_{key}",
     )  # fmt: skip
+    _COMPILED[key] = step, commit
     return step, commit
 
 
-compiled = Once(_compile)
-"""``compiled()``: ``(step, commit)`` compiled by numba (or loaded from its cache), once; a
-failure is remembered and raised again (compiling takes about a second)."""
+def specialise(kernels: Kernels, backend: str) -> tuple[Callable[..., int], Callable[..., None]]:
+    """The step and commit of a law, made of its kernels, ``"python"`` or ``"numba"``.
+
+    Raises:
+        Exception: whatever numba raises if it cannot compile (the controller says why).
+    """
+    return _numba(kernels) if backend == "numba" else _python(kernels)
+
+
+def available() -> bool:
+    """Whether numba is installed (the compiled step can be used)."""
+    return importlib.util.find_spec("numba") is not None
 
 
 def blank(size: int) -> np.ndarray:
@@ -475,43 +486,45 @@ def blank(size: int) -> np.ndarray:
 
 
 class PythonStep:
-    """A law's step run uncompiled: :func:`_step` and :func:`_commit` on lists of floats.
+    """A law's step run uncompiled: its specialised :func:`_step` on lists of floats.
 
     Args:
-        spec: the law's :class:`~tsmc.laws.StepSpec` (with the controller's bits added).
+        spec: the law's :class:`~tsmc.control.laws.StepSpec` (with the controller's bits).
     """
 
     backend = "python"
 
-    def __init__(self, spec) -> None:
+    def __init__(self, spec: Any) -> None:
         self.spec = spec
         self.mode = spec.mode
         self.P = spec.parameters.tolist()
+        self.R = spec.reaching_gains.tolist()
+        self.A = spec.adaptation_gains.tolist()
         self.B = spec.initial.tolist()
-        self.rho, self.rate = spec.rho, spec.rate
-        self.stateful = bool(spec.mode & (ADAPTIVE | BARRIER | TDE)) or (
-            (spec.mode & KIND) == SUPER_TWISTING
-        )
+        self.stateful = bool(spec.mode & (ADAPTIVE | BARRIER | TDE)) or spec.kernels.stateful
+        self._specialise()
 
-    def run(self, x, dq, xd, dqd, ddqd, dt: float) -> tuple[int, np.ndarray]:
+    def _specialise(self) -> None:
+        self._kernel, self._commit = _python(self.spec.kernels)
+
+    def __getstate__(self) -> dict[str, Any]:
+        state = self.__dict__.copy()
+        del state["_kernel"], state["_commit"]  # functions of this process's specialisation
+        return state
+
+    def __setstate__(self, state: dict[str, Any]) -> None:
+        self.__dict__.update(state)
+        self._specialise()
+
+    def run(self, x: Any, dq: Any, xd: Any, dqd: Any, ddqd: Any, dt: float) -> tuple[int, Any]:
         """The status bits and the commanded acceleration v (a new array)."""
         B = self.B
         try:
-            status = _step(
-                x.tolist(),
-                dq.tolist(),
-                xd.tolist(),
-                dqd.tolist(),
-                ddqd.tolist(),
-                self.P,
-                B,
-                self.mode,
-                dt,
-                self.rho,
-                self.rate,
-                -1,  # committed at once (see CompiledStep)
-                0.0,
-            )
+            status = self._kernel(
+                x.tolist(), dq.tolist(), xd.tolist(), dqd.tolist(), ddqd.tolist(),
+                self.P, self.R, self.A, B, self.mode, dt,
+                -1, 0.0,  # committed at once (see CompiledStep)
+            )  # fmt: skip
         except OverflowError:  # float ** float raises where numba returns inf
             return NON_FINITE, np.full(len(B[V]), np.inf)
         return status, np.array(B[V])
@@ -523,7 +536,7 @@ class PythonStep:
     def commit(self, status: int, dt: float, t: float) -> None:
         """Advance the state by the last (finite) step, which started at time ``t``."""
         if self.stateful:
-            _commit(self.P, self.B, self.mode, status, t)
+            self._commit(self.P, self.B, self.mode, status, t)
         if self.spec.on_commit is not None:
             self.spec.on_commit(np.array(self.B[S]), dt)
 
@@ -539,7 +552,7 @@ class PythonStep:
 
 
 class CompiledStep(PythonStep):
-    """A law's step compiled by numba: :func:`_step` and :func:`_commit` on numpy arrays.
+    """A law's step compiled by numba: its specialised :func:`_step` on numpy arrays.
 
     Each call across numba's boundary costs about 0.4 µs of dispatch, a third of the step, so
     the commit of an accepted step is held back and done by the compiled step of the next
@@ -547,46 +560,52 @@ class CompiledStep(PythonStep):
     observed is the same as committing at once.
 
     Raises:
-        Exception: whatever numba raises if it cannot compile (see :func:`compiled`).
+        Exception: whatever numba raises if it cannot compile (see :func:`specialise`).
     """
 
     backend = "numba"
 
-    def __init__(self, spec) -> None:
-        self._kernel, self._commit = compiled()  # compiles, or raises
+    def __init__(self, spec: Any) -> None:
         super().__init__(spec)
         self.P = spec.parameters.copy()
+        self.R = np.ascontiguousarray(spec.reaching_gains, dtype=np.float64)
+        self.A = np.ascontiguousarray(spec.adaptation_gains, dtype=np.float64)
         self.B = spec.initial.copy()
         self.held, self.held_t = -1, 0.0
         self._views()
+
+    def _specialise(self) -> None:
+        self._kernel, self._commit = _numba(self.spec.kernels)  # compiles, or raises
 
     def _views(self) -> None:
         # The rows run() and friction() return, made once: a view costs ~0.1 µs a call.
         self._v, self._friction = self.B[V], self.B[FRICTION]
 
-    def __getstate__(self) -> dict:
-        state = self.__dict__.copy()
+    def __getstate__(self) -> dict[str, Any]:
+        state = super().__getstate__()
         del state["_v"], state["_friction"]  # a pickled view would be a copy, not a view
-        del state["_kernel"], state["_commit"]  # (this process's compiled functions)
         return state
 
-    def __setstate__(self, state: dict) -> None:
+    def __setstate__(self, state: dict[str, Any]) -> None:
         # Unpickled in another process: the compiled functions are this module's, not the
         # object's; make sure they exist (numba's cache makes it quick).
-        self._kernel, self._commit = compiled()
-        self.__dict__.update(state)
+        super().__setstate__(state)
         self._views()
 
-    def run(self, x, dq, xd, dqd, ddqd, dt: float) -> tuple[int, np.ndarray]:
+    def run(self, x: Any, dq: Any, xd: Any, dqd: Any, ddqd: Any, dt: float) -> tuple[int, Any]:
         """The status bits and the commanded acceleration v (a view of the block)."""
         kernel = self._kernel
         B, held = self.B, self.held
         try:
-            status = kernel(x, dq, xd, dqd, ddqd, self.P, B, self.mode, dt, 0, 0, held, self.held_t)
+            status = kernel(
+                x, dq, xd, dqd, ddqd, self.P, self.R, self.A, B, self.mode, dt, held, self.held_t
+            )
         except TypeError:
             # Read-only inputs do not match the compiled signature: copy them.
             x, dq, xd, dqd, ddqd = (np.array(a, dtype=np.float64) for a in (x, dq, xd, dqd, ddqd))
-            status = kernel(x, dq, xd, dqd, ddqd, self.P, B, self.mode, dt, 0, 0, held, self.held_t)
+            status = kernel(
+                x, dq, xd, dqd, ddqd, self.P, self.R, self.A, B, self.mode, dt, held, self.held_t
+            )
         self.held = -1
         return status, self._v
 
@@ -610,3 +629,69 @@ class CompiledStep(PythonStep):
         """Back to the initial state."""
         self.B[:] = self.spec.initial
         self.held = -1
+
+
+# --- adapters: pieces given by methods (any Python, uncompiled) -----------------------------
+
+
+def _number(function: Callable[..., Any], arguments: str, value: Any) -> float:
+    """``value``, which ``function`` returned, as a float, or an error naming ``law``."""
+    try:
+        return float(value)
+    except (TypeError, ValueError):
+        name = getattr(function, "__qualname__", repr(function))
+        raise InvalidInputError(
+            "law", f"{name}{arguments} must return one number, got {value!r}"
+        ) from None
+
+
+@dataclass(frozen=True)
+class MethodValue:
+    """``rho(s, g)`` of a term given by its method ``value(s, i)`` (g = (i,))."""
+
+    term: Any
+
+    def __call__(self, s: float, g: Any) -> float:
+        value = self.term.value
+        return _number(value, "(s, i)", value(s, int(g[0])))
+
+
+@dataclass(frozen=True)
+class MethodRoot:
+    """``root(st, T, g)`` of a term given by its method ``implicit_root(st, T, D, i)``."""
+
+    term: Any
+
+    def __call__(self, st: float, T: float, g: Any) -> float:
+        root = self.term.implicit_root
+        return _number(root, "(s, T, D, i)", root(st, T, 0.0, int(g[0])))
+
+
+@dataclass(frozen=True)
+class MethodRate:
+    """``increment(s, T, g)`` of an adaptation law given by its method ``rate(s, i)``."""
+
+    law: Any
+
+    def __call__(self, s: float, T: float, g: Any) -> float:
+        rate = self.law.rate
+        return T * _number(rate, "(s, i)", rate(s, int(g[0])))
+
+
+def index_rows(size: int) -> np.ndarray:
+    """The gains of a piece given by methods: its coordinate's index, one row each."""
+    return np.arange(size, dtype=float).reshape(size, 1)
+
+
+def uncompiled_reason(piece: Any, method: str, kernel: str) -> str:
+    """Why a piece given by a method does not compile, and what would."""
+    return (
+        f"{type(piece).__name__} is given by its method {method}, which numba cannot "
+        f"compile (it is a method of the object): give it a static kernel {kernel} in the "
+        "compiled subset (see tsmc.control.pieces.reaching)"
+    )
+
+
+def bound(bindings: Mapping[str, Any]) -> dict[str, Any]:
+    """A copy of ``bindings`` (for tests: what a specialisation binds)."""
+    return dict(bindings)

@@ -48,7 +48,8 @@ about T|d| in one period whatever ε. A fixed cap, as tsmc had before (:math:`(1
 every sample near ε was a throw to the other side, and the guard drove a relay limit cycle of
 amplitude about 999T (docs/discretization.md compares the two). A constant cap ε/T would throw
 no better inside the band but could hold no |d| above ε/T outside it. δ still bounds the gain,
-(1 − δ)/δ, where |s|/T is larger (a large |s|, or a small T). In :mod:`tsmc.step` the gain is
+(1 − δ)/δ, where |s|/T is larger (a large |s|, or a small T). Its kernel
+:meth:`PSDBarrier.gain` computes
 :math:`\min(|s|, \text{knee}) / \max(\varepsilon - \min(|s|, \text{knee}), \text{floor})` with
 knee :math:`(1 - \delta)\varepsilon` and floor :math:`\delta\varepsilon` (the floor keeps the
 denominator positive when :math:`(1 - \delta)\varepsilon` rounds to ε), then at most |s|/T.
@@ -58,12 +59,14 @@ count means the barrier's invariance premise was broken and the ε-accuracy clai
 for that run.
 
 With ``discretization="implicit"`` the barrier needs no guard and δ does not apply: the gain is
-:math:`|x|/(\varepsilon - |x|)` at the predicted next s, x, which is always inside ε (see
-:mod:`tsmc.implicit`); it can exceed (1 − δ)/δ when the measured |s| is far beyond ε.
+:math:`|x|/(\varepsilon - |x|)` at the predicted next s, x, which is always inside ε
+(:func:`barrier_root`, the kernel :meth:`PSDBarrier.root`); it can exceed (1 − δ)/δ when the
+measured |s| is far beyond ε.
 """
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -71,7 +74,7 @@ import numpy as np
 from ...exceptions import InvalidGainError, InvalidInputError
 from ..gains import Gain, broadcast, fraction, positive, show
 
-__all__ = ["PSDBarrier"]
+__all__ = ["PSDBarrier", "barrier_root"]
 
 
 @dataclass(frozen=True)
@@ -123,6 +126,84 @@ class PSDBarrier:
         return np.sqrt(2.0 * eps / float(dt)) - 1.0
 
     def rows(self, size: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        r"""``(ε, (1 − δ)ε, δε)`` per coordinate: the step's ε, knee and floor."""
+        r"""``(ε, (1 − δ)ε, δε)`` per coordinate: the kernels' ε, knee and floor."""
         eps = broadcast("eps", self.eps, size)
         return eps, (1.0 - self.delta) * eps, self.delta * eps
+
+    @staticmethod
+    def gain(a: float, T: float, eps: float, knee: float, floor: float) -> float:
+        r"""The guarded barrier gain of an explicit step at :math:`|s|` = a (eq. 33, guarded).
+
+        :math:`\min(a, \text{knee}) / \max(\varepsilon - \min(a, \text{knee}), \text{floor})`,
+        and at most a/T: one period of it never carries s past the surface (module docstring).
+        """
+        c = a if a < knee else knee
+        den = eps - c
+        if den < floor:
+            den = floor
+        gain = c / den
+        limit = a / T
+        return limit if gain > limit else gain
+
+    @staticmethod
+    def root(st: float, T: float, eps: float) -> float:
+        """The implicit step after the switch, x = s̃ − T x/(ε − |x|) (:func:`barrier_root`)."""
+        return barrier_root(st, T, eps)
+
+
+def barrier_root(st: float, T: float, eps: float) -> float:
+    r"""The implicit PSD barrier law: :math:`x = \tilde s - T\,x/(\varepsilon - |x|)`.
+
+    Law ``barrier`` after its switch, eq. (34) of Mobayen et al. (2021): w is the PSD barrier
+    gain :math:`|x|/(\varepsilon - |x|)` (eq. 33, Obeid et al., Automatica 2018) times
+    :math:`\operatorname{sgn} x`. With :math:`a = |x|`, :math:`\operatorname{sgn} x =
+    \operatorname{sgn}\tilde s` and :math:`s = |\tilde s|`, multiplying by
+    :math:`\varepsilon - a > 0`:
+
+    .. math:: a^2 - B a + s\varepsilon = 0, \qquad B = \varepsilon + T + s,
+
+    whose smaller root lies in :math:`[0, \varepsilon)` (the quadratic is :math:`-T\varepsilon
+    < 0` at ε). With the discriminant written as a sum of non-negative terms,
+    :math:`R = \sqrt{B^2 - 4 s \varepsilon} = \sqrt{(s - \varepsilon)^2 + T(T + 2\varepsilon
+    + 2 s)}`, it is computed without cancellation:
+
+    * :math:`a = \varepsilon\,2 s/(B + R)`, accurate to a few ulps of a;
+    * where that is above ε/2 (a may then be within a few ulps of ε, and what matters is
+      :math:`\varepsilon - a`), :math:`a = \varepsilon - \varepsilon N/(B + R)` with
+      :math:`N = B + R - 2s = (\varepsilon - s) + T + R` for :math:`s \le \varepsilon`, and,
+      for :math:`s > \varepsilon`, since :math:`R - (s - \varepsilon) = T(T + 2\varepsilon +
+      2s)/(R + s - \varepsilon)`,
+
+      .. math:: N = T\,(1 + \rho), \qquad
+                \rho = \frac{T + 2\varepsilon + 2 s}{R + s - \varepsilon},
+
+      sums of positive terms both.
+
+    R is scaled by max(s, ε, T) and the other sums are halved, so that nothing overflows. The
+    root is below ε for every :math:`\tilde s` and T: the implicit barrier is never crossed by
+    its own command. When the exact root is within half an ulp of ε the result is the float
+    just below ε (so a residual evaluated with :math:`x/(\varepsilon - |x|)` at the float x
+    can be far from 0 there: the equation is that ill-conditioned, the root is within an ulp).
+    """
+    s = abs(st)
+    if s != s:
+        return st
+    below = math.nextafter(eps, 0.0)
+    if s == math.inf:
+        a = below
+    else:
+        m = max(s, max(eps, T))
+        dd = (s - eps) / m
+        tt = T / m
+        half_root = 0.5 * m * math.sqrt(dd * dd + tt * (tt + 2.0 * (eps / m) + 2.0 * (s / m)))
+        half_b = 0.5 * eps + 0.5 * T + 0.5 * s
+        a = eps * (s / (half_b + half_root))
+        if a > 0.5 * eps:  # near the barrier: ε − a without cancellation, then a
+            if s <= eps:
+                half_n = 0.5 * (eps - s) + 0.5 * T + half_root
+            else:
+                half_n = 0.5 * T * (1.0 + (0.5 * T + eps + s) / (half_root + 0.5 * (s - eps)))
+            a = eps - eps * (half_n / (half_b + half_root))
+        if a > below:
+            a = below
+    return -a if st < 0.0 else a

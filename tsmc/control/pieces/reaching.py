@@ -1,27 +1,50 @@
-r"""Reaching terms: what drives the sliding variable s to zero.
+r"""Reaching terms: what drives the sliding variable s to zero, and how a piece carries its kernels.
 
 Every law commands :math:`v = \ddot q_d - \lambda \dot e - \rho(s) - \dots`, so that on the nominal
-model :math:`\dot s = -\rho(s) + d`. A reaching term is the :math:`\rho(s)` of one law; each class
-here is one term, with the equation it comes from, its gains (a scalar for every output
-coordinate or one value per coordinate) and the ``kind`` by which the control step
-(:mod:`tsmc.step`) computes it.
+model :math:`\dot s = -\rho(s) + d`. A reaching term is the :math:`\rho(s)` of one law. Each term
+of tsmc is one class in a module of its own (:mod:`~tsmc.control.pieces.power_rate`,
+:mod:`~tsmc.control.pieces.sign`, :mod:`~tsmc.control.pieces.saturation`,
+:mod:`~tsmc.control.pieces.super_twisting`), with the equation it comes from, its gains (a
+scalar for every output coordinate or one value per coordinate), their checks, and its
+**kernels**: the scalar functions the control step (:mod:`tsmc.control.step`) is built from,
+written in the subset of Python that numba compiles (floats, ``abs``, :mod:`math`, ``if``,
+loops, calls of other such functions):
 
-**A term of your own** is a subclass of :class:`ReachingTerm` that implements
-:meth:`ReachingTerm.value` (and :meth:`~ReachingTerm.commit` and :meth:`~ReachingTerm.reset`
-if it has state), passed in a :class:`tsmc.SlidingModeLaw`::
+* ``rho(s, g)``: the explicit value :math:`\rho(s)` at the sliding variable s, g the term's
+  gains of this coordinate (``g[0], g[1], …`` in the order of the dataclass's fields);
+* ``root(st, T, g)``: the implicit step, the root x of :math:`x = \tilde s - T\rho(x)`
+  (:mod:`tsmc.control.implicit`); or ``None``: then ``discretization="implicit"`` is refused
+  at construction, naming the term (never solved by something else);
+* ``barrier_root(st, T, g, eps)``, optional: the root with the PSD barrier added,
+  :math:`x = \tilde s - T(\rho(x) + x/(\varepsilon - |x|))` (``barrier_tsmc``, implicit).
 
+A term with state (super-twisting's integral z, one value per coordinate) sets ``stateful``
+and its kernels take and return it: ``rho(s, T, g, z) -> (ρ, z_next)``, ``root(st, T, g, z) ->
+(x, z_next)``. The step adds the adaptive gain :math:`\hat D \operatorname{sgn}(s)` to an
+implicit root itself, by solving the term's root at :math:`\tilde s - T\hat D \operatorname{sgn}
+\tilde s` (exact for every ρ that is non-decreasing and has the sign of s); a term for which that
+does not hold sets ``with_adaptive_gain = False``.
+
+**A term of your own** is a subclass of :class:`ReachingTerm`, passed in a
+:class:`tsmc.SlidingModeLaw`. Written as kernels (a frozen dataclass of its gains with static
+``rho`` and ``root``), it compiles like tsmc's own (``backend="numba"``)::
+
+    @dataclass(frozen=True)
     class TanhReaching(tsmc.ReachingTerm):
-        def __init__(self, K=30.0, phi=0.05):
-            self.K, self.phi = K, phi
+        K: float = 30.0
+        phi: float = 0.05
 
-        def value(self, s, i):
-            return self.K * math.tanh(s / self.phi)
+        @staticmethod
+        def rho(s, g):                      # K tanh(s/φ)
+            return g[0] * math.tanh(s / g[1])
 
-    law = tsmc.SlidingModeLaw(lam=8.0, reaching=TanhReaching())
-    controller = tsmc.TSMCController(robot, law)
+        @staticmethod
+        def root(st, T, g):                 # x + T K tanh(x/φ) = s̃, by bisection
+            ...
 
-It runs on the uncompiled step (``backend="python"``): the compiled one knows only the terms
-of this module.
+Written as a method ``value(s, i)`` instead (any Python: ``i`` is the output coordinate), it
+runs on the uncompiled step, and :meth:`ReachingTerm.implicit_root` solves its implicit step by
+bisection; ``commit`` and ``reset`` give it state of its own.
 
 :math:`\operatorname{sig}(s)^p = |s|^p \operatorname{sgn}(s)` is the real, sign-keeping reading of
 the paper's powers of s with odd-integer ratios.
@@ -29,53 +52,90 @@ the paper's powers of s with odd-integer ratios.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-from typing import ClassVar
+import dataclasses
+from collections.abc import Callable
+from typing import Any, ClassVar
 
 import numpy as np
 
-from .. import step
-from ..gains import Gain, broadcast, positive
+from ..gains import broadcast
 
-__all__ = ["PowerRate", "ReachingTerm", "Saturation", "Sign", "SuperTwisting"]
+__all__ = ["ReachingTerm", "identity_root", "zero_rho"]
 
 
 class ReachingTerm:
     r"""Base class of a reaching term :math:`\rho(s)`, evaluated per output coordinate.
 
-    A subclass of your own implements :meth:`value`; the built-in terms set ``kind`` and
-    :meth:`rows` instead, which is how the control step computes them compiled.
+    A subclass gives either the kernels ``rho`` and ``root`` (static functions in the compiled
+    subset, see the module docstring) or the method :meth:`value`.
     """
 
-    kind: ClassVar[int] = step.CUSTOM
-    """How :mod:`tsmc.step` computes the term (``step.CUSTOM``: by calling :meth:`value`)."""
+    rho: ClassVar[Callable[..., Any] | None] = None
+    """The explicit kernel ``rho(s, g) -> ρ`` (stateful: ``rho(s, T, g, z) -> (ρ, z_next)``)."""
+    root: ClassVar[Callable[..., Any] | None] = None
+    """The implicit kernel ``root(st, T, g) -> x`` (stateful: ``-> (x, z_next)``), or None."""
+    barrier_root: ClassVar[Callable[..., float] | None] = None
+    """The implicit kernel with the PSD barrier added, ``(st, T, g, eps) -> x``, or None."""
+    stateful: ClassVar[bool] = False
+    """Whether the kernels carry one state per coordinate (z), taken and returned."""
+    with_adaptive_gain: ClassVar[bool] = True
+    r"""Whether the implicit root composes with :math:`\hat D \operatorname{sgn}(s)` by the shift
+    of :math:`\tilde s` (ρ non-decreasing, with the sign of s)."""
+
+    @classmethod
+    def kernels(cls) -> bool:
+        """Whether the term is given by kernels (else by :meth:`value`, uncompiled)."""
+        return cls.rho is not None
+
+    def gains(self, size: int) -> np.ndarray:
+        """The kernels' gains, one row per coordinate (``g`` of coordinate i is row i).
+
+        The columns are the dataclass's fields, in order, each a scalar or one value per
+        coordinate.
+
+        Raises:
+            InvalidGainError: a field is not a real gain of length 1 or ``size``.
+        """
+        if not dataclasses.is_dataclass(self):
+            return np.zeros((size, 0))
+        columns = [broadcast(f.name, getattr(self, f.name), size) for f in dataclasses.fields(self)]
+        return np.ascontiguousarray(np.array(columns, dtype=float).reshape(len(columns), size).T)
 
     def value(self, s: float, i: int) -> float:
         r""":math:`\rho_i(s)` of output coordinate ``i`` at the sliding variable ``s`` [rad/s²].
 
-        Called once per coordinate and step, before the step is known to be accepted: change
-        no state here (see :meth:`commit`).
+        A term of kernels evaluates its ``rho``; a term of your own without kernels implements
+        this method. Called once per coordinate and step, before the step is known to be
+        accepted: change no state here (see :meth:`commit`).
         """
-        raise NotImplementedError(f"{type(self).__name__} must implement value(s, i)")
+        rho = type(self).rho
+        if rho is None:
+            raise NotImplementedError(f"{type(self).__name__} must implement value(s, i)")
+        if self.stateful:
+            raise NotImplementedError(f"{type(self).__name__} has state: its value needs z")
+        return float(rho(float(s), self.gains(i + 1)[i]))
 
     def commit(self, s: np.ndarray, dt: float) -> None:
         """Advance the term's own state, if any, once a step of period ``dt`` is accepted.
 
         ``s`` is the accepted step's sliding variable, one value per output coordinate. A term
         with state of its own keeps it on the object: give each controller its own instance.
+        (A term of kernels keeps its state in the controller instead: ``stateful``.)
         """
 
     def reset(self) -> None:
         """Return the term's own state, if any, to its initial value."""
 
     def implicit_root(self, st: float, T: float, D: float, i: int) -> float:
-        r"""The implicit step of coordinate ``i``: x solving :math:`x = \tilde s - T w(x)`.
+        r"""The implicit step of a term given by :meth:`value`: x of :math:`x = \tilde s - T w(x)`.
 
         With :math:`w(x) = \rho_i(x) + D \operatorname{sgn}(x)` (sgn set-valued at 0) and
         :math:`\tilde s` = ``st``, the sliding variable now; x is the predicted next s and
-        the step commands :math:`w = (\tilde s - x)/T` (see :mod:`tsmc.implicit`). This
-        default solves it by bisection, for any :meth:`value` that is non-decreasing in s and
-        has the sign of s; a term with a closed form may override it.
+        the step commands :math:`w = (\tilde s - x)/T` (see :mod:`tsmc.control.implicit`).
+        This default solves it by bisection, for any :meth:`value` that is non-decreasing in
+        s and has the sign of s; a term with a closed form may override it. (The step calls
+        it with D = 0, at :math:`\tilde s` already shifted by an adaptive gain's
+        :math:`T\hat D \operatorname{sgn}\tilde s`.)
         """
         if not st or st != st:  # zero, or NaN
             return st
@@ -97,113 +157,12 @@ class ReachingTerm:
                 hi = mid
         return sign * 0.5 * (lo + hi)
 
-    def rows(self, size: int) -> tuple[np.ndarray, np.ndarray]:
-        """The term's two parameter rows of :mod:`tsmc.step` (built-in terms; zeros here)."""
-        return np.zeros(size), np.zeros(size)
+
+def zero_rho(s: float, g: Any) -> float:
+    """The kernel of no reaching term: ρ = 0."""
+    return 0.0
 
 
-@dataclass(frozen=True)
-class PowerRate(ReachingTerm):
-    r"""The terminal reaching term of eq. (7): :math:`\rho(s) = k\,\operatorname{sig}(s)^r`.
-
-    With :math:`k = \mu n / (\eta m)` and :math:`r = b + 1 - m/n` (eqs. 10-11): the
-    Lyapunov function :math:`V = \eta |s|^{m/n}` then decreases as
-    :math:`\dot V = -\mu |s|^b`. The nominal reaching :math:`\dot s = -k\,\operatorname{sig}(s)^r`
-    takes :math:`t_r = |s(0)|^{1-r} / (k (1 - r))` when :math:`0 < r < 1` (finite time; needs
-    :math:`b < m/n`), and is only asymptotic for :math:`r \ge 1`.
-
-    Attributes:
-        k: :math:`\mu n / (\eta m)`, > 0 [rad^(1-r) s^(r-2)].
-        r: :math:`b + 1 - m/n`, > 0 [-].
-    """
-
-    k: Gain
-    r: Gain
-
-    kind: ClassVar[int] = step.POWER
-
-    def __post_init__(self) -> None:
-        positive("k", self.k)
-        positive("r", self.r)
-
-    def rows(self, size: int) -> tuple[np.ndarray, np.ndarray]:
-        """``(k, r)`` per coordinate."""
-        return broadcast("k", self.k, size), broadcast("r", self.r, size)
-
-
-@dataclass(frozen=True)
-class Sign(ReachingTerm):
-    r"""Classical sliding mode: :math:`\rho(s) = K \operatorname{sgn}(s)` (sgn(0) = 0).
-
-    Attributes:
-        K: switching gain, > the disturbance bound, > 0 [rad/s²].
-    """
-
-    K: Gain
-
-    kind: ClassVar[int] = step.SIGN
-
-    def __post_init__(self) -> None:
-        positive("K", self.K)
-
-    def rows(self, size: int) -> tuple[np.ndarray, np.ndarray]:
-        """``(K, 0)`` per coordinate."""
-        return broadcast("K", self.K, size), np.zeros(size)
-
-
-@dataclass(frozen=True)
-class Saturation(ReachingTerm):
-    r"""Boundary-layer sliding mode: :math:`\rho(s) = K \operatorname{sat}(s / \phi)`.
-
-    Inside the layer :math:`|s| < \phi` the term is linear (gain :math:`K/\phi`), which removes
-    chattering at the price of a residual :math:`|s| \lesssim \phi D / K`.
-
-    Attributes:
-        K: gain outside the layer, > 0 [rad/s²].
-        phi: layer half-width φ, > 0 [rad/s].
-    """
-
-    K: Gain
-    phi: Gain
-
-    kind: ClassVar[int] = step.SATURATION
-
-    def __post_init__(self) -> None:
-        positive("K", self.K)
-        positive("phi", self.phi)
-
-    def rows(self, size: int) -> tuple[np.ndarray, np.ndarray]:
-        """``(K, φ)`` per coordinate."""
-        return broadcast("K", self.K, size), broadcast("phi", self.phi, size)
-
-
-@dataclass(frozen=True)
-class SuperTwisting(ReachingTerm):
-    r"""The super-twisting algorithm (Levant 1993; Moreno and Osorio 2012).
-
-    .. math:: \rho(s) = k_1 |s|^{1/2} \operatorname{sgn}(s) - z, \qquad
-              \dot z = -k_2 \operatorname{sgn}(s)
-
-    A second-order sliding mode: the control is continuous (the discontinuity is in
-    :math:`\dot z`), and :math:`s = \dot s = 0` is reached in finite time against a
-    disturbance whose derivative is bounded by L if, e.g., :math:`k_1 = 1.5\sqrt{L}`,
-    :math:`k_2 = 1.1 L`. z (in the controller's state) is integrated with explicit Euler over
-    each period.
-
-    Attributes:
-        k1: gain of the :math:`|s|^{1/2}` term, > 0 [rad^(1/2) s^(-3/2)].
-        k2: gain of the integral term, > 0 [rad/s³].
-    """
-
-    k1: Gain
-    k2: Gain
-
-    kind: ClassVar[int] = step.SUPER_TWISTING
-
-    def __post_init__(self) -> None:
-        positive("k1", self.k1)
-        positive("k2", self.k2)
-
-    def rows(self, size: int) -> tuple[np.ndarray, np.ndarray]:
-        """``(k₁, k₂)`` per coordinate."""
-        return broadcast("k1", self.k1, size), broadcast("k2", self.k2, size)
+def identity_root(st: float, T: float, g: Any) -> float:
+    """The implicit root of no reaching term: x = s̃."""
+    return st
