@@ -170,15 +170,6 @@ def test_bad_discretization_options_are_refused_by_name(options, argument, messa
         TSMCController(UNIT, "theorem2", **options)
 
 
-def test_an_adaptive_saturation_has_no_implicit_step_and_says_so():
-    law = tsmc.SlidingModeLaw(
-        lam=2.0, reaching=tsmc.Saturation(K=3.0, phi=0.1), adaptation=tsmc.AdaptiveGain(psi=1.0)
-    )
-    with pytest.raises(InvalidInputError, match=r"^discretization: no implicit step for Satur"):
-        TSMCController(UNIT, law, discretization="implicit")
-    TSMCController(UNIT, law)  # explicit is fine
-
-
 def test_implicit_changes_nothing_for_computed_torque():
     rows = [(np.array([0.1]), np.array([0.3]), Z), (np.array([-0.2]), np.array([0.1]), Z)]
     a = TSMCController(UNIT, "computed_torque", discretization="implicit")

@@ -22,7 +22,13 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from tsmc import implicit
+from tsmc.control import implicit
+from tsmc.control.pieces import power_rate
+from tsmc.control.pieces.barrier import barrier_root
+from tsmc.control.pieces.power_rate import barrier_power_root, power_sign_root
+from tsmc.control.pieces.saturation import saturation_root
+from tsmc.control.pieces.sign import sign_root
+from tsmc.control.pieces.super_twisting import super_twisting_implicit
 
 BACKENDS = ["python", "numba"]
 TOL = 1e-12
@@ -35,21 +41,34 @@ EPSILONS = [1e-3, 0.2, 10.0]
 LAYERS = [0.0, 1e-6, 0.05, 1.0]
 
 
-def _numba_namespace():
-    """Every function of tsmc.implicit compiled by numba, the way ``step._compile`` does it.
+def power_const_root(st, T, k, r, D):
+    """The printed eq. 24's implicit root as the step forms it: the power rate's at s̃ − T D."""
+    return power_sign_root(st - T * D, T, k, r, 0.0)
 
-    Copies of the functions run in a copy of the module's globals in which each function is
-    replaced by its compiled version, so that the compiled ones call each other.
-    """
-    numba = pytest.importorskip("numba")
-    namespace = dict(vars(implicit))
-    compiled = {}
-    for name, function in vars(implicit).items():
-        if isinstance(function, types.FunctionType) and function.__module__ == implicit.__name__:
-            copy = types.FunctionType(function.__code__, namespace, function.__name__)
-            copy.__qualname__, copy.__module__ = function.__qualname__, function.__module__
-            namespace[name] = compiled[name] = numba.njit(copy)
-    return types.SimpleNamespace(**compiled)
+
+SOLVERS = {
+    "sign_root": sign_root,
+    "power_sign_root": power_sign_root,
+    "power_const_root": power_const_root,
+    "barrier_root": barrier_root,
+    "barrier_power_root": barrier_power_root,
+    "saturation_root": saturation_root,
+    "super_twisting_implicit": super_twisting_implicit,
+    "depressed_cubic_root": implicit.depressed_cubic_root,
+    "cardano_magnitude": implicit.cardano_magnitude,
+    "newton_magnitude": implicit.newton_magnitude,
+    "power_magnitude": implicit.power_magnitude,
+}
+"""The pieces' implicit roots and the solvers they share (tsmc.control.implicit)."""
+plain = types.SimpleNamespace(**SOLVERS)
+
+
+def _numba_namespace():
+    """Every solver compiled by numba the way the step's kernels are (``njit_tree``)."""
+    pytest.importorskip("numba")
+    from tsmc.compiling import njit_tree
+
+    return types.SimpleNamespace(**{name: njit_tree(f) for name, f in SOLVERS.items()})
 
 
 @pytest.fixture(scope="module")
@@ -61,7 +80,7 @@ def compiled():
 def solve(request):
     """The module's functions, uncompiled (plain floats) or compiled by numba."""
     if request.param == "python":
-        return implicit
+        return plain
     return request.getfixturevalue("compiled")
 
 
@@ -378,13 +397,14 @@ def test_newton_converges_in_few_steps(monkeypatch):
 
     def results():
         return (
-            [implicit.power_sign_root(*a) for a in power],
-            [implicit.barrier_power_root(*a) for a in barrier],
+            [power_sign_root(*a) for a in power],
+            [barrier_power_root(*a) for a in barrier],
             [implicit.newton_magnitude(c, p, r) for c, p in cubic for r in (0.1, 0.7, 2.0)],
         )
 
     full = results()
     monkeypatch.setattr(implicit, "ITERATIONS", 20)
+    monkeypatch.setattr(power_rate, "ITERATIONS", 20)
     assert results() == full
 
 
@@ -462,10 +482,10 @@ def test_compiled_equals_uncompiled_bitwise(compiled):
     """Every solve gives the same float, bit for bit, compiled and uncompiled."""
     checked = 0
     for law, name in FUNCTIONS.items():
-        plain, fast = getattr(implicit, name), getattr(compiled, name)
+        plain_, fast = getattr(plain, name), getattr(compiled, name)
         cases = extreme_cases(law)[::3] + random_cases(law, 1000, seed=100)
         for args in cases:
-            assert bits(plain(*args)) == bits(fast(*args)), (name, args)
+            assert bits(plain_(*args)) == bits(fast(*args)), (name, args)
             checked += 1
     for c, p in cubic_cases()[::4]:
         assert bits(implicit.cardano_magnitude(c, p)) == bits(compiled.cardano_magnitude(c, p))
@@ -477,7 +497,7 @@ def test_compiled_equals_uncompiled_bitwise(compiled):
         s0, z = (float(v) for v in rng.normal(size=2))
         T, k1, k2 = (float(10.0**e) for e in (rng.uniform(-5, -1), *rng.uniform(-2, 3, 2)))
         args = (s0, z, T, k1, k2)
-        a, b = implicit.super_twisting_implicit(*args), compiled.super_twisting_implicit(*args)
+        a, b = super_twisting_implicit(*args), compiled.super_twisting_implicit(*args)
         assert bits(a[0]) == bits(b[0]) and bits(a[1]) == bits(b[1]), args
     assert checked > 5000
 

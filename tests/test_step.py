@@ -18,8 +18,7 @@ from hypothesis import strategies as st
 
 import tsmc
 from tsmc import InvalidInputError, TSMCController
-from tsmc import step as step_module
-from tsmc.compiling import Once
+from tsmc.control import step as step_module
 
 pytestmark = pytest.mark.skipif(not step_module.available(), reason="numba not installed")
 
@@ -191,11 +190,11 @@ def test_the_compiled_step_takes_read_only_inputs_as_they_are():
     rows = [np.random.default_rng(i).uniform(-1, 1, 9) for i in range(5)]
     for row in rows:
         row.flags.writeable = False
-    kernel = step_module.compiled()[0]
-    status = kernel(*rows, S.P, S.B, S.mode, 1e-3, 0, 0, -1, 0.0)  # a TypeError before
+    kernel = step_module.specialise(S.spec.kernels, "numba")[0]
+    status = kernel(*rows, S.P, S.R, S.A, S.B, S.mode, 1e-3, -1, 0.0)  # a TypeError before
     assert not status & step_module.NON_FINITE
     strided = [np.repeat(row, 2)[::2] for row in rows]
-    assert kernel(*strided, S.P, S.B, S.mode, 1e-3, 0, 0, -1, 0.0) == status
+    assert kernel(*strided, S.P, S.R, S.A, S.B, S.mode, 1e-3, -1, 0.0) == status
 
 
 @pytest.mark.parametrize("backend", ["python", "numba"])
@@ -247,13 +246,14 @@ def test_without_numba_auto_falls_back_to_python_and_numba_says_how_to_install(m
 
 
 def test_a_numba_that_cannot_compile_falls_back_to_python_with_a_warning(monkeypatch):
-    def broken():
+    def broken(kernels, backend):
         raise RuntimeError("LLVM says no")
 
-    monkeypatch.setattr(step_module, "compiled", Once(broken))
-    with pytest.warns(tsmc.TsmcWarning, match="using python instead: LLVM says no"):
+    monkeypatch.setattr(step_module, "specialise", broken)
+    with pytest.warns(tsmc.TsmcWarning, match=r"runs uncompiled.*numba cannot compile the kernels "
+                      r"of PowerRate and AdaptiveGain: LLVM says no"):  # fmt: skip
         assert TSMCController("panda", "theorem2").backend == "python"
-    with pytest.raises(InvalidInputError, match=r"^backend: numba cannot compile.*LLVM says no"):
+    with pytest.raises(InvalidInputError, match=r"^backend: .*numba cannot compile.*LLVM says no"):
         TSMCController("panda", "theorem2", backend="numba")
 
 
@@ -285,12 +285,14 @@ class Cubic(tsmc.ReachingTerm):
 
 def test_a_law_with_a_reaching_term_of_ones_own_runs_uncompiled_under_auto():
     law = tsmc.SlidingModeLaw(lam=2.0, reaching=Cubic(0.5), name="cubic")
-    controller = TSMCController("mobayen2021_3dof", law)
+    with pytest.warns(tsmc.TsmcWarning, match=r"runs uncompiled.*Cubic is given by its method "
+                      r"value\(s, i\), which numba cannot compile"):  # fmt: skip
+        controller = TSMCController("mobayen2021_3dof", law)
     assert controller.backend == "python" and controller.law_name == "cubic"
     e = np.array([0.1, -0.2, 0.3])
     controller.compute(np.zeros(3), np.zeros(3), -e)
     np.testing.assert_allclose(controller.state.v, -0.5 * (2.0 * e) ** 3)  # v = −ρ(λe), ė = 0
-    with pytest.raises(InvalidInputError, match=r"^backend: the compiled step knows tsmc's own"):
+    with pytest.raises(InvalidInputError, match=r"^backend: the step cannot run compiled: Cubic"):
         TSMCController("mobayen2021_3dof", law, backend="numba")
 
 

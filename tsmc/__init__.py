@@ -23,9 +23,9 @@ from .control.laws import (
     Theorem1Gains,
     Theorem2Gains,
 )
+from .control.pieces import PowerRate, ReachingTerm, Saturation, Sign, SuperTwisting
 from .control.pieces.adaptation import AdaptationLaw, AdaptiveGain
 from .control.pieces.barrier import PSDBarrier
-from .control.pieces import PowerRate, ReachingTerm, Saturation, Sign, SuperTwisting
 from .exceptions import (
     ActuationError,
     FloatingBaseError,
@@ -60,6 +60,11 @@ from .studies import Study, load_spec, sweep  # (pandas, pyarrow, dask: imported
 __version__ = "0.1.0.dev0"
 
 _moved.install()
+
+
+def __getattr__(name: str) -> object:
+    """The module paths of 0.1.0.dev0 as attributes (``tsmc.laws``), see :mod:`tsmc._moved`."""
+    return _moved.attribute(name)
 
 __all__ = [
     "BASELINES",

@@ -49,10 +49,25 @@ class _Alias(importlib.abc.MetaPathFinder, importlib.abc.Loader):
         return importlib.machinery.ModuleSpec(fullname, self)
 
     def create_module(self, spec: importlib.machinery.ModuleSpec) -> ModuleType:
-        return importlib.import_module(f"tsmc.{MOVED[spec.name.rpartition('.')[2]]}")
+        """The module at its new path (imported now if need be)."""
+        module = importlib.import_module(f"tsmc.{MOVED[spec.name.rpartition('.')[2]]}")
+        self._own = module.__spec__  # the import system sets __spec__ to the alias's: undone
+        return module
 
     def exec_module(self, module: ModuleType) -> None:
-        pass  # the module at its new path is already executed
+        """Nothing to execute (it ran at its new path); its own ``__spec__`` put back."""
+        module.__spec__ = self._own
+
+
+def attribute(name: str) -> ModuleType:
+    """``tsmc.<old>`` as an attribute (``tsmc.laws`` after ``import tsmc``), imported on first use.
+
+    Raises:
+        AttributeError: ``name`` is not an old module path either.
+    """
+    if name not in MOVED:
+        raise AttributeError(f"module 'tsmc' has no attribute {name!r}")
+    return importlib.import_module(f"tsmc.{name}")
 
 
 def install() -> None:
