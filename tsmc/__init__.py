@@ -66,6 +66,7 @@ def __getattr__(name: str) -> object:
     """The module paths of 0.1.0.dev0 as attributes (``tsmc.laws``), see :mod:`tsmc._moved`."""
     return _moved.attribute(name)
 
+
 __all__ = [
     "BASELINES",
     "LAWS",

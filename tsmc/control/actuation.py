@@ -62,7 +62,9 @@ def known_terms(known: Iterable[str] | None) -> frozenset[str]:
 class _KnownDynamics:
     r"""The controller's nominal model and the part of :math:`n(q, \dot q)` it compensates."""
 
-    def __init__(self, model: pin.Model, damping, coulomb, known: frozenset[str]) -> None:
+    def __init__(
+        self, model: pin.Model, damping: np.ndarray, coulomb: np.ndarray, known: frozenset[str]
+    ) -> None:
         self.model = model.copy()
         if "gravity" not in known:
             # Gravity is left to the disturbance (the paper's Example 1): the nominal model
@@ -79,7 +81,7 @@ class _KnownDynamics:
         self.friction = self.viscous or self.dry
         self._zero = np.zeros(model.nv)
 
-    def rnea(self, q, dq, v) -> np.ndarray:
+    def rnea(self, q: np.ndarray, dq: np.ndarray, v: np.ndarray) -> np.ndarray:
         r"""The torques :math:`M(q) v + n_k(q, \dot q)` without friction (one ``pin.rnea``)."""
         return pin.rnea(self.model, self.data, q, dq if self.coriolis else self._zero, v)
 
@@ -98,7 +100,9 @@ class FullyActuated(_KnownDynamics):
         known: the compensated terms, a subset of :data:`KNOWN_TERMS`.
     """
 
-    def __init__(self, model: pin.Model, damping, coulomb, known: frozenset[str]) -> None:
+    def __init__(
+        self, model: pin.Model, damping: np.ndarray, coulomb: np.ndarray, known: frozenset[str]
+    ) -> None:
         super().__init__(model, damping, coulomb, known)
         self.actuated = np.arange(model.nv)
         self.outputs = np.arange(model.nv)
@@ -140,8 +144,8 @@ class PartialFeedbackLinearization(_KnownDynamics):
     def __init__(
         self,
         model: pin.Model,
-        damping,
-        coulomb,
+        damping: np.ndarray,
+        coulomb: np.ndarray,
         known: frozenset[str],
         actuated: np.ndarray,
         outputs: np.ndarray,
@@ -174,7 +178,14 @@ class PartialFeedbackLinearization(_KnownDynamics):
         Minv = pin.computeMinverse(self.model, self.data, q)
         return Minv[self._rows_cols]
 
-    def __call__(self, q, dq, v, direction, forces=None) -> np.ndarray:
+    def __call__(
+        self,
+        q: np.ndarray,
+        dq: np.ndarray,
+        v: np.ndarray,
+        direction: np.ndarray,
+        forces: np.ndarray | None = None,
+    ) -> np.ndarray:
         """The actuated inputs (len(actuated),) that realise ``v`` on the outputs.
 
         ``direction`` is the velocity whose sign the known Coulomb friction takes; ``forces``
@@ -212,7 +223,7 @@ class PartialFeedbackLinearization(_KnownDynamics):
         rho2 = (1.0 - (sigma[-1] / self.tol) ** 2) * self.tol**2
         return Vt.T @ ((sigma / (sigma**2 + rho2)) * (U.T @ rhs))
 
-    def _check_inertia(self, q, dq) -> None:
+    def _check_inertia(self, q: np.ndarray, dq: np.ndarray) -> None:
         """Raise SingularInertiaError if a finite state has a singular M (no M⁻¹, no H)."""
         if np.all(np.isfinite(q)) and np.all(np.isfinite(dq)):
             check_inertia(self.model, q, source="the controller", where="q", remedy=_NEEDS_MINV)

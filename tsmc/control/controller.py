@@ -38,7 +38,7 @@ from ..robots.robot import Robot, load_robot
 from . import step
 from .actuation import FullyActuated, PartialFeedbackLinearization, known_terms
 from .gains import show
-from .laws import ComputedTorqueLaw, Gains, Law, make_gains, make_law
+from .laws import ComputedTorqueLaw, Gains, Law, StepSpec, make_gains, make_law
 
 __all__ = ["BACKENDS", "DISCRETIZATIONS", "ESTIMATORS", "ControllerState", "TSMCController"]
 
@@ -278,7 +278,7 @@ class TSMCController:
         self._step = (step.CompiledStep if self.backend == "numba" else step.PythonStep)(spec)
         self._friction = self.fully_actuated and self.actuation.friction
 
-    def _step_spec(self):
+    def _step_spec(self) -> StepSpec:
         """The law's step with this controller's options (λ, discretization, TDE, friction)."""
         spec = self.law.step_spec(self.n_outputs)
         mode = spec.mode | (step.PRINTED_LAMBDA if self.printed_lambda else 0)
@@ -499,7 +499,9 @@ class TSMCController:
         )
 
 
-def _check_known_forces(forces, model: pin.Model):
+def _check_known_forces(
+    forces: Callable[[np.ndarray, np.ndarray], np.ndarray] | None, model: pin.Model
+) -> Callable[[np.ndarray, np.ndarray], np.ndarray] | None:
     """``known_forces``, checked: None, or a callable returning a finite (nv,) vector.
 
     It is called once, at the neutral configuration and zero velocity; anything else is an
@@ -533,7 +535,7 @@ def _check_known_forces(forces, model: pin.Model):
     return forces
 
 
-def _force_vector(value, nv: int) -> np.ndarray:
+def _force_vector(value: object, nv: int) -> np.ndarray:
     """What ``known_forces`` returned, as a float vector (nv,), or an error naming it."""
     if isinstance(value, str | bytes) or value is None:
         raise InvalidInputError(
@@ -556,7 +558,7 @@ def _force_vector(value, nv: int) -> np.ndarray:
     return raw.astype(np.float64)
 
 
-def _check_tau(tau, estimator) -> float:
+def _check_tau(tau: object, estimator: str | None) -> float:
     """``tde_tau`` as a float >= 0 [s], or an error naming it."""
     if isinstance(tau, bool | np.bool_ | str | bytes):
         raise InvalidInputError("tde_tau", f"expected a time >= 0 in seconds, got {tau!r}")
@@ -573,7 +575,7 @@ def _check_tau(tau, estimator) -> float:
     return value
 
 
-def _resolve_backend(backend: str, spec) -> str:
+def _resolve_backend(backend: str, spec: StepSpec) -> str:
     """``"python"`` or ``"numba"`` for a ``backend`` argument, or a clear error.
 
     ``"auto"`` is numba where it can be used: numba installed and every piece given by
@@ -604,14 +606,14 @@ def _resolve_backend(backend: str, spec) -> str:
     return "python"
 
 
-def _compile_failure(kernels, exc: Exception) -> str:
+def _compile_failure(kernels: step.Kernels, exc: Exception) -> str:
     """What numba's failure to compile a law's kernels says, in one line."""
     first = next((line for line in str(exc).splitlines() if line.strip()), type(exc).__name__)
     pieces = " and ".join(kernels.names) or "the law"
     return f"numba cannot compile the kernels of {pieces}: {first.strip()}"
 
 
-def _vector(name: str, value, size: int) -> np.ndarray:
+def _vector(name: str, value: object, size: int) -> np.ndarray:
     """``value`` as a float vector of length ``size``, or a clear error (no copy if it is one)."""
     if type(value) is np.ndarray and value.dtype == np.float64:
         array = value
@@ -686,7 +688,7 @@ def _warn_sampled_barrier(law: Law, discretization: str, dt: float, size: int) -
     )
 
 
-def _check_dt(dt) -> float:
+def _check_dt(dt: object) -> float:
     """``dt`` as a float period > 0 [s], or an error naming it."""
     if type(dt) is np.float64 and 0.0 < dt < math.inf:  # a period from a numpy time array
         return float(dt)

@@ -28,7 +28,7 @@ Gain = float | Sequence[float] | np.ndarray
 """A gain: one number for every coordinate, or one per coordinate."""
 
 
-def real(name: str, value) -> np.ndarray:
+def real(name: str, value: object) -> np.ndarray:
     """``value`` as a float scalar or 1-D array of finite numbers, or an error naming ``name``."""
     if isinstance(value, bool | np.bool_):
         raise InvalidGainError(name, f"must be a number, got {value!r}")
@@ -46,12 +46,12 @@ def real(name: str, value) -> np.ndarray:
     return array
 
 
-def broadcast(name: str, value, size: int | None = None) -> np.ndarray:
+def broadcast(name: str, value: object, size: int | None = None) -> np.ndarray:
     """A real gain; with ``size``, as a new array of that length (a scalar is repeated)."""
     return _sized(name, real(name, value), size)
 
 
-def positive(name: str, value, size: int | None = None) -> np.ndarray:
+def positive(name: str, value: object, size: int | None = None) -> np.ndarray:
     """A gain > 0 (every value)."""
     array = real(name, value)
     if not np.all(array > 0):
@@ -59,7 +59,7 @@ def positive(name: str, value, size: int | None = None) -> np.ndarray:
     return _sized(name, array, size)
 
 
-def non_negative(name: str, value, size: int | None = None) -> np.ndarray:
+def non_negative(name: str, value: object, size: int | None = None) -> np.ndarray:
     """A gain >= 0 (every value)."""
     array = real(name, value)
     if not np.all(array >= 0):
@@ -67,7 +67,7 @@ def non_negative(name: str, value, size: int | None = None) -> np.ndarray:
     return _sized(name, array, size)
 
 
-def odd_integer(name: str, value, size: int | None = None) -> np.ndarray:
+def odd_integer(name: str, value: object, size: int | None = None) -> np.ndarray:
     """A positive odd integer (the paper's exponents m, n, b)."""
     array = real(name, value)
     if not np.all((array == np.round(array)) & (array > 0) & (np.mod(array, 2) == 1)):
@@ -75,7 +75,7 @@ def odd_integer(name: str, value, size: int | None = None) -> np.ndarray:
     return _sized(name, array, size)
 
 
-def fraction(name: str, value, size: int | None = None) -> float:
+def fraction(name: str, value: object, size: int | None = None) -> float:
     """One number in (0, 1), the same for every coordinate (``size`` is ignored)."""
     array = real(name, value)
     if array.ndim != 0 or not 0 < float(array) < 1:
@@ -95,7 +95,7 @@ def _sized(name: str, array: np.ndarray, size: int | None) -> np.ndarray:
     return array.copy()
 
 
-def show(value) -> str:
+def show(value: object) -> str:
     """A gain for a message: plain numbers, never numpy reprs."""
     try:
         return repr(np.asarray(value).tolist())

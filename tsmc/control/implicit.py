@@ -78,7 +78,7 @@ def sgn(x: float) -> float:
     return 1.0 if x > 0.0 else (-1.0 if x < 0.0 else x * 0.0)
 
 
-def depressed_cubic_root(c, p):
+def depressed_cubic_root(c: float, p: float) -> float:
     r"""The real root y of the depressed cubic :math:`y^3 + p y = c` (c ≥ 0, p ≥ 0), by Cardano.
 
     With q = p/3, Cardano's :math:`y = A - q/A`, :math:`A^3 = c/2 + \sqrt{(c/2)^2 + q^3}`,
@@ -127,7 +127,7 @@ def depressed_cubic_root(c, p):
     return y if y > 0.0 else 0.0
 
 
-def cardano_magnitude(c, p):
+def cardano_magnitude(c: float, p: float) -> float:
     r"""The root a ≥ 0 of :math:`a + p\,a^{1/3} = c` (c ≥ 0, p ≥ 0), in closed form.
 
     :math:`a = y^3` with y the root of the depressed cubic :math:`y^3 + p y = c`
@@ -139,7 +139,7 @@ def cardano_magnitude(c, p):
     return c if a > c else a
 
 
-def power_term(a, p, r, log_p):
+def power_term(a: float, p: float, r: float, log_p: float) -> float:
     """:math:`p a^r` for a > 0 without overflow (inf where it would), log_p = log(p)."""
     if r > 1.0 and a > 1.0:
         la = r * math.log(a)
@@ -149,7 +149,7 @@ def power_term(a, p, r, log_p):
     return p * a**r
 
 
-def newton_magnitude(c, p, r):
+def newton_magnitude(c: float, p: float, r: float) -> float:
     r"""The root a ≥ 0 of :math:`a + p\,a^r = c` (c ≥ 0, p ≥ 0, r > 0), by safeguarded Newton.
 
     :math:`f(a) = a + p a^r - c` increases from :math:`-c` at 0; the root lies in [0, c] and
@@ -211,7 +211,7 @@ def newton_magnitude(c, p, r):
     return a
 
 
-def power_magnitude(c, p, r):
+def power_magnitude(c: float, p: float, r: float) -> float:
     r"""The root a ≥ 0 of :math:`a + p\,a^r = c`: the closed form for r = 1/3, else Newton.
 
     r is taken as exactly 1/3 when :math:`|r - 1/3| \le 10^{-15}`
