@@ -38,8 +38,7 @@ from ..robots.robot import Robot, load_robot
 from . import step
 from .actuation import FullyActuated, PartialFeedbackLinearization, known_terms
 from .gains import show
-from .laws import ComputedTorqueLaw, Gains, Law, make_gains, make_law
-from .pieces.reaching import SuperTwisting
+from .laws import ComputedTorqueLaw, Gains, Law, StepSpec, make_gains, make_law
 
 __all__ = ["BACKENDS", "DISCRETIZATIONS", "ESTIMATORS", "ControllerState", "TSMCController"]
 
@@ -279,17 +278,14 @@ class TSMCController:
         self._step = (step.CompiledStep if self.backend == "numba" else step.PythonStep)(spec)
         self._friction = self.fully_actuated and self.actuation.friction
 
-    def _step_spec(self):
+    def _step_spec(self) -> StepSpec:
         """The law's step with this controller's options (λ, discretization, TDE, friction)."""
         spec = self.law.step_spec(self.n_outputs)
         mode = spec.mode | (step.PRINTED_LAMBDA if self.printed_lambda else 0)
         P = spec.parameters.copy()
         if self.discretization == "implicit":
-            _check_implicit(self.law)
+            self.law.check_implicit()
             mode |= step.IMPLICIT
-            reaching = self.law.reaching
-            if reaching is not None and reaching.kind == step.CUSTOM:
-                spec = replace(spec, rho=reaching.implicit_root)
         if self.estimator == "tde":
             mode |= step.TDE
             P[step.TAU] = self.tde_tau
@@ -473,7 +469,7 @@ class TSMCController:
             switched=self.switched,
             switch_time=row(step.SWITCH_TIME) if barrier else None,
             guard_events=self.guard_events,
-            z=row(step.Z) if isinstance(law.reaching, SuperTwisting) else None,
+            z=row(step.Z) if self._step.spec.kernels.stateful else None,
             disturbance=self.disturbance,
             saturated=self._saturated.copy(),
             singular=self.actuation.singular,
@@ -503,7 +499,9 @@ class TSMCController:
         )
 
 
-def _check_known_forces(forces, model: pin.Model):
+def _check_known_forces(
+    forces: Callable[[np.ndarray, np.ndarray], np.ndarray] | None, model: pin.Model
+) -> Callable[[np.ndarray, np.ndarray], np.ndarray] | None:
     """``known_forces``, checked: None, or a callable returning a finite (nv,) vector.
 
     It is called once, at the neutral configuration and zero velocity; anything else is an
@@ -537,7 +535,7 @@ def _check_known_forces(forces, model: pin.Model):
     return forces
 
 
-def _force_vector(value, nv: int) -> np.ndarray:
+def _force_vector(value: object, nv: int) -> np.ndarray:
     """What ``known_forces`` returned, as a float vector (nv,), or an error naming it."""
     if isinstance(value, str | bytes) or value is None:
         raise InvalidInputError(
@@ -560,7 +558,7 @@ def _force_vector(value, nv: int) -> np.ndarray:
     return raw.astype(np.float64)
 
 
-def _check_tau(tau, estimator) -> float:
+def _check_tau(tau: object, estimator: str | None) -> float:
     """``tde_tau`` as a float >= 0 [s], or an error naming it."""
     if isinstance(tau, bool | np.bool_ | str | bytes):
         raise InvalidInputError("tde_tau", f"expected a time >= 0 in seconds, got {tau!r}")
@@ -577,34 +575,12 @@ def _check_tau(tau, estimator) -> float:
     return value
 
 
-def _check_implicit(law: Law) -> None:
-    """Refuse a law whose robust part has no implicit step (a combination no named law uses).
-
-    Computed torque has no sliding term: implicit changes nothing for it.
-    """
-    if isinstance(law, ComputedTorqueLaw):
-        return
-    kind = None if law.reaching is None else law.reaching.kind
-    if law.adaptation is not None and kind in (step.SATURATION, step.SUPER_TWISTING):
-        raise InvalidInputError(
-            "discretization",
-            f"no implicit step for {type(law.reaching).__name__} with an adaptive gain: "
-            "use 'explicit'",
-        )
-    if law.barrier is not None and law.barrier.keep_reaching and kind not in (None, step.POWER):
-        raise InvalidInputError(
-            "discretization",
-            f"no implicit step for the barrier with {type(law.reaching).__name__} kept after "
-            "the switch: use 'explicit'",
-        )
-
-
-def _resolve_backend(backend: str, spec) -> str:
+def _resolve_backend(backend: str, spec: StepSpec) -> str:
     """``"python"`` or ``"numba"`` for a ``backend`` argument, or a clear error.
 
-    ``"auto"`` is numba where it can be used: numba installed and a law of tsmc's own pieces;
-    it falls back to python, with a warning, if numba is installed but cannot compile the
-    step (an incompatible numba release).
+    ``"auto"`` is numba where it can be used: numba installed and every piece given by
+    kernels that numba compiles; else python, with a warning that says why when numba is
+    installed (a piece given by a method, or kernels outside the compiled subset).
     """
     if backend == "numpy":
         backend = "python"
@@ -612,31 +588,32 @@ def _resolve_backend(backend: str, spec) -> str:
         raise InvalidInputError("backend", f"expected one of {list(BACKENDS)}, got {backend!r}")
     if backend == "python":
         return backend
-    if backend == "auto":
-        if not (spec.compilable and step.available()):
-            return "python"
-        try:
-            step.compiled()
-        except Exception as exc:  # whatever numba raises, the python step still works
-            warn(f"numba cannot compile tsmc's step, using python instead: {exc}", TsmcWarning)
-            return "python"
-        return "numba"
-    if not spec.compilable:
-        raise InvalidInputError(
-            "backend",
-            "the compiled step knows tsmc's own reaching terms and adaptation laws only; "
-            "this law has one of its own: use 'python' (or 'auto')",
-        )
     if not step.available():
+        if backend == "auto":
+            return "python"
         raise InvalidInputError("backend", "'numba' needs numba: pip install 'pin-tsmc[fast]'")
-    try:
-        step.compiled()
-    except Exception as exc:
-        raise InvalidInputError("backend", f"numba cannot compile tsmc's step: {exc}") from exc
-    return backend
+    why = spec.kernels.uncompiled
+    if why is None:
+        try:
+            step.specialise(spec.kernels, "numba")
+        except Exception as exc:  # whatever numba raises, the python step still works
+            why = _compile_failure(spec.kernels, exc)
+    if why is None:
+        return "numba"
+    if backend == "numba":
+        raise InvalidInputError("backend", f"the step cannot run compiled: {why}; use 'python'")
+    warn(f"the step runs uncompiled (backend='python'): {why}", TsmcWarning)
+    return "python"
 
 
-def _vector(name: str, value, size: int) -> np.ndarray:
+def _compile_failure(kernels: step.Kernels, exc: Exception) -> str:
+    """What numba's failure to compile a law's kernels says, in one line."""
+    first = next((line for line in str(exc).splitlines() if line.strip()), type(exc).__name__)
+    pieces = " and ".join(kernels.names) or "the law"
+    return f"numba cannot compile the kernels of {pieces}: {first.strip()}"
+
+
+def _vector(name: str, value: object, size: int) -> np.ndarray:
     """``value`` as a float vector of length ``size``, or a clear error (no copy if it is one)."""
     if type(value) is np.ndarray and value.dtype == np.float64:
         array = value
@@ -711,7 +688,7 @@ def _warn_sampled_barrier(law: Law, discretization: str, dt: float, size: int) -
     )
 
 
-def _check_dt(dt) -> float:
+def _check_dt(dt: object) -> float:
     """``dt`` as a float period > 0 [s], or an error naming it."""
     if type(dt) is np.float64 and 0.0 < dt < math.inf:  # a period from a numpy time array
         return float(dt)
