@@ -370,7 +370,7 @@ $\dot s = -w + d$ over a period, w its robust part; the implicit law solves
 $$x = \tilde s - T\,w(x), \qquad \tilde s = s_k, \qquad \operatorname{sgn}(0) = [-1, 1],$$
 
 for $x = s_{k+1}$ and commands $w_k = (\tilde s - x)/T$. Each w is monotone, so there is
-exactly one root (`tsmc/implicit.py`): the sign law becomes $K\,\mathrm{sat}(\tilde
+exactly one root (each piece's own, in `tsmc/control/pieces/`): the sign law becomes $K\,\mathrm{sat}(\tilde
 s/(TK))$; the power rate plus sign term is a dead zone $|\tilde s| \le T\hat D$ and otherwise
 $|x| + Tk|x|^r = |\tilde s| - T\hat D$ (a depressed cubic for r = 1/3, solved by Cardano;
 safeguarded Newton for other r); the barrier after its switch, $w = x/(\varepsilon - |x|)$,
@@ -378,7 +378,7 @@ is the smaller root of $a^2 - (\varepsilon + T + |\tilde s|)a + |\tilde s|\varep
 always in $[0, \varepsilon)$: the barrier's own command can never cross it; the boundary
 layer is piecewise linear; computed torque has no sliding term (the option changes nothing
 for it). Super-twisting is discretized backward in both s and its integral z (derived in
-`tsmc/implicit.py`; the scheme of Brogliato, Polyakov and Efimov, *IEEE TAC* 65, 2020, was
+`tsmc/control/implicit.py`; the scheme of Brogliato, Polyakov and Efimov, *IEEE TAC* 65, 2020, was
 not at hand to compare): it reaches the surface in one period, independently of its gains,
 but the set-valued solve then resets z to $-\tilde s/T$, so without TDE |s| stays at about
 $T|d|$ on the surface, where the explicit super-twisting with small gains keeps $O(T^2)$
@@ -470,7 +470,7 @@ only if
 
 $$\varepsilon > \frac{T(1 + |d|)^2}{2}, \qquad |d| < \sqrt{2\varepsilon/T} - 1$$
 
-(`tsmc/barrier.py`, errata E7,
+(`tsmc/control/pieces/barrier.py`, errata E7,
 `tests/test_barrier.py::test_sampled_barrier_equilibrium_is_stable_iff_eps_exceeds_t_one_plus_d_squared_over_two`).
 Ovalle, González, Fridman and Haimovich (arXiv:2502.15201, 2025) show more generally that under
 uniform sampling the continuous-time objective of barrier adaptation — |s| < ε against any

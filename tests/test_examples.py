@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import importlib.util
 import re
 import subprocess
 import sys
@@ -82,14 +83,20 @@ def test_realtime_loop_runs_at_its_rate_and_tracks(urdf, tmp_path):
     assert float(re.search(r"max \|e\| over the last half: ([0-9.]+)", out).group(1)) < 0.05
 
 
-def test_custom_law_example_runs_a_reaching_term_of_ones_own_uncompiled_and_tracks():
+def test_custom_law_example_runs_a_reaching_term_of_ones_own_compiled_and_tracks():
     out = run("custom_law.py")
-    assert "law 'tanh' on backend 'python'" in out
-    rows = dict(re.findall(r"^(\S+)\s+ok: max\|e\| = ([0-9.]+) rad", out, flags=re.M))
-    assert set(rows) == {"tanh", "boundary_layer"}
-    # tanh(s/φ) < sat(s/φ) inside the layer: a little more error than the baseline, same order
-    assert float(rows["boundary_layer"]) < float(rows["tanh"]) < 2 * float(rows["boundary_layer"])
-    assert float(rows["tanh"]) < 0.01
+    backend = "numba" if importlib.util.find_spec("numba") else "python"
+    assert f"law 'tanh' on backend '{backend}'" in out
+    found = re.findall(r"^(\S+)\s+(explicit|implicit)\s+ok: max\|e\| = ([0-9.]+) rad", out, re.M)
+    rows = {(law, how): float(e) for law, how, e in found}
+    assert set(rows) == {(law, how) for law in ("tanh", "boundary_layer")
+                         for how in ("explicit", "implicit")}  # fmt: skip
+    for how in ("explicit", "implicit"):
+        # tanh(s/φ) < sat(s/φ) inside the layer: a little more error than the baseline
+        assert rows["boundary_layer", how] < rows["tanh", how] < 2 * rows["boundary_layer", how]
+    # Its own implicit root: 0.0072 rad measured (4.18 rad when a kernel without a root fell
+    # into the sign law's root, before the pieces carried their kernels).
+    assert rows["tanh", "implicit"] < 0.01
 
 
 def test_realtime_loop_on_the_wall_clock_never_runs_ahead_of_its_rate():
@@ -116,6 +123,7 @@ def test_realtime_loop_on_the_wall_clock_never_runs_ahead_of_its_rate():
 
 
 def test_mujoco_example_compares_the_engines_and_tracks_in_its_own_loop():
+    pytest.importorskip("mujoco")  # the example runs on the optional extra pin-tsmc[mujoco]
     out = run("mujoco_plant.py")
     apart = float(re.search(r"engines apart by at most ([0-9.]+)% per joint", out).group(1))
     assert 0.0 < apart < 5.0  # issue 12's agreement on the paper's arm
