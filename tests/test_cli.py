@@ -18,6 +18,8 @@ import pytest
 
 import tsmc
 import tsmc.cli
+import tsmc.cli.outputs
+import tsmc.cli.simulating
 from processes import alive, children, default_sigint
 from tsmc import LAWS, SCENARIOS, SimulationResult
 from tsmc.cli import DEFAULT_SCENARIO, get_argument_parser, main
@@ -191,7 +193,7 @@ def test_a_bad_replay_is_a_one_line_error_before_anything_runs(
     def simulate_all(*args, **kwargs):
         raise AssertionError("nothing may run")
 
-    monkeypatch.setattr(tsmc.cli, "_simulate_all", simulate_all)
+    monkeypatch.setattr(tsmc.cli.simulating, "simulate_all", simulate_all)
     monkeypatch.chdir(tmp_path)
     code, _, err = cli(["run", "--law", "smc", *extra], capsys)
     assert code == 2
@@ -319,7 +321,7 @@ def test_run_without_arguments_simulates_the_paper_example_with_every_law(
         seen.update(scenario=sc.name, laws=laws, duration=duration, rate=rate, options=options)
         raise _StopError
 
-    monkeypatch.setattr(tsmc.cli, "_simulate_all", record)
+    monkeypatch.setattr(tsmc.cli.simulating, "simulate_all", record)
     with pytest.raises(_StopError):
         main(["run"])
     assert seen == {
@@ -412,14 +414,14 @@ def test_default_directory_taken_meanwhile_moves_on_to_the_next_free_name(
 ):
     """Regression: a concurrent run taking tsmc-out used to end in a traceback."""
     monkeypatch.chdir(tmp_path)
-    write = tsmc.cli._write_outputs
+    write = tsmc.cli.outputs.write_outputs
 
     def concurrent_run_finishes_first(directory, sc, results, args):
         write(directory, sc, results, args)
         (tmp_path / "tsmc-out").mkdir()
         (tmp_path / "tsmc-out" / "metrics.json").write_text("{}")
 
-    monkeypatch.setattr(tsmc.cli, "_write_outputs", concurrent_run_finishes_first)
+    monkeypatch.setattr(tsmc.cli.outputs, "write_outputs", concurrent_run_finishes_first)
     code, out, _ = cli(["run", *QUICK], capsys)
     assert code == 0
     assert (tmp_path / "tsmc-out" / "metrics.json").read_text() == "{}"  # theirs, untouched
@@ -430,7 +432,7 @@ def test_default_directory_taken_meanwhile_moves_on_to_the_next_free_name(
 
 def test_explicit_directory_taken_meanwhile_is_a_one_line_error(tmp_path, monkeypatch, capsys):
     monkeypatch.chdir(tmp_path)
-    write = tsmc.cli._write_outputs
+    write = tsmc.cli.outputs.write_outputs
     target = tmp_path / "mine"
 
     def concurrent_run_finishes_first(directory, sc, results, args):
@@ -438,7 +440,7 @@ def test_explicit_directory_taken_meanwhile_is_a_one_line_error(tmp_path, monkey
         target.mkdir()
         (target / "metrics.json").write_text("{}")
 
-    monkeypatch.setattr(tsmc.cli, "_write_outputs", concurrent_run_finishes_first)
+    monkeypatch.setattr(tsmc.cli.outputs, "write_outputs", concurrent_run_finishes_first)
     code, _, err = cli(["run", *QUICK, "--out", str(target)], capsys)
     assert code == 1
     assert "created by another process meanwhile" in assert_one_line_error(err)
@@ -451,7 +453,7 @@ def test_explicit_directory_taken_meanwhile_is_a_one_line_error(tmp_path, monkey
 
 def test_interrupt_during_simulation_exits_130_and_leaves_nothing(tmp_path, monkeypatch, capsys):
     monkeypatch.chdir(tmp_path)
-    real = tsmc.cli.simulate
+    real = tsmc.cli.simulating.simulate
 
     def interrupted_on_the_barrier_law(sc, law, **kwargs):
         # (the laws may run in forked processes: decide by the law, not by a call count)
@@ -459,7 +461,7 @@ def test_interrupt_during_simulation_exits_130_and_leaves_nothing(tmp_path, monk
             raise KeyboardInterrupt
         return real(sc, law, **kwargs)
 
-    monkeypatch.setattr(tsmc.cli, "simulate", interrupted_on_the_barrier_law)
+    monkeypatch.setattr(tsmc.cli.simulating, "simulate", interrupted_on_the_barrier_law)
     code, _, err = cli(["run", "--law", "smc", "barrier", "--duration", "0.05"], capsys)
     assert code == 130
     assert "interrupted" in err and "nothing written" in err
@@ -467,7 +469,7 @@ def test_interrupt_during_simulation_exits_130_and_leaves_nothing(tmp_path, monk
 
 
 def test_interrupt_while_writing_exits_130_and_leaves_nothing(tmp_path, monkeypatch, capsys):
-    write = tsmc.cli._write_outputs
+    write = tsmc.cli.outputs.write_outputs
     written = []
 
     def interrupted_after_writing(directory, sc, results, args):
@@ -475,7 +477,7 @@ def test_interrupt_while_writing_exits_130_and_leaves_nothing(tmp_path, monkeypa
         written.extend(p.name for p in directory.iterdir())
         raise KeyboardInterrupt
 
-    monkeypatch.setattr(tsmc.cli, "_write_outputs", interrupted_after_writing)
+    monkeypatch.setattr(tsmc.cli.outputs, "write_outputs", interrupted_after_writing)
     code, _, _ = cli(["run", *QUICK, "--out", str(tmp_path / "out")], capsys)
     assert code == 130
     assert sorted(written) == ["metrics.json", "results"]  # it had written everything
@@ -488,7 +490,7 @@ def test_exception_while_writing_propagates_and_leaves_nothing(tmp_path, monkeyp
         (directory / "metrics.json").write_text("{}")
         raise RuntimeError("disk on fire")
 
-    monkeypatch.setattr(tsmc.cli, "_write_outputs", broken)
+    monkeypatch.setattr(tsmc.cli.outputs, "write_outputs", broken)
     with pytest.raises(RuntimeError, match="disk on fire"):
         main(["run", *QUICK, "--out", str(tmp_path / "out")])
     assert "nothing written" in capsys.readouterr().err
@@ -523,7 +525,7 @@ def test_sigint_to_a_running_process_exits_130_and_leaves_nothing(tmp_path, targ
     to finish (6 s for 20 s laws on an idle machine, over a minute on a busy one); SIGINT to
     the group could too (an interrupted worker can go on to a law already queued for it).
     """
-    workers = min(3, os.cpu_count() or 1)  # tsmc.cli._workers for three laws
+    workers = min(3, os.cpu_count() or 1)  # tsmc.cli.simulating.workers for three laws
     run = ["run", "--law", "barrier", "theorem2", "smc", "--duration", "10000", "--out", "out"]
     proc = subprocess.Popen(
         [sys.executable, "-m", "tsmc", *run, "--no-figures", "--no-snapshot"],
@@ -585,7 +587,7 @@ def record_simulate(monkeypatch, log: Path) -> None:
 
     The run itself goes on with them. A file, not a list: the laws may run in forked processes.
     """
-    real = tsmc.cli.simulate
+    real = tsmc.cli.simulating.simulate
 
     def recording(sc, law, **kwargs):
         logged = {k: v for k, v in kwargs.items() if k != "progress"}
@@ -593,7 +595,7 @@ def record_simulate(monkeypatch, log: Path) -> None:
             f.write(json.dumps({"law": law, **logged}) + "\n")
         return real(sc, law, **kwargs)
 
-    monkeypatch.setattr(tsmc.cli, "simulate", recording)
+    monkeypatch.setattr(tsmc.cli.simulating, "simulate", recording)
 
 
 def logged_calls(log: Path, preflight: bool = False) -> list[dict]:
@@ -667,7 +669,7 @@ def test_controller_options_reach_every_law_however_the_laws_run(
 ):
     log = tmp_path / "calls.jsonl"
     record_simulate(monkeypatch, log)
-    monkeypatch.setattr(tsmc.cli, "_workers", lambda tasks: min(tasks, workers))
+    monkeypatch.setattr(tsmc.cli.simulating, "workers", lambda tasks: min(tasks, workers))
     argv = ["run", "--law", "smc", "theorem2", "--duration", "0.01", "--no-figures"]
     code, _, err = cli([*argv, "--no-snapshot", *ALL_NEW, "--out", str(tmp_path / "o")], capsys)
     assert code == 0, err
@@ -682,6 +684,22 @@ def test_controller_options_reach_every_law_however_the_laws_run(
         {"law": law, "duration": 1e-3, "control_rate": 1000.0, **options}
         for law in ("smc", "theorem2")
     ]
+
+
+def use_controller(monkeypatch, cls: type) -> None:
+    """Make simulate build ``cls`` and read its options, wherever tsmc.simulation looks it up.
+
+    (Every module of tsmc.simulation that holds TSMCController: the loop and the options.)
+    """
+    holders = [
+        module
+        for name, module in list(sys.modules.items())
+        if name.startswith("tsmc.simulation")
+        and getattr(module, "TSMCController", None) is tsmc.TSMCController
+    ]
+    assert holders, "no module of tsmc.simulation holds TSMCController"
+    for module in holders:
+        monkeypatch.setattr(module, "TSMCController", cls)
 
 
 class _ControllerWithOptions(tsmc.TSMCController):
@@ -710,7 +728,7 @@ class _ControllerWithOptions(tsmc.TSMCController):
 def test_controller_options_reach_a_controller_that_takes_them_and_its_results(
     tmp_path, monkeypatch, capsys
 ):
-    monkeypatch.setattr(tsmc.simulation, "TSMCController", _ControllerWithOptions)
+    use_controller(monkeypatch, _ControllerWithOptions)
     out = tmp_path / "out"
     code, _, err = cli(["run", *QUICK, *ALL_NEW, "--out", str(out)], capsys)
     assert code == 0, err
@@ -739,7 +757,7 @@ def test_a_controller_option_the_controller_lacks_is_a_one_line_error(
     tmp_path, monkeypatch, capsys, flag, value
 ):
     monkeypatch.chdir(tmp_path)
-    monkeypatch.setattr(tsmc.simulation, "TSMCController", _ControllerWithoutOptions)
+    use_controller(monkeypatch, _ControllerWithoutOptions)
     name = flag[2:].replace("-", "_")
     code, stdout, err = cli(["run", *QUICK, flag, value], capsys)
     assert code == 2
@@ -769,8 +787,8 @@ def test_a_library_error_in_a_worker_process_is_a_one_line_error(tmp_path, monke
     def refusing(sc, law, **kwargs):
         raise tsmc.InvalidInputError("tde_tau", "refused on purpose")
 
-    monkeypatch.setattr(tsmc.cli, "simulate", refusing)
-    monkeypatch.setattr(tsmc.cli, "_workers", lambda tasks: min(tasks, 2))
+    monkeypatch.setattr(tsmc.cli.simulating, "simulate", refusing)
+    monkeypatch.setattr(tsmc.cli.simulating, "workers", lambda tasks: min(tasks, 2))
     argv = ["run", "--law", "smc", "theorem2", "--duration", "0.01", "--no-figures"]
     code, _, err = cli([*argv, "--no-snapshot", "--out", str(tmp_path / "out")], capsys)
     assert code == 1

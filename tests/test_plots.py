@@ -13,6 +13,7 @@ import tsmc
 from robots import robot
 from tsmc import plots, scenario, simulate
 from tsmc.scenarios import robot_tracking
+from tsmc.views.labels import _label_box, _overlap, _place_labels
 
 
 @pytest.fixture(scope="module")
@@ -270,14 +271,14 @@ def test_comparison_names_a_diverged_law_instead_of_drawing_it(several):
 def test_comparison_labels_do_not_overlap_even_when_points_coincide():
     points = [(100.0, 100.0)] * 4 + [(104.0, 101.0)]
     labels = ["theorem2", "theorem2_printed", "barrier_tsmc", "continuous", "smc"]
-    offsets = plots._place_labels(points, labels, (500.0, 400.0))
+    offsets = _place_labels(points, labels, (500.0, 400.0))
     boxes = [
-        plots._label_box(x, y, offset, 0.6 * 8 * len(label) + 2, 11)
+        _label_box(x, y, offset, 0.6 * 8 * len(label) + 2, 11)
         for (x, y), offset, label in zip(points, offsets, labels, strict=True)
     ]
     for i, a in enumerate(boxes):
         for b in boxes[i + 1 :]:
-            assert not plots._overlap(a, b), (a, b)
+            assert not _overlap(a, b), (a, b)
 
 
 def test_errors_has_one_log_panel_per_law_titled_by_its_verdict(several):

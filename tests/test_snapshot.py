@@ -23,10 +23,11 @@ from tsmc.snapshot import (
     AUTO_VISUAL_LIMIT,
     GEOMETRY_CHOICES,
     SnapshotError,
-    _ghost_configurations,
     geometry_size,
     write_snapshot,
 )
+from tsmc.views import stl
+from tsmc.views.scene import _ghost_configurations
 
 # The shipped 3-DOF arm's links: URDF rgba 0.95 0.5 0.1.
 ORANGE = 0xF27F19
@@ -399,7 +400,7 @@ def _binary_stl(triangles: np.ndarray, normals: np.ndarray) -> bytes:
 def _stl_normals(data: bytes) -> np.ndarray:
     count = int.from_bytes(data[80:84], "little")
     assert len(data) == 84 + 50 * count
-    facets = np.frombuffer(data, dtype=tsmc.snapshot._STL_FACET, count=count, offset=84)
+    facets = np.frombuffer(data, dtype=stl._STL_FACET, count=count, offset=84)
     return facets["normal"].astype(float), facets["vertices"].astype(float)
 
 
@@ -411,7 +412,7 @@ TRIANGLES = np.array(
 
 def test_zero_stl_normals_are_computed_from_the_facets_and_given_ones_kept():
     given = np.array([[0, 0, 0], [0.0, 0.6, 0.8], [0, 0, 0]])
-    normals, vertices = _stl_normals(tsmc.snapshot._stl_with_normals(_binary_stl(TRIANGLES, given)))
+    normals, vertices = _stl_normals(stl._stl_with_normals(_binary_stl(TRIANGLES, given)))
     np.testing.assert_allclose(vertices, TRIANGLES)
     np.testing.assert_allclose(normals[0], [0, 0, 1], atol=1e-7)  # right-handed: +z
     np.testing.assert_allclose(normals[1], [0.0, 0.6, 0.8], atol=1e-7)  # given: kept
@@ -426,7 +427,7 @@ def test_ascii_stl_becomes_binary_with_its_normals():
         for t in TRIANGLES[:2]
     )
     text = f"solid s\n{facets}endsolid s\n".encode()
-    normals, vertices = _stl_normals(tsmc.snapshot._stl_with_normals(text))
+    normals, vertices = _stl_normals(stl._stl_with_normals(text))
     np.testing.assert_allclose(vertices, TRIANGLES[:2])
     np.testing.assert_allclose(normals, [[0, 0, 1], [0, 1, 0]], atol=1e-7)
 

@@ -217,13 +217,3 @@ class Study:
         if draw is None:
             raise StudySpecError("kind", f"no study figure {kind!r} (scatter, boxplot, heatmap)")
         return draw(self.runs, **kwargs)
-
-
-def __getattr__(name: str) -> Any:
-    # tsmc.cli imports load_spec and sweep from this module, where they were before the study
-    # was split into modules; they are the package's (tsmc.studies) now.
-    if name in ("load_spec", "sweep"):
-        import importlib
-
-        return getattr(importlib.import_module(__package__), name)
-    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

@@ -1,0 +1,5 @@
+"""``python -m tsmc.cli``: the ``tsmc`` command."""
+
+from . import main
+
+raise SystemExit(main())

@@ -1,0 +1,189 @@
+"""What ``tsmc run`` writes: metrics.json, results/*.npz, figures/ and snapshot.html.
+
+Everything is written into a staging directory that ``tsmc run`` then renames into place:
+all or nothing.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+from collections.abc import Mapping, Sequence
+from pathlib import Path
+from typing import TYPE_CHECKING
+
+from .. import __version__
+from ..simulation.loop import SimulationResult
+from . import simulating
+from .parser import controller_options
+
+if TYPE_CHECKING:
+    from ..simulation import Scenario
+
+# The values of the controller options when not given (the controller's defaults), as
+# metrics.json records them.
+CONTROLLER_DEFAULTS = {"discretization": "explicit", "estimator": None, "tde_tau": 0.0}
+
+
+def replayed(args: argparse.Namespace, laws: Sequence[str]) -> str:
+    """The law snapshot.html replays: ``--replay``, else barrier if it ran, else the first."""
+    if getattr(args, "replay", None):
+        return args.replay
+    return "barrier" if "barrier" in laws else laws[0]
+
+
+def written(args: argparse.Namespace, laws: Sequence[str]) -> str:
+    """What the run wrote besides metrics.json and results/, for its last line."""
+    parts = []
+    if not args.no_figures:
+        parts.append("figures/")
+    if not args.no_snapshot:
+        parts.append(f"snapshot.html: the replay of {replayed(args, laws)}")
+    return ", ".join(parts) or "no figures"
+
+
+def write_outputs(
+    directory: Path,
+    sc: Scenario,
+    results: dict[str, SimulationResult],
+    args: argparse.Namespace,
+) -> None:
+    """Write every output of the run into ``directory`` (which exists and is empty)."""
+    (directory / "results").mkdir()
+    for law, result in results.items():
+        result.to_npz(directory / "results" / f"{law}.npz")
+    metrics = _metrics(sc, results, controller_options(args))
+    (directory / "metrics.json").write_text(json.dumps(metrics, indent=2) + "\n")
+    if not args.no_figures:
+        _write_figures(directory / "figures", results)
+    if not args.no_snapshot:
+        from ..views.snapshot import write_snapshot
+
+        featured = replayed(args, list(results))
+        write_snapshot(results[featured], directory / "snapshot.html", geometry=args.geometry)
+
+
+def _write_figures(figures: Path, results: dict[str, SimulationResult]) -> None:
+    """Each law's figures (in worker processes if there are several cores), then the comparison."""
+    from ..views.plots import save_comparison, save_figures
+
+    figures.mkdir()
+    if simulating.workers(len(results)) > 1:
+        simulating.JOB.update(results=results, figures=figures)
+        try:
+            for _ in simulating.in_workers(_figures_job, list(results)):
+                pass
+        finally:
+            simulating.JOB.clear()
+    else:
+        for law, result in results.items():
+            save_figures(result, figures, law)
+    save_comparison(results, figures)
+
+
+def _figures_job(law: str) -> None:
+    """One law's figures, in a worker (:data:`simulating.JOB` holds the results)."""
+    from ..views.plots import save_figures
+
+    save_figures(simulating.JOB["results"][law], simulating.JOB["figures"], law)
+
+
+def _metrics(sc: Scenario, results: Mapping[str, SimulationResult], options: dict) -> dict:
+    """The content of metrics.json: the run's settings, its units and limits, each law's."""
+    first = next(iter(results.values()))
+    return {
+        "scenario": sc.name,
+        "description": sc.description,
+        "robot": first.robot,
+        "control_rate_hz": first.control_rate,
+        "window_start_s": first.window_start,
+        "duration_s": float(first.duration),
+        "controller": _controller_metrics(first, options),
+        "tsmc_version": __version__,
+        "plant": first.plant,
+        "tracking_tol": first.tracking_tol,
+        "units": _metric_units(first),
+        "units_per_joint": {
+            "outputs": dict(zip(first.output_names, first.output_units, strict=False)),
+            "inputs": dict(zip(first.input_names, first.input_units, strict=False)),
+        },
+        "effort_limits": dict(
+            zip(
+                first.input_names,
+                [x if math.isfinite(x) else None for x in first.input_limit],
+                strict=False,
+            )
+        ),
+        "laws": {law: _law_metrics(result) for law, result in results.items()},
+    }
+
+
+def _controller_metrics(result: SimulationResult, options: dict) -> dict:
+    """``discretization``, ``estimator``, ``tde_tau`` for metrics.json.
+
+    As the controller used them where the result records them, else as given, else the
+    controller's defaults.
+    """
+    return {
+        name: result.controller_options.get(name, options.get(name, default))
+        for name, default in CONTROLLER_DEFAULTS.items()
+    }
+
+
+def _law_metrics(result: SimulationResult) -> dict:
+    """One law's entry of metrics.json: its verdict, its measures, its gains and options."""
+    summary = result.summary()
+    return {
+        "verdict": summary["verdict"],
+        "verdict_text": result.verdict_text(),
+        "tracking": summary["tracking"],
+        "within_limits": summary["within_limits"],
+        "limit_ratio": summary["limit_ratio"],
+        "rms_error": summary["rms_error"],
+        "max_error": summary["max_error"],
+        "tv_per_s": summary["tv_per_s"],
+        "hf_fraction": summary["hf_fraction"],
+        "max_abs_u": summary["max_abs_u"],
+        "final_Dhat": summary["final_Dhat"],
+        "settle_time": summary["settle_time"],
+        "status": summary["status"],
+        "message": summary["message"],
+        "reaching_time": summary["reaching_time"],
+        "effort": summary["effort"],
+        "peak_abs_u": summary["peak_abs_u"],
+        "guard_events": summary["guard_events"],
+        "singular_steps": summary["singular_steps"],
+        "gains": result.gains,
+        "controller_options": result.controller_options,
+    }
+
+
+def _metric_units(result: SimulationResult) -> dict:
+    """The unit of each per-law metric in metrics.json.
+
+    A robot whose joints differ (revolute and prismatic) gets "per joint": ``units_per_joint``
+    gives each joint's.
+    """
+
+    def one(units: Sequence[str], default: str) -> str:
+        return units[0] if len(set(units)) == 1 else ("per joint" if units else default)
+
+    e = one(result.output_units, "rad")
+    u = one(result.input_units, result.input_unit)
+    return {
+        "rms_error": e,
+        "max_error": e,
+        "tracking_tol": e,
+        "settle_time": "s",
+        "reaching_time": "s",
+        "tv_per_s": u if u == "per joint" else f"{u}/s",
+        "hf_fraction": "1 (fraction of the energy of u above 50 Hz)",
+        "effort": u if u == "per joint" else f"({u})^2 s",
+        "max_abs_u": u,
+        "peak_abs_u": u,
+        "limit_ratio": "1 (peak |u| over the effort limit)",
+        "final_Dhat": e if e == "per joint" else f"{e}/s^2",
+        "guard_events": "count",
+        "singular_steps": "count",
+    }

@@ -1,0 +1,240 @@
+"""The command line of ``tsmc``: its commands, their arguments and the help they print."""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+from typing import NoReturn
+
+from .. import __version__
+from ..control.laws import LAWS
+from ..simulation.scenarios import SCENARIOS
+from . import arguments
+
+DEFAULT_SCENARIO = "paper-3dof"
+DEFAULT_OUT = Path("tsmc-out")
+
+# The controller options the command sets (flag -> option).
+CONTROLLER_FLAGS = {
+    "--discretization": "discretization",
+    "--estimator": "estimator",
+    "--tde-tau": "tde_tau",
+}
+
+_GEOMETRIES = ("auto", "visual", "collision", "skeleton")
+
+
+class _Parser(argparse.ArgumentParser):
+    """argparse, but a bad argument is one line on stderr and exit status 2."""
+
+    def error(self, message: str) -> NoReturn:
+        """Print ``prog: error: message`` and exit with status 2."""
+        self.exit(2, f"{self.prog}: error: {message}\n")
+
+
+def controller_options(args: argparse.Namespace) -> dict:
+    """The controller options given on the command line (only those given), by option name."""
+    return {name: getattr(args, name) for name in CONTROLLER_FLAGS.values() if hasattr(args, name)}
+
+
+def get_argument_parser() -> argparse.ArgumentParser:
+    """The parser of the ``tsmc`` command (tests call it directly)."""
+    parser = _Parser(
+        prog="tsmc",
+        description=(
+            "Terminal sliding mode control (Mobayen, Alattas, Assawinchaichote, IEEE TCAS-I "
+            "2021) for any robot with a URDF, on Pinocchio."
+        ),
+        epilog="Run 'tsmc run' to reproduce the paper's Example 1 with every law.",
+    )
+    parser.add_argument("--version", action="version", version=f"tsmc {__version__}")
+    commands = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
+    _add_run(commands)
+    commands.add_parser(
+        "robots",
+        help="list the robots tsmc can load, with nq and nv",
+        description="List the shipped reference robots and the example-robot-data robots.",
+    )
+    commands.add_parser("scenarios", help="list the scenarios", description="List the scenarios.")
+    commands.add_parser("laws", help="list the control laws", description="List the laws.")
+    _add_sweep(commands)
+    _add_snapshot(commands)
+    return parser
+
+
+def _add_run(commands: argparse._SubParsersAction) -> None:
+    """``tsmc run``: what to simulate, the controller's options, what to write."""
+    run = commands.add_parser(
+        "run",
+        help="simulate laws on a scenario and write metrics, figures and a 3D replay",
+        description=(
+            "Simulate control laws in closed loop on a scenario, print a comparison table and "
+            "write metrics.json, figures/, results/*.npz and snapshot.html to a new output "
+            "directory. With no arguments: the paper's Example 1 (paper-3dof), every law."
+        ),
+    )
+    _add_task(run)
+    run.add_argument(
+        "--out",
+        type=Path,
+        metavar="DIR",
+        help=f"output directory, must not exist yet (default: {DEFAULT_OUT}, or the next free "
+        f"{DEFAULT_OUT}-N)",
+    )
+    run.add_argument("--duration", type=arguments.positive, metavar="S", help="simulated time [s]")
+    run.add_argument("--rate", type=arguments.positive, metavar="HZ", help="control rate [Hz]")
+    _add_controller_options(run)
+    run.add_argument(
+        "--geometry",
+        choices=_GEOMETRIES,
+        default="auto",
+        help="what the 3D replay draws (default: auto, visual meshes unless they are large)",
+    )
+    run.add_argument(
+        "--replay",
+        type=arguments.law,
+        metavar="LAW",
+        help="the law snapshot.html replays, one of the laws run (default: barrier if run, "
+        "else the first)",
+    )
+    run.add_argument("--no-snapshot", action="store_true", help="do not write snapshot.html")
+    run.add_argument("--no-figures", action="store_true", help="do not write the PNG figures")
+    run.add_argument("-q", "--quiet", action="store_true", help="no progress bar, no table")
+
+
+def _add_task(run: argparse.ArgumentParser) -> None:
+    """What ``tsmc run`` simulates: a scenario or a robot, the laws, the plant."""
+    run.add_argument(
+        "scenario",
+        nargs="?",
+        type=arguments.scenario_name,
+        metavar="SCENARIO",
+        help=f"one of: {', '.join(SCENARIOS)} (default: {DEFAULT_SCENARIO})",
+    )
+    run.add_argument(
+        "--law",
+        nargs="+",
+        action="extend",  # --law a b and --law a --law b alike
+        type=arguments.law,
+        metavar="LAW",
+        help=f"laws to run (default: all): {', '.join(LAWS)}",
+    )
+    run.add_argument(
+        "--robot",
+        type=arguments.robot,
+        metavar="NAME|URDF",
+        help="run a default tracking task (tsmc.robot_tracking) on this robot instead of a "
+        "scenario: a name (see: tsmc robots) or the path of a URDF file",
+    )
+    run.add_argument(
+        "--plant",
+        choices=("pinocchio", "mujoco"),
+        help="the plant's physics engine (default: the scenario's, pinocchio): tsmc's own "
+        "(ABA + RK4) or MuJoCo (pip install 'pin-tsmc[mujoco]')",
+    )
+    run.add_argument(
+        "--substeps",
+        type=arguments.positive_int,
+        metavar="N",
+        help="integrator steps per control period (default: as the plant needs)",
+    )
+    run.add_argument(
+        "--armature",
+        type=arguments.non_negative,
+        metavar="KG_M2",
+        help="with --robot: reflected rotor inertia added to every joint (URDFs have none)",
+    )
+
+
+def _add_controller_options(run: argparse.ArgumentParser) -> None:
+    """The controller's options of ``tsmc run`` (:data:`CONTROLLER_FLAGS`).
+
+    Given only when asked for (SUPPRESS: absent from the namespace otherwise), so that a run
+    without them asks nothing of the controller.
+    """
+    run.add_argument(
+        "--discretization",
+        type=arguments.discretization,
+        default=argparse.SUPPRESS,
+        metavar="{explicit,implicit}",
+        help="how the controller discretizes its law (default: the controller's, explicit)",
+    )
+    run.add_argument(
+        "--estimator",
+        type=arguments.estimator,
+        default=argparse.SUPPRESS,
+        metavar="{none,tde}",
+        help="disturbance estimator: tde (time-delay estimation) or none (default: none)",
+    )
+    run.add_argument(
+        "--tde-tau",
+        type=arguments.non_negative,
+        default=argparse.SUPPRESS,
+        metavar="S",
+        help="time constant of the TDE estimate's low-pass filter [s] (default: 0, none)",
+    )
+
+
+def _add_sweep(commands: argparse._SubParsersAction) -> None:
+    """``tsmc sweep``: a study from a TOML spec, on local cores or a Dask cluster."""
+    study = commands.add_parser(
+        "sweep",
+        help="run a gain sweep or Monte-Carlo study from a TOML spec (extra: pin-tsmc[sweep])",
+        description=(
+            "Run every law of a study spec (TOML: scenario or robot, laws, samples, seed, "
+            "duration, [grid], [perturb]; examples in examples/studies/) on local cores or a "
+            "Dask cluster, print a summary table and write runs.parquet, summary.csv, "
+            "spec.json and figures/ to the output directory. Run the same command again to "
+            "resume: finished runs are not made again."
+        ),
+    )
+    study.add_argument("spec", type=Path, metavar="SPEC.toml", help="the study's spec")
+    study.add_argument(
+        "--out",
+        type=Path,
+        metavar="DIR",
+        help="the study's directory (default: study-<spec name>); an existing study of the "
+        "same spec there is resumed",
+    )
+    study.add_argument(
+        "--workers",
+        type=arguments.positive_int,
+        metavar="N",
+        help="local worker processes, of the fork pool or of the local Dask cluster "
+        "(default: one per core); not with --scheduler",
+    )
+    where = study.add_mutually_exclusive_group()
+    where.add_argument(
+        "--scheduler",
+        metavar="ADDRESS",
+        help="a running Dask scheduler (tcp://host:8786) whose workers run the study",
+    )
+    where.add_argument(
+        "--executor",
+        choices=("serial", "processes", "dask"),
+        help="serial (this process), processes (forked local processes, the default) or dask "
+        "(a local Dask cluster)",
+    )
+    study.add_argument("--no-figures", action="store_true", help="do not write figures/")
+    study.add_argument("-q", "--quiet", action="store_true", help="no progress bar, no table")
+
+
+def _add_snapshot(commands: argparse._SubParsersAction) -> None:
+    """``tsmc snapshot``: the 3D replay of a saved result."""
+    snap = commands.add_parser(
+        "snapshot",
+        help="write an animated 3D replay (HTML) of a saved result",
+        description="Write a self-contained animated meshcat HTML replay of a results .npz.",
+    )
+    snap.add_argument("result", type=Path, metavar="RESULT.npz", help="a saved result")
+    snap.add_argument(
+        "--out", type=Path, required=True, metavar="FILE.html", help="the HTML file to write"
+    )
+    snap.add_argument("--geometry", choices=_GEOMETRIES, default="auto")
+    snap.add_argument(
+        "--robot",
+        type=arguments.robot,
+        metavar="NAME|URDF",
+        help="the robot to draw (default: the one the result records; give it if that file "
+        "has moved)",
+    )

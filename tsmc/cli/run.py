@@ -1,0 +1,178 @@
+"""``tsmc run``: laws on a scenario, a table, and a new output directory, all or nothing.
+
+The outputs are written into a hidden staging directory beside the one asked for, then
+renamed into place: an interrupted or failed run leaves nothing, and an earlier run's
+directory is never overwritten.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import shutil
+import sys
+import tempfile
+from pathlib import Path
+from typing import TYPE_CHECKING
+
+from ..control.laws import LAWS
+from ..exceptions import TsmcError
+from ..robots.robot import load_robot
+from ..simulation.loop import controller_option_names
+from ..simulation.scenarios import robot_tracking, scenario
+from . import outputs, simulating
+from .parser import CONTROLLER_FLAGS, DEFAULT_OUT, DEFAULT_SCENARIO, controller_options
+from .table import print_table
+
+if TYPE_CHECKING:
+    from ..simulation import Scenario
+
+
+def run_command(args: argparse.Namespace, parser: argparse.ArgumentParser) -> int:
+    """Run ``tsmc run`` with its parsed ``args``; return the exit status (0).
+
+    A bad combination of arguments is a one-line error (``parser.error``), made before
+    anything runs.
+    """
+    sc = _task(args, parser)
+    options = _options(args, parser)
+    laws = list(dict.fromkeys(args.law or LAWS))
+    _check_replay(args, laws, parser)
+    duration = args.duration or sc.duration
+    rate = args.rate or sc.control_rate
+    if sc.window_start >= duration:
+        # A short run: measure over its second half rather than report empty windows.
+        sc = sc.with_options(window_start=duration / 2)
+    out, note = _output_directory(args.out, parser)
+    staging = _staging(out, parser)
+    if note and not args.quiet:
+        print(note)
+    if args.robot and not args.quiet:
+        print(sc.description)  # what the default task chose for this robot
+    try:
+        simulating.preflight(sc, laws, rate, options)
+        results = simulating.simulate_all(
+            sc, laws, duration, rate, quiet=args.quiet, options=options
+        )
+        outputs.write_outputs(staging, sc, results, args)
+        umask = os.umask(0)
+        os.umask(umask)
+        os.chmod(staging, 0o777 & ~umask)  # mkdtemp makes it 0700
+        out = _move_into_place(staging, out, explicit=args.out is not None, quiet=args.quiet)
+    except BaseException as exc:
+        shutil.rmtree(staging, ignore_errors=True)
+        if not args.quiet and not isinstance(exc, TsmcError):  # a TsmcError says it itself
+            print(f"nothing written: {out} was not created", file=sys.stderr)
+        raise
+    if not args.quiet:
+        print_table(sc.name, rate, sc.window_start, results, options)
+    print(f"wrote {out}/ (metrics.json, results/, " + outputs.written(args, list(results)) + ")")
+    return 0
+
+
+def _task(args: argparse.Namespace, parser: argparse.ArgumentParser) -> Scenario:
+    """The scenario to run: the one named (default ``paper-3dof``) or a robot's default task.
+
+    With ``--plant`` and ``--substeps`` applied.
+    """
+    if args.robot and args.scenario:
+        parser.error("give a SCENARIO or --robot, not both")
+    if args.armature is not None and not args.robot:
+        parser.error("argument --armature: only with --robot")
+    if args.robot:
+        robot = load_robot(args.robot, armature=args.armature)
+        sc = robot_tracking(robot)
+    else:
+        sc = scenario(args.scenario or DEFAULT_SCENARIO)
+    if args.plant is not None:
+        sc = sc.with_options(plant=args.plant)
+    if args.substeps is not None:
+        sc = sc.with_options(substeps=args.substeps)
+    return sc
+
+
+def _options(args: argparse.Namespace, parser: argparse.ArgumentParser) -> dict:
+    """The controller options given, each one that this tsmc's controller takes."""
+    options = controller_options(args)
+    supported = controller_option_names()
+    for flag, name in CONTROLLER_FLAGS.items():
+        if name in options and name not in supported:
+            parser.error(
+                f"argument {flag}: this version of tsmc's TSMCController has no {name!r} "
+                f"option (its options: {', '.join(supported)})"
+            )
+    return options
+
+
+def _check_replay(
+    args: argparse.Namespace, laws: list[str], parser: argparse.ArgumentParser
+) -> None:
+    """``--replay`` names a law that runs, and there is a replay to make (before simulating)."""
+    if args.replay is None:
+        return
+    if args.no_snapshot:
+        parser.error("argument --replay: not with --no-snapshot (there is no replay)")
+    if args.replay not in laws:
+        parser.error(
+            f"argument --replay: {args.replay!r} is not among the laws run "
+            f"({', '.join(laws)}); add it to --law"
+        )
+
+
+def _output_directory(
+    requested: Path | None, parser: argparse.ArgumentParser | None
+) -> tuple[Path, str]:
+    """The directory to create, and a note for the user if it is not the one asked for.
+
+    ``requested`` is ``--out`` (None: the default, :data:`DEFAULT_OUT`, or the next free
+    ``tsmc-out-N``); ``parser`` reports a requested directory that exists.
+    """
+    if requested is not None:
+        if requested.exists():
+            parser.error(
+                f"argument --out: {requested} already exists; tsmc never overwrites an earlier "
+                "run (choose another directory or remove it)"
+            )
+        return requested, ""
+    if not DEFAULT_OUT.exists():
+        return DEFAULT_OUT, ""
+    n = 2
+    while Path(f"{DEFAULT_OUT}-{n}").exists():
+        n += 1
+    chosen = Path(f"{DEFAULT_OUT}-{n}")
+    return chosen, f"{DEFAULT_OUT} exists (an earlier run); writing to {chosen} instead"
+
+
+def _staging(out: Path, parser: argparse.ArgumentParser) -> Path:
+    """A new hidden directory beside ``out``, where the run writes before it is renamed."""
+    try:
+        out.parent.mkdir(parents=True, exist_ok=True)
+        return Path(tempfile.mkdtemp(prefix=f".{out.name}.partial-", dir=out.parent))
+    except OSError as exc:
+        parser.error(f"argument --out: cannot write to {out.parent}: {exc.strerror or exc}")
+
+
+def _move_into_place(staging: Path, out: Path, explicit: bool, quiet: bool) -> Path:
+    """Rename the finished staging directory to ``out`` (all or nothing).
+
+    If another run took ``out`` meanwhile: the default directory moves on to the next free
+    ``tsmc-out-N`` (and says so); an explicit ``--out`` is an error.
+    """
+    while True:
+        try:
+            os.rename(staging, out)
+            return out
+        except OSError:
+            if explicit or not out.exists():
+                raise TsmcError(
+                    f"cannot create {out}: "
+                    + (
+                        "it was created by another process meanwhile"
+                        if out.exists()
+                        else "rename failed"
+                    )
+                    + "; nothing written"
+                ) from None
+            taken, (out, _) = out, _output_directory(None, None)
+            if not quiet:
+                print(f"{taken} was created meanwhile by another run; writing to {out} instead")

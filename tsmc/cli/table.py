@@ -1,0 +1,90 @@
+"""The table ``tsmc run`` prints: one line per law, its verdict and measures, then why not."""
+
+from __future__ import annotations
+
+import contextlib
+import math
+from collections.abc import Mapping
+
+from ..simulation.loop import SimulationResult
+from ..simulation.metrics import finite_mean, worst
+
+
+def _controller_label(options: Mapping[str, object]) -> str:
+    """The given controller options for the table's title: ``implicit + TDE (tau 5 ms)``."""
+    parts = []
+    if "discretization" in options:
+        parts.append(options["discretization"])
+    if "estimator" in options:
+        parts.append("no estimator" if options["estimator"] is None else "TDE")
+    if "tde_tau" in options:
+        tau = f"tau {options['tde_tau'] * 1e3:g} ms"
+        if parts and parts[-1] == "TDE":
+            parts[-1] = f"TDE ({tau})"
+        else:
+            parts.append(tau)
+    return " + ".join(parts)
+
+
+def _cell(value: object, width: int, spec: str = ".3g") -> str:
+    """A number of the table, right-aligned in ``width``; ``-`` for none or not finite."""
+    with contextlib.suppress(TypeError, ValueError):
+        if value is not None and math.isfinite(float(value)):
+            return f"{float(value):{width}{spec}}"
+    return f"{'-':>{width}s}"
+
+
+def _row(law: str, r: SimulationResult) -> str:
+    """One law's line: its verdict and measures over the metric window."""
+    dhat = r.final_dhat()
+    return (
+        f"{law:18s} {r.verdict:12s} {_cell(worst(r.max_error()), 9)} "
+        f"{_cell(worst(r.rms_error()), 9)} {_cell(r.settle_time(), 7)} "
+        f"{_cell(finite_mean(r.hf_fraction()), 7, '.2f')} "
+        f"{_cell(finite_mean(r.tv_per_s()), 9)} {_cell(worst(r.max_abs_u()), 9)} "
+        f"{_cell(worst(r.limit_ratio()), 7, '.2g')} "
+        f"{_cell(None if dhat is None else worst(dhat), 9)}"
+    )
+
+
+def print_table(
+    name: str,
+    rate: float,
+    window: float,
+    results: Mapping[str, SimulationResult],
+    options: Mapping[str, object] | None = None,
+) -> None:
+    """Print the table of a run of scenario ``name``, then why each law does not track.
+
+    Args:
+        name: The scenario's name.
+        rate: The control rate [Hz].
+        window: The start of the metric window [s].
+        results: Each law's run.
+        options: The controller options given on the command line (for the title).
+    """
+    label = _controller_label(options or {})
+    title = f"{name} at {rate:g} Hz" + (f", {label}" if label else "")
+    engine = next(iter(results.values())).plant if results else "pinocchio"
+    if engine != "pinocchio":  # (the default plant goes unsaid, as the default options do)
+        title += f", plant {engine}"
+    print(f"\n{title}; metrics over t >= {window:g} s (worst joint; HF, TV: joints' mean)")
+    header = (
+        f"{'law':18s} {'verdict':12s} {'max|e|':>9s} {'RMS e':>9s} {'settle':>7s} "
+        f"{'HF frac':>7s} {'TV [u/s]':>9s} {'max|u|':>9s} {'u/limit':>7s} {'final D^':>9s}"
+    )
+    print(header)
+    print("-" * len(header))
+    for law, r in results.items():
+        print(_row(law, r))
+    first = next(iter(results.values()), None)
+    if first is not None:
+        print(
+            f"verdict: tracking if max|e| <= {first.tracking_tol:g} over the window; "
+            "u/limit: peak commanded |u| over the rated effort limit (-: none rated)"
+        )
+    for law, r in results.items():
+        if not r.ok:  # where and why, not only in metrics.json
+            print(f"{law}: {r.message}")
+        elif not r.tracking or r.within_limits is False:
+            print(f"{law}: {r.verdict_text()}")
