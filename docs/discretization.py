@@ -369,21 +369,21 @@ $\dot s = -w + d$ over a period, w its robust part; the implicit law solves
 
 $$x = \tilde s - T\,w(x), \qquad \tilde s = s_k, \qquad \operatorname{sgn}(0) = [-1, 1],$$
 
-for $x = s_{k+1}$ and commands $w_k = (\tilde s - x)/T$. Each w is monotone, so there is
-exactly one root (each piece's own, in `tsmc/control/pieces/`): the sign law becomes $K\,\mathrm{sat}(\tilde
-s/(TK))$; the power rate plus sign term is a dead zone $|\tilde s| \le T\hat D$ and otherwise
-$|x| + Tk|x|^r = |\tilde s| - T\hat D$ (a depressed cubic for r = 1/3, solved by Cardano;
-safeguarded Newton for other r); the barrier after its switch, $w = x/(\varepsilon - |x|)$,
-is the smaller root of $a^2 - (\varepsilon + T + |\tilde s|)a + |\tilde s|\varepsilon = 0$,
-always in $[0, \varepsilon)$: the barrier's own command can never cross it; the boundary
-layer is piecewise linear; computed torque has no sliding term (the option changes nothing
-for it). Super-twisting is discretized backward in both s and its integral z (derived in
-`tsmc/control/implicit.py`; the scheme of Brogliato, Polyakov and Efimov, *IEEE TAC* 65, 2020, was
-not at hand to compare): it reaches the surface in one period, independently of its gains,
-but the set-valued solve then resets z to $-\tilde s/T$, so without TDE |s| stays at about
-$T|d|$ on the surface, where the explicit super-twisting with small gains keeps $O(T^2)$
-(and chatters with large ones).
-The adaptation of D̂ and the barrier's latch stay as they are.
+for $x = s_{k+1}$ and commands $w_k = (\tilde s - x)/T$. Each w is monotone, so there is exactly
+one root (each piece's own, in `tsmc/control/pieces/`): the sign law becomes
+$K\,\mathrm{sat}(\tilde s/(TK))$; the power rate plus sign term is a dead zone $|\tilde s| \le
+T\hat D$ and otherwise $|x| + Tk|x|^r = |\tilde s| - T\hat D$ (a depressed cubic for r = 1/3,
+solved by Cardano; safeguarded Newton for other r); the barrier after its switch, $w =
+x/(\varepsilon - |x|)$, is the smaller root of $a^2 - (\varepsilon + T + |\tilde s|)a + |\tilde
+s|\varepsilon = 0$, always in $[0, \varepsilon)$: the barrier's own command can never cross it;
+the boundary layer is piecewise linear; computed torque has no sliding term (the option changes
+nothing for it). Super-twisting is discretized backward in both s and its integral z (derived in
+`tsmc/control/pieces/super_twisting.py`; the scheme of Brogliato, Polyakov and Efimov, *IEEE
+TAC* 65, 2020, was not at hand to compare): it reaches the surface in one period, independently
+of its gains, but the set-valued solve then resets z to $-\tilde s/T$, so without TDE |s| stays
+at about $T|d|$ on the surface, where the explicit super-twisting with small gains keeps
+$O(T^2)$ (and chatters with large ones). The adaptation of D̂ and the barrier's latch stay as
+they are.
 
 **Time-delay estimation** (Youcef-Toumi and Ito 1990; Jin et al., *IEEE TIE* 56(9), 2009)
 estimates the lumped disturbance that explains the last period,

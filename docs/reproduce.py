@@ -161,9 +161,10 @@ def main() -> None:
         f"""# Reproducing the paper's examples
 
 Every number and figure here is produced by `python docs/reproduce.py` from the scenarios in
-`tsmc/simulation/scenarios.py` (tsmc {tsmc.__version__}). Runs are sampled-data: the controller at
-{sc.control_rate:g} Hz with zero-order hold, the plant integrated by RK4 (see
-`tsmc/simulation/loop.py`). Metrics (definitions in `tsmc/simulation/metrics.py`) are over the window
+`tsmc/simulation/scenarios.py` (tsmc {tsmc.__version__}). Runs are sampled-data: the controller
+at {sc.control_rate:g} Hz with zero-order hold, the plant integrated by RK4 (see
+`tsmc/simulation/loop.py`). Metrics (definitions in `tsmc/simulation/metrics.py`) are over the
+window
 t ≥ {sc.window_start:g} s unless stated; "settle" is the time after which |e| stays below the
 scenario's tolerance (0.01 rad for Example 1, 0.02 rad for Example 2) on every joint;
 "HF fraction" is the fraction of the energy of u above 50 Hz (mean over joints); "TV" the
@@ -310,8 +311,8 @@ choice (errata E10). For the others, one gain varied at a time around the defaul
 and grows the sampled chattering (above). ψ changes D̂'s growth and little else. ε sets the
 barrier law's error level almost proportionally (e ≈ ε/λ), and at a given rate it also
 decides whether the sampled barrier holds at all: after its switch, held for T, the barrier's
-balance is stable only while ε > T(1 + |d|)²/2, i.e. |d| < √(2ε/T) − 1 (`tsmc/control/pieces/barrier.py`,
-errata E7,
+balance is stable only while ε > T(1 + |d|)²/2, i.e. |d| < √(2ε/T) − 1
+(`tsmc/control/pieces/barrier.py`, errata E7,
 `tests/test_barrier.py::test_sampled_barrier_equilibrium_is_stable_iff_eps_exceeds_t_one_plus_d_squared_over_two`).
 At 1 kHz:
 

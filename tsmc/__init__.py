@@ -3,53 +3,28 @@
 Mobayen, Alattas and Assawinchaichote, "Adaptive Continuous Barrier Function Terminal Sliding
 Mode Control Technique for Disturbed Robotic Manipulator", IEEE TCAS-I 68(10), 2021, on
 Pinocchio's rigid-body dynamics.
+
+The namespace holds what a user reaches for: the controller and the pieces of a law, robots,
+simulation, studies, and the root error and warning. Every error and warning tsmc raises lives
+in :mod:`tsmc.exceptions` and is importable from ``tsmc`` too (``tsmc.InvalidInputError``);
+so are the named laws' gains dataclasses (:mod:`tsmc.control.laws`, ``tsmc.Theorem2Gains``).
 """
 
-from . import _moved
+from . import _moved, exceptions
+from .control import laws as _laws
 from .control.controller import ControllerState, TSMCController
-from .control.laws import (
-    BASELINES,
-    LAWS,
-    PAPER_LAWS,
-    BarrierGains,
-    BoundaryLayerGains,
-    ComputedTorqueGains,
-    ComputedTorqueLaw,
-    ContinuousGains,
-    Law,
-    SignGains,
-    SlidingModeLaw,
-    SuperTwistingGains,
-    Theorem1Gains,
-    Theorem2Gains,
+from .control.laws import BASELINES, LAWS, PAPER_LAWS, ComputedTorqueLaw, Law, SlidingModeLaw
+from .control.pieces import (
+    AdaptationLaw,
+    AdaptiveGain,
+    PowerRate,
+    PSDBarrier,
+    ReachingTerm,
+    Saturation,
+    Sign,
+    SuperTwisting,
 )
-from .control.pieces import PowerRate, ReachingTerm, Saturation, Sign, SuperTwisting
-from .control.pieces.adaptation import AdaptationLaw, AdaptiveGain
-from .control.pieces.barrier import PSDBarrier
-from .exceptions import (
-    ActuationError,
-    FloatingBaseError,
-    InvalidGainError,
-    InvalidInputError,
-    InvalidModelError,
-    MissingExtraError,
-    NumericalError,
-    ResultFileError,
-    RobotNotFoundError,
-    SingularInertiaError,
-    SnapshotError,
-    StudyDirectoryError,
-    StudyError,
-    StudySpecError,
-    TsmcError,
-    TsmcWarning,
-    UnknownJointError,
-    UnknownLawError,
-    UnknownScenarioError,
-    URDFError,
-    URDFFileNotFoundError,
-    URDFWarning,
-)
+from .exceptions import InvalidGainError, InvalidInputError, TsmcError, TsmcWarning
 from .robots.forces import JointSpring
 from .robots.robot import REFERENCE_ROBOTS, Robot, available_robots, load_robot
 from .simulation import Payload, Scenario, SimulationResult, simulate
@@ -61,10 +36,30 @@ __version__ = "0.1.0.dev0"
 
 _moved.install()
 
+_GAINS = (
+    "BarrierGains",
+    "BoundaryLayerGains",
+    "ComputedTorqueGains",
+    "ContinuousGains",
+    "SignGains",
+    "SuperTwistingGains",
+    "Theorem1Gains",
+    "Theorem2Gains",
+)
+"""The named laws' gains dataclasses, importable from tsmc (``make_gains`` makes them by name)."""
+
 
 def __getattr__(name: str) -> object:
-    """The module paths of 0.1.0.dev0 as attributes (``tsmc.laws``), see :mod:`tsmc._moved`."""
+    """Every error and warning, the gains dataclasses, and the module paths of 0.1.0.dev0."""
+    if name in exceptions.__all__:
+        return getattr(exceptions, name)
+    if name in _GAINS:
+        return getattr(_laws, name)
     return _moved.attribute(name)
+
+
+def __dir__() -> list[str]:
+    return sorted({*globals(), *exceptions.__all__, *_GAINS})
 
 
 __all__ = [
@@ -73,56 +68,30 @@ __all__ = [
     "PAPER_LAWS",
     "REFERENCE_ROBOTS",
     "SCENARIOS",
-    "ActuationError",
     "AdaptationLaw",
     "AdaptiveGain",
-    "BarrierGains",
-    "BoundaryLayerGains",
-    "ComputedTorqueGains",
     "ComputedTorqueLaw",
-    "ContinuousGains",
     "ControllerState",
-    "FloatingBaseError",
     "InvalidGainError",
     "InvalidInputError",
-    "InvalidModelError",
     "JointSinusoid",
     "JointSpring",
     "Law",
-    "MissingExtraError",
-    "NumericalError",
     "PSDBarrier",
     "Payload",
     "PowerRate",
     "ReachingTerm",
-    "ResultFileError",
     "Robot",
-    "RobotNotFoundError",
     "Saturation",
     "Scenario",
     "Sign",
-    "SignGains",
     "SimulationResult",
-    "SingularInertiaError",
     "SlidingModeLaw",
-    "SnapshotError",
     "Study",
-    "StudyDirectoryError",
-    "StudyError",
-    "StudySpecError",
     "SuperTwisting",
-    "SuperTwistingGains",
     "TSMCController",
-    "Theorem1Gains",
-    "Theorem2Gains",
     "TsmcError",
     "TsmcWarning",
-    "URDFError",
-    "URDFFileNotFoundError",
-    "URDFWarning",
-    "UnknownJointError",
-    "UnknownLawError",
-    "UnknownScenarioError",
     "__version__",
     "available_robots",
     "load_robot",

@@ -274,6 +274,7 @@ __all__ = [
     "InvalidGainError",
     "InvalidInputError",
     "InvalidModelError",
+    "MissingExtraError",
     "NumericalError",
     "ResultFileError",
     "RobotNotFoundError",

@@ -510,7 +510,7 @@ class ComputedTorqueLaw(Law):
         name: the law's name in reports.
     """
 
-    def __init__(self, kp: Gain = 64.0, kd: Gain = 16.0, *, name: str = "computed_torque"):
+    def __init__(self, kp: Gain = 64.0, kd: Gain = 16.0, *, name: str = "computed_torque") -> None:
         positive("kp", kp)
         positive("kd", kd)
         self.kp, self.kd, self.name = kp, kd, str(name)
@@ -675,7 +675,7 @@ BASELINES: tuple[str, ...] = tuple(name for name, spec in REGISTRY.items() if no
 """The classical baselines, for comparison."""
 
 
-def make_gains(law: str, **gains) -> Gains:
+def make_gains(law: str, **gains: Any) -> Gains:
     """The gains dataclass of the named ``law`` with the given values (the rest default).
 
     Raises:
