@@ -43,6 +43,9 @@ def test_discretization_script_writes_the_report_and_its_figures(tmp_path):
 
 
 def test_robustness_script_writes_the_report_and_its_figures(tmp_path):
+    # The script runs its studies through tsmc.sweep: the sweep extra (runs.parquet needs pyarrow).
+    pytest.importorskip("pandas")
+    pytest.importorskip("pyarrow")
     generate("robustness.py", tmp_path)
     report = (tmp_path / "robustness.md").read_text()
     assert "## Which law holds up" in report

@@ -155,6 +155,7 @@ def test_a_term_outside_the_compiled_subset_says_why_it_runs_uncompiled():
         TSMCController(UNIT, law, backend="numba")
 
 
+@needs_numba
 def test_a_term_given_by_its_method_value_says_how_to_compile_it():
     class Cubic(tsmc.ReachingTerm):
         def value(self, s, i):
