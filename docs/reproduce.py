@@ -164,8 +164,7 @@ Every number and figure here is produced by `python docs/reproduce.py` from the 
 `tsmc/simulation/scenarios.py` (tsmc {tsmc.__version__}). Runs are sampled-data: the controller
 at {sc.control_rate:g} Hz with zero-order hold, the plant integrated by RK4 (see
 `tsmc/simulation/loop.py`). Metrics (definitions in `tsmc/simulation/metrics.py`) are over the
-window
-t ≥ {sc.window_start:g} s unless stated; "settle" is the time after which |e| stays below the
+window t ≥ {sc.window_start:g} s unless stated; "settle" is the time after which |e| stays below the
 scenario's tolerance (0.01 rad for Example 1, 0.02 rad for Example 2) on every joint;
 "HF fraction" is the fraction of the energy of u above 50 Hz (mean over joints); "TV" the
 total variation of u per second (mean over joints); "peak abs u" covers the whole run,

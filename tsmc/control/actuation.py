@@ -4,7 +4,7 @@ The paper writes each joint as :math:`\ddot x = g + h u + d` (eq. 2) and every l
 :math:`u = h^{-1}(v - g)`. For a robot :math:`M(q)\ddot q + n(q, \dot q) = S^\top u`, with the
 part :math:`n_k` of the nonlinear effects that the controller knows (Coriolis, gravity, friction:
 a choice, see ``known``), known generalized forces f acting on the robot (``known_forces``, see
-:mod:`tsmc.forces`), and the rest left to the disturbance:
+:mod:`tsmc.robots.forces`), and the rest left to the disturbance:
 
 * **Fully actuated** (:class:`FullyActuated`): :math:`S = I`, so
   :math:`u = M(q) v + n_k(q, \dot q) - f(q, \dot q)` — exactly one ``pin.rnea`` call (Remark 2
@@ -90,7 +90,7 @@ class FullyActuated(_KnownDynamics):
     r""":math:`\tau = M(q) v + n_k(q, \dot q)` by one RNEA call.
 
     The known friction of every joint is computed by the control step itself, in the same
-    loop as the law (:func:`tsmc.step.friction_torque`), and added to :meth:`rnea`'s torque
+    loop as the law (:func:`tsmc.control.step.friction_torque`), and added to :meth:`rnea`'s torque
     by the controller.
 
     Args:
@@ -138,7 +138,7 @@ class PartialFeedbackLinearization(_KnownDynamics):
 
     Raises:
         SingularInertiaError: M is singular or nearly so at the neutral configuration (see
-            :func:`tsmc.robot.check_inertia`): H = C M⁻¹ Sᵀ does not exist.
+            :func:`tsmc.robots.robot.check_inertia`): H = C M⁻¹ Sᵀ does not exist.
     """
 
     def __init__(

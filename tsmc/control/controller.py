@@ -7,9 +7,9 @@ One control step, as data (see the README's architecture):
     q, dq, qd, dqd, ddqd, dt
       → check       shapes, finiteness (cheap)
       → error       e = q ⊖ qd (pin.difference), ė = dq − dqd, restricted to the outputs
-      → law         s = ė + λe, v = ddqd − λė − ρ(s) − D̂ sgn(s)   (tsmc.laws, tsmc.step)
-      → actuation   τ = rnea(q, dq, v) + known friction − f(q, dq)   (tsmc.actuation)
-      → commit      D̂, z, the barrier latch, once τ is finite  (tsmc.step)
+      → law         s = ė + λe, v = ddqd − λė − ρ(s) − D̂ sgn(s)   (tsmc.control.laws, .step)
+      → actuation   τ = rnea(q, dq, v) + known friction − f(q, dq)   (tsmc.control.actuation)
+      → commit      D̂, z, the barrier latch, once τ is finite  (tsmc.control.step)
       → saturate    at the effort limits, if asked (reported)
       → τ
 """
@@ -48,7 +48,7 @@ _INF = math.inf
 
 DISCRETIZATIONS = ("explicit", "implicit")
 """``TSMCController(discretization=...)``: the law evaluated at the measured s (the paper as
-written, forward Euler) or solved at the predicted next s (backward Euler, :mod:`tsmc.implicit`)."""
+written, forward Euler) or solved at the predicted next s (backward Euler, each piece's root)."""
 
 ESTIMATORS = (None, "tde")
 """``TSMCController(estimator=...)``: none, or time-delay estimation of the lumped disturbance."""
@@ -79,7 +79,7 @@ class ControllerState:
             (eq. 31), or None.
         switch_time: :math:`\bar t` per output (NaN until the switch) [s], or None.
         guard_events: per output, samples with :math:`|s| \ge \varepsilon` after the switch
-            (see :mod:`tsmc.barrier`), or None.
+            (see :mod:`tsmc.control.pieces.barrier`), or None.
         z: the super-twisting integral state, or None.
         disturbance: per output, the time-delay estimate :math:`\hat d_f` of the lumped
             disturbance that the last command fed forward (``estimator="tde"``), or None
@@ -130,7 +130,7 @@ class TSMCController:
             instead of :math:`-\lambda\dot e` (an erratum; for literal reproduction only).
         singular_tol: threshold on the smallest singular value of the underactuated map H
             below which it is inverted by damped least squares (see
-            :class:`tsmc.actuation.PartialFeedbackLinearization`).
+            :class:`tsmc.control.actuation.PartialFeedbackLinearization`).
         coulomb_from: the velocity whose sign the Coulomb compensation
             :math:`F_s \operatorname{sgn}(\cdot)` uses: ``"measured"`` q̇ (the model-based form,
             as in the paper's g(x, ẋ)) or ``"reference"`` q̇_d (friction feedforward). Sampled
@@ -142,23 +142,23 @@ class TSMCController:
             ``f = -K q``: :class:`tsmc.JointSpring`; a gravity balancer, a friction model
             identified on the robot). It is part of the paper's known term g(x, ẋ) of
             eq. (2): the controller commands τ = M v + n_k − f, or for underactuated outputs
-            u = H⁻¹(v − g) with g = C M⁻¹(f − n_k) (see :mod:`tsmc.forces`). Called at every
+            u = H⁻¹(v − g) with g = C M⁻¹(f − n_k) (see :mod:`tsmc.robots.forces`). Called at every
             step with the measured q (nq,) and q̇ (nv,), which it must not modify, and once at
             construction at the neutral configuration and zero velocity, to check it. Do not
             repeat what ``known`` already compensates (the URDF's friction).
         discretization: ``"explicit"`` (default: the paper as written, the law evaluated at
             the measured s) or ``"implicit"``: the robust part solved so that the *next*
             sample of s obeys the law on the nominal model (backward Euler, after Acary and
-            Brogliato; :mod:`tsmc.implicit`), which removes the chattering that sampling adds
-            to the sign and power terms and never crosses the barrier. Computed torque has
-            no sliding term: there it changes nothing.
+            Brogliato; each piece's root, :mod:`tsmc.control.pieces`), which removes the
+            chattering that sampling adds to the sign and power terms and never crosses the
+            barrier. Computed torque has no sliding term: there it changes nothing.
         estimator: None, or ``"tde"``: time-delay estimation of the lumped disturbance,
             :math:`\hat d_k = (s_k - s_{k-1})/T + r_{k-1}` (:math:`r` the last period's whole
             robust command), fed forward; the sliding terms then only reject the estimation
             residual, of order :math:`T\dot d`. The first step has :math:`\hat d = 0`.
         tde_tau: time constant τ of the estimate's low-pass filter, >= 0 [s] (0: none); it
             trades measurement noise, which reaches the estimate as 1/T, against accuracy.
-        backend: how the control step (:mod:`tsmc.step`, the one implementation of every
+        backend: how the control step (:mod:`tsmc.control.step`, the one implementation of every
             law) runs: ``"numba"`` compiled (needs ``pin-tsmc[fast]``), ``"python"`` as plain
             Python on floats (``"numpy"``, its former name, is accepted), or ``"auto"``
             (default): numba where it is installed and the law is made of tsmc's own pieces,
@@ -166,7 +166,7 @@ class TSMCController:
         **gains: the named law's gains, named after the paper's symbols (``lam``, ``mu``,
             ``eta``, ``m``, ``n``, ``b``, ``psi``, ``eps``, ``dhat0``, ``delta``; baselines
             ``kp``, ``kd``, ``K``, ``phi``, ``k1``, ``k2``); scalars or one value per output.
-            Unset gains take the defaults of the law's gains dataclass (:mod:`tsmc.laws`).
+            Unset gains take the defaults of the law's gains dataclass (:mod:`tsmc.control.laws`).
 
     Raises:
         UnknownLawError: ``law`` is neither a name of :data:`tsmc.LAWS` nor a law object.
@@ -667,9 +667,9 @@ def _raise_non_finite(forces: np.ndarray | None, **arrays: np.ndarray) -> None:
 def _warn_sampled_barrier(law: Law, discretization: str, dt: float, size: int) -> None:
     """Warn if the explicit barrier is unstable at period ``dt`` whatever the disturbance.
 
-    Sampled, the barrier holds its equilibrium only if ε > T(1 + |d|)²/2 (:mod:`tsmc.barrier`);
-    with ε <= T/2 that fails even at d = 0. The disturbance is not known here: simulate's
-    guard events report the rest.
+    Sampled, the barrier holds its equilibrium only if ε > T(1 + |d|)²/2
+    (:mod:`tsmc.control.pieces.barrier`); with ε <= T/2 that fails even at d = 0. The
+    disturbance is not known here: simulate's guard events report the rest.
     """
     barrier = law.barrier
     if barrier is None or discretization != "explicit":

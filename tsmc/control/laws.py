@@ -5,7 +5,7 @@ Every law commands an acceleration of the output coordinates,
 .. math:: v = \ddot q_d - \lambda \dot e - \rho(s) - \hat D \operatorname{sgn}(s),
           \qquad s = \dot e + \lambda e \quad \text{(eq. 4)}
 
-which :mod:`tsmc.actuation` turns into torques (Remark 2 of the paper, for n joints). On the
+which :mod:`tsmc.control.actuation` turns into torques (Remark 2 of the paper, for n joints). On the
 surface (:math:`s = 0`) the error decays as :math:`e(t) = e(t_r)\,e^{-\lambda (t - t_r)}`, so
 λ sets the bandwidth of the sliding motion; ``e`` is Pinocchio's ``difference`` (right for
 continuous joints too). The laws of the paper (equation numbers of Mobayen, Alattas,
