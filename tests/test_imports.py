@@ -15,6 +15,7 @@ from pathlib import Path
 
 import pytest
 
+import tsmc
 import tsmc.step
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -109,3 +110,79 @@ def test_import_benchmark_reports_median_and_quartiles_of_interleaved_runs():
     r, python = imports.import_ratio(repeat=3)
     assert r.q1 <= r.median <= r.q3
     assert all(math.isfinite(x) and x > 0 for x in (r.median, r.a_us, r.b_us, python))
+
+
+# --- the module paths of 0.1.0.dev0 (tsmc/_moved.py) ---------------------------------------------
+
+
+def fresh(code: str) -> str:
+    """The last line ``code`` prints, run in a fresh interpreter on this checkout's tsmc."""
+    out = subprocess.run(
+        [sys.executable, "-c", textwrap.dedent(code)],
+        cwd=ROOT,
+        capture_output=True,
+        text=True,
+        check=True,
+    )
+    return out.stdout.splitlines()[-1]
+
+
+def test_every_old_module_path_imports_as_the_same_module_at_its_new_path():
+    """``import tsmc.plots`` is ``tsmc.views.plots``; the module keeps its own name and spec.
+
+    Regression: the alias once replaced the real module's ``__spec__`` with its own, and the
+    module's relative imports then failed in forked study workers.
+    """
+    script = """
+        import importlib, json
+        from tsmc._moved import MOVED
+        out = {}
+        for old, new in MOVED.items():
+            if old == "mujoco":
+                continue  # needs the mujoco extra (below)
+            before = importlib.import_module(f"tsmc.{new}")
+            aliased = importlib.import_module(f"tsmc.{old}")
+            out[old] = [aliased is before, before.__spec__.name, before.__name__]
+        print(json.dumps(out))
+    """
+    out = json.loads(fresh(script))
+    for old, (same, spec, name) in out.items():
+        new = f"tsmc.{tsmc._moved.MOVED[old]}"
+        assert same and spec == new and name == new, (old, same, spec, name)
+
+
+def test_old_module_paths_are_attributes_of_tsmc_imported_on_first_use():
+    out = json.loads(
+        fresh(
+            """
+            import json, sys, tsmc
+            before = "tsmc.views.plots" in sys.modules
+            plots, laws = tsmc.plots, tsmc.laws
+            print(json.dumps([before, plots.__name__, laws.__name__, hasattr(laws, "REGISTRY")]))
+            """
+        )
+    )
+    assert out == [False, "tsmc.views.plots", "tsmc.control.laws", True]
+    with pytest.raises(AttributeError, match=r"module 'tsmc' has no attribute 'plotz'"):
+        tsmc.plotz  # noqa: B018
+
+
+def test_every_error_and_gains_dataclass_imports_from_tsmc_though_not_in_all():
+    from tsmc import exceptions
+    from tsmc.control import laws
+
+    for name in exceptions.__all__:
+        assert getattr(tsmc, name) is getattr(exceptions, name), name
+    for name in ("Theorem2Gains", "BarrierGains", "SignGains"):
+        assert getattr(tsmc, name) is getattr(laws, name)
+    assert {"TsmcError", "TsmcWarning", "InvalidInputError"} <= set(tsmc.__all__)
+    assert "URDFError" not in tsmc.__all__ and "URDFError" in dir(tsmc)
+    assert len(tsmc.__all__) < 40  # what a user reaches for (63 names before)
+
+
+def test_the_mujoco_module_keeps_its_old_path():
+    pytest.importorskip("mujoco")
+    from tsmc.mujoco import attach
+    from tsmc.simulation.plants import mujoco
+
+    assert attach is mujoco.attach
