@@ -232,3 +232,34 @@ def test_gains_are_checked_once_by_the_piece_that_takes_them_with_the_laws_names
     assert term.r == pytest.approx(1 + 1 - 5 / 3, rel=1e-15)
     gains = tsmc.ContinuousGains(mu=0.6, eta=0.1)
     assert gains.k == term.k and gains.r == term.r
+
+
+NOTEBOOK_CELL = """
+@dataclass(frozen=True)
+class Linear(tsmc.ReachingTerm):
+    K: float = 3.0
+
+    @staticmethod
+    def rho(s, g):
+        return g[0] * s
+
+    @staticmethod
+    def root(st, T, g):
+        return st / (1.0 + T * g[0])
+"""
+
+
+@needs_numba
+def test_a_term_defined_where_there_is_no_source_file_compiles_without_a_disk_cache():
+    """A notebook's term (code without a file): numba cannot cache it, so it is not cached.
+
+    Regression: numba's disk cache needs a source file; without one, the term ran uncompiled.
+    """
+    namespace = {"dataclass": dataclass, "tsmc": tsmc, "__name__": "notebook"}
+    exec(compile(NOTEBOOK_CELL, "<ipython-input-1>", "exec", dont_inherit=True), namespace)
+    law = tsmc.SlidingModeLaw(lam=2.0, reaching=namespace["Linear"]())
+    controller = TSMCController(UNIT, law, discretization="implicit")
+    assert controller.backend == "numba"
+    tau = controller.compute(Z, np.array([0.5]), Z, dt=T)[0]
+    x = 0.5 / (1.0 + T * 3.0)
+    assert tau == pytest.approx(-2.0 * 0.5 - (0.5 - x) / T, rel=1e-12)

@@ -154,8 +154,20 @@ def njit_tree(
     )
     copy.__qualname__ = name or function.__qualname__
     copy.__module__ = function.__module__
-    options = {"cache": True, "nogil": True}
-    compiled = numba.njit(signature, **options)(copy) if signature else numba.njit(**options)(copy)
+    try:
+        compiled = _njit(numba, copy, signature, cache=True)
+    except (RuntimeError, OSError) as exc:  # no source file to cache by (a notebook's code)
+        if isinstance(exc, RuntimeError) and "cannot cache" not in str(exc):
+            raise
+        compiled = _njit(numba, copy, signature, cache=False)
     if not bindings:
         _TREES[key] = compiled
     return compiled
+
+
+def _njit(numba: Any, function: types.FunctionType, signature: Any, *, cache: bool) -> Any:
+    """``numba.njit`` of ``function``, eagerly for a ``signature``, else at its first call."""
+    options = {"cache": cache, "nogil": True}
+    return (
+        numba.njit(signature, **options)(function) if signature else numba.njit(**options)(function)
+    )
