@@ -16,7 +16,7 @@ import pinocchio as pin
 import pytest
 
 import tsmc
-from robots import TOOL_ARM, robot, with_scaled_links
+from robots import TOOL_ARM, TWO_LINK_VERTICAL, WHEEL, robot, with_scaled_links
 from tsmc import InvalidInputError, MissingExtraError, Payload, Scenario
 
 mujoco = pytest.importorskip("mujoco")
@@ -382,3 +382,160 @@ def test_link_mass_scale_gives_mujoco_the_mass_matrix_of_the_urdf_with_that_link
         assert np.allclose(bias, bias_ref, rtol=1e-10, atol=1e-12)
         M_pin, _ = pin_mass_and_bias(edited.model, q, dq)  # and tsmc's plant agrees
         assert np.allclose(M, M_pin, rtol=1e-8, atol=1e-10)
+
+
+# --- continuous joints, the disturbance's time, armature (issue 23) ----------------------------
+
+CONTINUOUS_THEN_REVOLUTE = """<?xml version="1.0"?>
+<robot name="continuous_then_revolute">
+  <link name="base"/>
+  <link name="l1">
+    <inertial><origin xyz="0.5 0 0"/><mass value="2"/>
+      <inertia ixx="0.01" ixy="0" ixz="0" iyy="0.2" iyz="0" izz="0.2"/></inertial>
+  </link>
+  <link name="l2">
+    <inertial><origin xyz="0.25 0 0"/><mass value="1"/>
+      <inertia ixx="0.01" ixy="0" ixz="0" iyy="0.1" iyz="0" izz="0.1"/></inertial>
+  </link>
+  <joint name="shoulder" type="continuous">
+    <parent link="base"/><child link="l1"/><axis xyz="0 1 0"/>
+    <limit effort="30" velocity="10"/>
+    <dynamics damping="0.4"/>
+  </joint>
+  <joint name="elbow" type="revolute">
+    <parent link="l1"/><child link="l2"/><origin xyz="1 0 0"/><axis xyz="0 1 0"/>
+    <limit lower="-2" upper="2" effort="10" velocity="10"/>
+    <dynamics damping="0.1"/>
+  </joint>
+</robot>
+"""
+"""A continuous shoulder (q[0:2] = cos, sin) **before** a revolute elbow (q[2]), about y, so
+gravity acts, viscous damping only: the elbow's configuration index (2) differs from its
+velocity index (1), which tests/robots.py's TWO_LINK_CONTINUOUS (revolute first) cannot show."""
+
+
+def continuous_robot(name: str) -> tsmc.Robot:
+    return tsmc.load_robot({"wheel": WHEEL, "shoulder": CONTINUOUS_THEN_REVOLUTE}[name])
+
+
+@pytest.mark.parametrize("name", ["wheel", "shoulder"])
+def test_a_continuous_joints_cos_sin_maps_to_its_mujoco_angle_and_back(name):
+    """A continuous joint's (cos θ, sin θ) in tsmc is MuJoCo's hinge angle θ, both ways.
+
+    Gap (issue 23): no continuous joint ever ran on MuJoCo, so a configuration read at the
+    joint's velocity index, or atan2's arguments swapped, survived.
+    """
+    rob = continuous_robot(name)
+    mj_model = model_from_urdf(rob)
+    mapping = JointMap(rob.model, mj_model)
+    assert not mapping.identity and mj_model.nq == rob.nv  # one angle per hinge
+    elbow = 0.7
+    for theta in (0.3, 1.2, 2.9, -0.4, -2.2, math.pi - 1e-9, -math.pi + 1e-9):
+        angles = np.array([theta, elbow][: rob.nv])
+        q = pin.integrate(rob.model, pin.neutral(rob.model), angles)
+        assert q[:2].tolist() == pytest.approx([math.cos(theta), math.sin(theta)], abs=1e-15)
+        dq = np.array([1.5, -0.25][: rob.nv])
+        qpos, qvel = np.full(mj_model.nq, np.nan), np.full(mj_model.nv, np.nan)
+        mapping.to_mujoco(q, dq, qpos, qvel)
+        np.testing.assert_allclose(qpos, angles, rtol=0, atol=1e-14)
+        np.testing.assert_array_equal(qvel, dq)
+        q_back, dq_back = mapping.from_mujoco(qpos, qvel)
+        np.testing.assert_allclose(q_back, q, rtol=0, atol=1e-14)
+        np.testing.assert_array_equal(dq_back, dq)
+
+
+def fine_rk4(
+    rob: tsmc.Robot, q0: np.ndarray, dq0: np.ndarray, tau: np.ndarray, periods: int
+) -> tuple[np.ndarray, np.ndarray]:
+    """The RK4 plant's state after ``periods`` of 1 ms from (q0, dq0), ``tau`` held (16 steps)."""
+    from tsmc.simulation.plants.rk4 import RK4Plant
+
+    plant = RK4Plant(Scenario(name="open", robot=rob), rob, np.arange(rob.nv))
+    q, dq = q0, dq0
+    for k in range(periods):
+        q, dq = plant.rk4(k * 1e-3, q, dq, tau, 1e-3, 16)
+    return q, dq
+
+
+@pytest.mark.parametrize(
+    ("name", "angles", "dq0", "tau", "within"),
+    [
+        # q̈ = 0.8 from θ = 3 rad at 1 rad/s: θ(0.5 s) = 3.6 rad, across π. Semi-implicit
+        # Euler is a h t / 2 = 1e-5 rad ahead of the exact parabola (RK4's).
+        ("wheel", [3.0], [1.0], [0.8], (3e-5, 1e-9)),
+        # The shoulder swings across ±π under gravity: measured 7.7e-5 rad, 1.1e-4 rad/s.
+        ("shoulder", [3.0, 0.4], [2.0, -1.0], [6.0, -0.5], (4e-4, 5e-4)),
+    ],
+)
+def test_both_engines_agree_open_loop_on_continuous_joints_under_a_held_torque(
+    name, angles, dq0, tau, within
+):
+    """No controller, a torque held for 0.5 s: MuJoCo's trajectory is tsmc's RK4's.
+
+    Gap (issue 23): no continuous joint ever ran on MuJoCo (a continuous joint alone, and one
+    before a revolute joint, whose configuration and velocity indices differ).
+    """
+    rob = continuous_robot(name)
+    q0 = pin.integrate(rob.model, pin.neutral(rob.model), np.array(angles))
+    dq0, tau = np.array(dq0), np.array(tau)
+    q_ref, dq_ref = fine_rk4(rob, q0, dq0, tau, 500)
+    plant = plant_of(Scenario(name="open", robot=rob))
+    plant.start(q0, dq0)
+    plant.hold(tau)
+    for k in range(500):
+        q, dq, bad = plant.advance(k * 1e-3, 1e-3, 20)
+        assert not bad
+    gap = np.abs(pin.difference(rob.model, q_ref, q)).max()
+    assert 0.0 < gap < within[0]  # two integrators, not one result read twice
+    assert np.abs(dq - dq_ref).max() < within[1] * max(1.0, np.abs(dq_ref).max())
+    assert np.linalg.norm(q[:2]) == pytest.approx(1.0, abs=1e-12)  # (cos, sin) of an angle
+
+
+@pytest.mark.parametrize("name", ["unit", "wheel"], ids=["same coordinates", "continuous"])
+def test_the_disturbance_is_evaluated_at_each_mujoco_substeps_start(name):
+    """MuJoCo calls the disturbance at t = k dt + i dt / substeps, i = 0 … substeps − 1.
+
+    Gap (issue 23): the time the MuJoCo plant gives the disturbance at its substeps was not
+    checked, on either of its paths (MuJoCo's own arrays, or converted coordinates).
+    """
+    calls: list[float] = []
+
+    def recording(t: float, q: np.ndarray, dq: np.ndarray) -> np.ndarray:
+        calls.append(t)
+        return np.zeros(1)
+
+    rob = robot(name) if name == "unit" else continuous_robot(name)
+    plant = plant_of(Scenario(name="rec", robot=rob, disturbance=recording))
+    assert plant.map.identity == (name == "unit")
+    dt, substeps, periods = 1e-3, 4, 3
+    plant.start(pin.neutral(rob.model), np.ones(1))
+    plant.hold(np.zeros(1))
+    for k in range(periods):
+        plant.advance(k * dt, dt, substeps)
+    expected = [k * dt + i * dt / substeps for k in range(periods) for i in range(substeps)]
+    np.testing.assert_allclose(calls, expected, rtol=0, atol=1e-15)
+
+
+@pytest.mark.parametrize(
+    ("name", "armature"),
+    [("two_link_vertical", 0.05), ("shoulder", 0.05), ("shoulder", (0.05, 0.02))],
+    ids=["revolute", "continuous", "per joint"],
+)
+def test_armature_reaches_the_mujoco_plant_as_tsmcs_mass_matrix_has_it(name, armature):
+    """MuJoCo's M(q) (mj_fullM) with ``load_robot(..., armature=)`` is CRBA's plus armature.
+
+    Pinocchio's CRBA of the URDF without armature, plus the armature on its diagonal.
+
+    Gap (issue 23): armature never reached MuJoCo in any test (``dof_armature`` unset
+    survived).
+    """
+    urdf = {"two_link_vertical": TWO_LINK_VERTICAL, "shoulder": CONTINUOUS_THEN_REVOLUTE}[name]
+    bare, rob = tsmc.load_robot(urdf), tsmc.load_robot(urdf, armature=armature)
+    plant = plant_of(Scenario(name="armature", robot=rob))
+    extra = np.diag(np.broadcast_to(np.asarray(armature, float), (rob.nv,)))
+    rng = np.random.default_rng(7)
+    for _ in range(5):
+        q = pin.integrate(bare.model, pin.neutral(bare.model), rng.uniform(-3, 3, rob.nv))
+        M, _ = mass_and_bias(plant.model, plant.map, q, np.zeros(rob.nv))
+        M_bare, _ = pin_mass_and_bias(bare.model, q, np.zeros(rob.nv))
+        np.testing.assert_allclose(M, M_bare + extra, rtol=0, atol=1e-10)

@@ -21,7 +21,8 @@ import pinocchio as pin
 import pytest
 
 import tsmc
-from robots import TWO_LINK_CONTINUOUS
+import tsmc.step
+from robots import ONE_JOINT, TWO_LINK_CONTINUOUS
 from robots import TWO_LINK_VERTICAL as TWO_LINK
 from tsmc import InvalidInputError, Payload, Scenario, SimulationResult, TsmcError, simulate
 from tsmc.simulation.plants.rk4 import RK4Plant
@@ -122,6 +123,38 @@ def test_a_joint_stopped_by_coulomb_friction_stays_where_it_stopped():
     stopped = t > t_stop + dt
     assert np.all(np.abs(dq[stopped, 0]) < 1e-9)
     assert np.all(np.abs(q[stopped, 0] - q_stop) < 1e-6)
+
+
+BACKENDS = ["python", "numba"] if tsmc.step.available() else ["python"]
+
+
+@pytest.mark.parametrize("backend", BACKENDS)
+def test_a_joint_that_stops_inside_a_step_keeps_the_motion_of_that_step(backend):
+    """From 1e-4 rad/s, ONE_JOINT slides 5.0e-8 rad and stops inside its first 1 ms step.
+
+    Gap (issue 23): the stiction step keeps the RK4 motion of the step in which a joint
+    stops; only a joint at rest through the whole step is held where it was. Holding on
+    q̇_new = 0 alone (a mutant no test killed) threw that step's motion away: q = 0.
+
+    tests/robots.py's ONE_JOINT: I = 2, F_d = 0.3, F_s = 0.2. Sliding, I q̈ = −F_s − F_d q̇:
+    q̇(t) = (w0 + F_s/F_d) e^{−F_d t/I} − F_s/F_d stops at t_s = (I/F_d) ln(1 + F_d w0/F_s)
+    (0.99993 ms), having slid q_s = (I/F_d) (w0 − (F_s/F_d) ln(1 + F_d w0/F_s)) (Coulomb
+    alone, a constant deceleration F_s/I over t_s: w0² I / (2 F_s) = 5e-8 rad).
+    """
+    I, damping, coulomb, w0, dt = 2.0, 0.3, 0.2, 1e-4, 1e-3
+    rob = tsmc.load_robot(ONE_JOINT)
+    assert (rob.damping.tolist(), rob.friction.tolist()) == ([damping], [coulomb])
+    t_stop = I / damping * math.log1p(damping * w0 / coulomb)
+    q_stop = I / damping * (w0 - coulomb / damping * math.log1p(damping * w0 / coulomb))
+    assert 0.99 * dt < t_stop < dt  # inside the first step
+    assert q_stop == pytest.approx(w0**2 * I / (2 * coulomb), rel=1e-4)
+    plant = RK4Plant(Scenario("stop", rob), rob, np.arange(1), backend=backend)
+    q, dq = plant.rk4(0.0, np.zeros(1), np.array([w0]), np.zeros(1), dt, 1)
+    assert dq[0] == 0.0  # stuck: no load to break it away
+    assert q[0] == pytest.approx(q_stop, rel=1e-7)  # RK4: 5.6e-9 relative, q̇ nearly linear
+    for k in range(1, 4):  # then held where it stopped
+        q_next, dq = plant.rk4(k * dt, q, dq, np.zeros(1), dt, 1)
+        assert q_next[0] == q[0] and dq[0] == 0.0
 
 
 def test_friction_option_false_removes_urdf_friction_from_the_plant():
@@ -540,6 +573,36 @@ def test_encoders_on_a_continuous_joint_quantise_its_angle():
     np.testing.assert_allclose(np.hypot(measured[:, 1], measured[:, 2]), 1.0, atol=1e-12)
     assert np.abs(angle - true_angle).max() > res / 4
     assert np.abs(true_angle).max() > math.pi - 0.3  # the elbow swings through ±π
+
+
+@pytest.mark.parametrize("res", [0.01, (0.01, 0.003)], ids=["scalar", "per joint"])
+def test_encoders_beside_a_continuous_joint_read_a_revolute_q_as_its_counts_times_res(res):
+    """The encoder reading of a revolute joint next to a continuous one is round(q/res)·res.
+
+    Gap (issue 23): on a robot with revolute and continuous joints the revolute reading was
+    only checked to lie on the grid, which the count itself, round(q/res), does too (a
+    mutant no test killed). The continuous joint's (cos θ, sin θ) reads as that of
+    θ = atan2(sin, cos) rounded to whole counts of its own resolution.
+    """
+    from tsmc.simulation.sensors import Encoders
+
+    model = tsmc.load_robot(TWO_LINK_CONTINUOUS).model  # j1 revolute q[0]; j2 (cos, sin)
+    r1, r2 = np.broadcast_to(np.asarray(res, float), (2,))
+    encoders = Encoders(model, res)
+    rng = np.random.default_rng(11)
+    angles = np.column_stack((rng.uniform(-2, 2, 40), rng.uniform(-math.pi, math.pi, 40)))
+    angles[:2, 1] = math.pi - 1e-4, -math.pi + 1e-4  # both sides of the wrap
+    for angle in angles:
+        q = pin.integrate(model, pin.neutral(model), angle)
+        before = q.copy()
+        measured = encoders(q)
+        np.testing.assert_array_equal(q, before)  # the plant's state is not changed
+        assert measured[0] == round(q[0] / r1) * r1
+        theta = round(math.atan2(q[2], q[1]) / r2) * r2
+        assert (measured[1], measured[2]) == (math.cos(theta), math.sin(theta))
+        assert abs(measured[0] - q[0]) <= r1 / 2 + 1e-15
+        wrapped = math.remainder(math.atan2(measured[2], measured[1]) - angle[1], 2 * math.pi)
+        assert abs(wrapped) <= r2 / 2 + 1e-12
 
 
 @pytest.mark.parametrize(

@@ -380,6 +380,7 @@ class MujocoPlant(BasePlant):
             # independent (load_robot's default), and so does its plant: switch them off.
             model.eq_active0[:] = 0
             model.dof_damping[dof] = nominal.damping
+            # (Equivalent: MuJoCo's URDF importer reads <dynamics friction> as frictionloss.)
             model.dof_frictionloss[dof] = nominal.friction
             model.dof_armature[dof] = nominal.model.armature
         if not scenario.friction:

@@ -156,6 +156,7 @@ def suspect(q: np.ndarray, v: np.ndarray, max_speed: float) -> bool:
     One sum stands for the finiteness test of q (it can overflow where no coordinate is
     infinite: the caller's exact test then clears it).
     """
+    # (`not <=` flags a NaN speed at once; with `>`, the q check would catch it a period later.)
     return not np.abs(v).max() <= max_speed or not math.isfinite(q.sum())
 
 
