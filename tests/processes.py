@@ -1,9 +1,15 @@
-"""What the tests that start tsmc in a process need to watch it and its workers (Linux /proc)."""
+"""What the tests that start tsmc in a process need to watch it and its workers (Linux /proc).
+
+The tests wait on states (a file written, a process forked, a signal mask changed), never on
+elapsed time: :func:`wait_until` polls a state and fails as soon as it can no longer come.
+"""
 
 from __future__ import annotations
 
 import contextlib
 import signal
+import time
+from collections.abc import Callable
 from pathlib import Path
 
 
@@ -25,10 +31,75 @@ def children(pid: int) -> set[int]:
     return found
 
 
-def alive(pid: int) -> bool:
-    """Whether ``pid`` is a process that has not exited (a zombie has)."""
+def _stat(pid: int) -> list[str] | None:
+    """The fields of /proc/PID/stat after the command name (field 3 on), or None."""
     try:
         stat = Path(f"/proc/{pid}/stat").read_text()
     except OSError:
+        return None
+    return stat.rsplit(")", 1)[1].split()
+
+
+def started(pid: int) -> int | None:
+    """When ``pid`` started (clock ticks since boot), or None: with the pid, its identity.
+
+    A pid is reused once its process is gone: ``(pid, started(pid))`` names one process.
+    """
+    fields = _stat(pid)
+    return None if fields is None else int(fields[19])  # field 22, starttime
+
+
+def alive(pid: int, start: int | None = None) -> bool:
+    """Whether ``pid`` is a process that has not exited (a zombie has).
+
+    Args:
+        pid: the process.
+        start: its :func:`started` time, if known: another process given the same pid since
+            is not it.
+    """
+    fields = _stat(pid)
+    if fields is None or fields[0] == "Z":
         return False
-    return stat.rsplit(")", 1)[1].split()[0] != "Z"
+    return start is None or int(fields[19]) == start
+
+
+def running(pid: int) -> bool:
+    """Whether ``pid`` is running or runnable (``R``): computing, not waiting on anything."""
+    fields = _stat(pid)
+    return fields is not None and fields[0] == "R"
+
+
+def takes_sigint(pid: int) -> bool:
+    """Whether ``pid``'s main thread acts on SIGINT now: caught by a handler, not blocked.
+
+    Python's handler (KeyboardInterrupt) shows in ``SigCgt``; a thread that holds the signal
+    (``pthread_sigmask``) shows it in ``SigBlk``.
+    """
+    try:
+        status = Path(f"/proc/{pid}/status").read_text()
+    except OSError:
+        return False
+    masks = {}
+    for line in status.splitlines():
+        name, _, value = line.partition(":")
+        if name in ("SigBlk", "SigCgt"):
+            masks[name] = int(value.strip(), 16)
+    bit = 1 << (signal.SIGINT - 1)
+    return len(masks) == 2 and bool(masks["SigCgt"] & bit) and not masks["SigBlk"] & bit
+
+
+def wait_until(ready: Callable[[], bool], possible: Callable[[], bool], what: str) -> None:
+    """Return once ``ready()``; fail as soon as ``possible()`` says it never will be.
+
+    No clock: the wait ends on a state, never after a time, however loaded the machine is.
+
+    Args:
+        ready: the state waited for.
+        possible: whether it can still come (the process that makes it is alive, ...).
+        what: the failure's message.
+    """
+    while not ready():
+        if not possible():
+            assert ready(), what  # (it may have come just before the other ended)
+            return
+        time.sleep(0.01)

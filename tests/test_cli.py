@@ -10,7 +10,6 @@ import os
 import signal
 import subprocess
 import sys
-import time
 from pathlib import Path
 
 import numpy as np
@@ -20,7 +19,7 @@ import tsmc
 import tsmc.cli
 import tsmc.cli.outputs
 import tsmc.cli.simulating
-from processes import alive, children, default_sigint
+from processes import alive, children, default_sigint, running, started, takes_sigint, wait_until
 from tsmc import LAWS, SCENARIOS, SimulationResult
 from tsmc.cli import DEFAULT_SCENARIO, get_argument_parser, main
 
@@ -524,6 +523,11 @@ def test_sigint_to_a_running_process_exits_130_and_leaves_nothing(tmp_path, targ
     Regression: SIGINT to tsmc alone waited for the laws being simulated, which never saw it,
     to finish (6 s for 20 s laws on an idle machine, over a minute on a busy one); SIGINT to
     the group could too (an interrupted worker can go on to a law already queued for it).
+
+    Issue 23 (flaky under load): the signal went when tsmc had forked its workers, whatever
+    they and tsmc were doing then, and the start had 180 s. It now waits, with no clock, for
+    one state: tsmc past forking (SIGINT caught and not held in its main thread), every worker
+    computing its law with SIGINT caught and not held; a worker is known by pid and start time.
     """
     workers = min(3, os.cpu_count() or 1)  # tsmc.cli.simulating.workers for three laws
     run = ["run", "--law", "barrier", "theorem2", "smc", "--duration", "10000", "--out", "out"]
@@ -538,26 +542,23 @@ def test_sigint_to_a_running_process_exits_130_and_leaves_nothing(tmp_path, targ
         # starts with SIGINT ignored, and Python keeps an ignored SIGINT ignored.
         preexec_fn=default_sigint,
     )
-    pids: set[int] = set()
+    pids: dict[int, int | None] = {}  # each worker: pid -> start time (its identity)
     try:
-        # Ready: inside the all-or-nothing block (the staging directory exists) and the
-        # workers forked. A hang guard, not a speed limit: a normal start takes seconds.
-        deadline = time.monotonic() + 180
-        while True:
-            pids = children(proc.pid)
-            if any(tmp_path.glob(".out.partial-*")) and (workers == 1 or len(pids) >= workers):
-                break
-            assert proc.poll() is None, proc.communicate()
-            assert time.monotonic() < deadline, "the run never started its workers"
-            time.sleep(0.02)
+        wait_until(
+            lambda: _laws_under_way(proc.pid, tmp_path, workers, pids),
+            lambda: proc.poll() is None,
+            "tsmc ended before its laws were under way",
+        )
         if target == "process":
             proc.send_signal(signal.SIGINT)
         else:
             os.killpg(proc.pid, signal.SIGINT)
-        _, err = proc.communicate(timeout=180)  # the laws themselves would take far longer
-        left = sorted(pid for pid in pids if alive(pid))
+        # The hang guard that tells stopped laws from finished ones: tsmc exits within
+        # seconds once it stops them, and its laws take 12 minutes or more.
+        _, err = proc.communicate(timeout=600)
+        left = sorted(pid for pid, start in pids.items() if alive(pid, start))
     finally:
-        if proc.poll() is None or any(alive(pid) for pid in pids):
+        if proc.poll() is None or any(alive(pid, start) for pid, start in pids.items()):
             with contextlib.suppress(ProcessLookupError):
                 os.killpg(proc.pid, signal.SIGKILL)  # tsmc and whatever it left running
             proc.communicate()
@@ -565,6 +566,22 @@ def test_sigint_to_a_running_process_exits_130_and_leaves_nothing(tmp_path, targ
     assert "tsmc: interrupted" in err.splitlines()
     assert list(tmp_path.iterdir()) == []
     assert left == [], "worker processes outlived tsmc"
+
+
+def _laws_under_way(pid: int, cwd: Path, workers: int, found: dict[int, int | None]) -> bool:
+    """Whether tsmc ``pid`` is inside its all-or-nothing block with its laws under way.
+
+    Its staging directory exists, and it acts on SIGINT (past the fork of its workers, which
+    holds the signal); with workers, ``workers`` of them are forked, each computing with
+    SIGINT its own (the pool's initializer gives it back). ``found`` gets their identities.
+    """
+    if not any(cwd.glob(".out.partial-*")) or not takes_sigint(pid):
+        return False
+    if workers == 1:  # the laws run in tsmc itself
+        return running(pid)
+    pids = children(pid)
+    found.update({p: started(p) for p in pids if p not in found})
+    return len(pids) >= workers and all(takes_sigint(p) and running(p) for p in pids)
 
 
 # --- controller options: --discretization, --estimator, --tde-tau -----------------------------

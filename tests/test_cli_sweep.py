@@ -281,3 +281,40 @@ def test_sweep_workers_size_the_local_dask_cluster_but_not_a_scheduler(spec, cap
     assert code == 130 and calls[0]["executor"] == "dask" and calls[0]["workers"] == 3
     code, _, err = cli(["sweep", str(spec), "--scheduler", "tcp://x:1", "--workers", "2"], capsys)
     assert code == 2 and "argument --workers: not allowed with argument --scheduler" in err
+
+
+@needs_sweep
+def test_sweep_progress_bar_counts_every_run_not_ok_after_a_resume(tmp_path, capsys, monkeypatch):
+    """Issue 23: the failure count given to the progress bar after a resume, and its kinds.
+
+    The bar's last count must be the study's runs not ok: those found in out= (a resume) and
+    every status that is not ``ok`` (``diverged``, ``error``) among those made.
+    """
+    from tsmc.cli import sweep as command
+
+    path = tmp_path / "bad.toml"
+    path.write_text(
+        'scenario = "paper-3dof"\nlaws = ["smc"]\nduration = 0.05\nsamples = 2\n'
+        "[grid]\nK = [30.0, 1e6, -1.0]\n"  # ok, diverged, error: 2 runs each
+    )
+    out = tmp_path / "o"
+    argv = ["sweep", str(path), "--out", str(out), "--executor", "serial", "--no-figures"]
+    report = command._Progress.__call__
+    seen, stop = [], [3]
+
+    def recorded(self, done, total, failures):
+        report(self, done, total, failures)
+        seen.append((done, total, failures, self.bar.postfix))
+        if stop and done >= stop[0]:
+            raise KeyboardInterrupt
+
+    monkeypatch.setattr(command._Progress, "__call__", recorded)
+    assert cli(argv, capsys)[0] == 130
+    stop.clear()
+    seen.clear()
+    code, _, err = cli(argv, capsys)
+    assert code == 0, err
+    runs = pd.read_parquet(out / "runs.parquet")
+    failed = int((runs["status"] != "ok").sum())
+    assert seen[0] == (3, 6, 1, "failed=1")  # resumed: one diverged run in out= already
+    assert seen[-1] == (6, 6, failed, f"failed={failed}") and failed == 4

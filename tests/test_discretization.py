@@ -18,6 +18,8 @@ import pytest
 import tsmc
 from robots import robot
 from tsmc import InvalidInputError, TSMCController
+from tsmc.control.pieces.power_rate import barrier_power_root
+from tsmc.control.pieces.super_twisting import super_twisting_implicit
 
 pytestmark = pytest.mark.usefixtures("each_backend")
 
@@ -100,6 +102,78 @@ def test_implicit_barrier_after_the_switch_is_the_smaller_root_and_never_reaches
         assert ctrl.state.dhat[0] == pytest.approx(abs(s - x) / T, rel=1e-9)
         if abs(s) < 1:
             assert ctrl.state.dhat[0] == pytest.approx(abs(x) / (eps - abs(x)), rel=1e-6)
+
+
+def test_implicit_barrier_tsmc_reports_only_the_barrier_part_of_its_gain() -> None:
+    """After the switch, the gain in use is |x|/(ε − |x|), x the barrier-power root.
+
+    Gap: the reported gain (|w| less k|x|^r) was checked only for ``barrier``, whose w has no
+    reaching term; reporting |w| whole for ``barrier_tsmc`` passed every test.
+    """
+    eps = 0.2
+    ctrl = TSMCController(UNIT, "barrier_tsmc", discretization="implicit", lam=2.0, eps=eps,
+                          psi=0.3, dhat0=0.7, **TERMINAL)  # fmt: skip
+    ctrl.compute(Z, Z, Z, dt=T)  # s = 0: switches
+    assert ctrl.state.switched[0]
+    k = 0.6 * 3 / (0.1 * 5)  # μn/(ηm), as the gains compute it
+    for s in [0.05, -0.15, 0.5, -3.0]:
+        tau = ctrl.compute(Z, np.array([s]), Z, dt=T)[0]
+        x = barrier_power_root(s, T, k, R, eps)
+        assert 0.0 < abs(x) < eps
+        assert tau == pytest.approx(-2.0 * s - (s - x) / T, rel=1e-12)
+        assert ctrl.state.dhat[0] == pytest.approx(abs(x) / (eps - abs(x)), rel=1e-9)
+
+
+def super_twisting_by_hand(s: float, z: float, k1: float, k2: float) -> tuple[float, float]:
+    """(x, z_next) of x = s̃ − T(k₁ sig(x)^½ − z_next), z_next = z − T k₂ sgn x, solved here.
+
+    With v = s̃ + T z: x = 0 if |v| ≤ T² k₂ (then z_next = −s̃/T), else sgn x = sgn v and
+    y = |x|^½ is the positive root of y² + T k₁ y − (|v| − T² k₂) = 0.
+    """
+    v = s + T * z
+    if abs(v) <= T * T * k2:
+        return 0.0, -s / T
+    sign = sgn(v)
+    c = abs(v) - T * T * k2
+    y = (-T * k1 + math.sqrt((T * k1) ** 2 + 4.0 * c)) / 2.0
+    return sign * y * y, z - T * k2 * sign
+
+
+ST_GAINS = dict(lam=2.0, k1=3.0, k2=50.0)  # k₁ ≠ k₂: swapping them changes x and z
+
+
+def test_one_implicit_super_twisting_step_commands_its_root_and_keeps_its_next_integral() -> None:
+    """τ = −λė − (s − x)/T at e = 0, ė = s, and state.z = z_next, (x, z_next) of the kernel.
+
+    Gap: the implicit super-twisting was checked only as a scalar solve and for backend
+    agreement; a controller passing k₂ for k₁ (or integrating z backwards) passed every test.
+    """
+    ctrl = TSMCController(UNIT, "super_twisting", discretization="implicit", **ST_GAINS)
+    s = 0.4
+    x, z_next = super_twisting_implicit(s, 0.0, T, 3.0, 50.0)
+    assert x != 0.0 and z_next != 0.0
+    tau = ctrl.compute(Z, np.array([s]), Z, dt=T)[0]
+    assert tau == pytest.approx(-2.0 * s - (s - x) / T, rel=1e-12)
+    assert ctrl.state.z[0] == z_next
+
+
+def test_implicit_super_twisting_over_a_few_periods_is_the_hand_recurrence() -> None:
+    """Six periods, both branches (x ≠ 0, and x = 0 where |s̃ + T z| ≤ T² k₂), by hand.
+
+    Gap: the step integrating z the wrong way (z_next = 2z − z_kernel) agreed with itself on
+    both backends and passed every test; here z follows the recurrence written above.
+    """
+    ctrl = TSMCController(UNIT, "super_twisting", discretization="implicit", **ST_GAINS)
+    z, branches = 0.0, set()
+    for s in [0.4, -0.25, None, 0.05, None, -1e-3]:
+        if s is None:  # a sample on the set: |s̃ + T z| ≤ T² k₂
+            s = -T * z + 0.5 * T * T * 50.0
+        x, z = super_twisting_by_hand(s, z, 3.0, 50.0)
+        branches.add(x == 0.0)
+        tau = ctrl.compute(Z, np.array([s]), Z, dt=T)[0]
+        assert tau == pytest.approx(-2.0 * s - (s - x) / T, rel=1e-9, abs=1e-9)
+        assert ctrl.state.z[0] == pytest.approx(z, rel=1e-12)
+    assert branches == {True, False}
 
 
 def test_tde_feeds_forward_the_disturbance_that_explains_the_last_period():

@@ -32,7 +32,12 @@ from tsmc.control.pieces.super_twisting import super_twisting_implicit
 
 BACKENDS = ["python", "numba"]
 TOL = 1e-12
-EXTREME_S = [0.0, 1e-300, 1e-12, 0.3, 1.0, 1e12, 1e300]
+CUBIC_TOL = 1e-15
+"""The relative residual of Cardano's root and of Newton's for r < 1, as measured with a
+margin: 4.6e-16 (3.9e-14 without Cardano's Newton polish) and 2.5e-16."""
+# 7.0: with p = T k tiny or 0 (k = 0 below) y³ exceeds c = 7 by an ulp: the cap of
+# cardano_magnitude keeps |x| <= |s̃| there.
+EXTREME_S = [0.0, 1e-300, 1e-12, 0.3, 1.0, 7.0, 1e12, 1e300]
 EXTREME_S = sorted({v for a in EXTREME_S for v in (a, -a)})
 PERIODS = [1e-6, 1e-3, 1.0, 1e2]
 GAINS = [0.0, 1e-6, 1.0, 1e6]
@@ -360,7 +365,11 @@ def cubic_cases():
 
 
 def test_cardano_residual_over_the_whole_range(solve):
-    """y³ + p y = c to 1e-12 relative, for (c/2)/(p/3)^(3/2) from 1e-300 to 1e300."""
+    """y³ + p y = c to 1e-15 relative, for (c/2)/(p/3)^(3/2) from 1e-300 to 1e300.
+
+    Gap: at 1e-12 the check passed without the two Newton steps that polish the closed form
+    (113 ulp, 3.9e-14); with them the worst is 4.6e-16 (about 2 ulp), hence CUBIC_TOL.
+    """
     worst = 0.0
     with mpmath.workprec(256):
         for c, p in cubic_cases():
@@ -368,7 +377,20 @@ def test_cardano_residual_over_the_whole_range(solve):
             assert y > 0.0
             rel = abs(mp(y) ** 3 + mp(p) * mp(y) - mp(c)) / mp(c)
             worst = max(worst, float(rel))
-    assert worst <= TOL
+    assert worst <= CUBIC_TOL
+
+
+def test_cardano_magnitude_is_never_above_c_when_p_is_tiny(solve: types.SimpleNamespace) -> None:
+    """A root a of a + p a^(1/3) = c is at most c; the cube of the cubic's root may not be.
+
+    Gap: with p = 0 or tiny, y³ exceeds c by one ulp for about a fifth of the values of c
+    (c = 7, p = 0 among them), which would make |x| > |s̃|; the cap was never tested.
+    """
+    assert solve.cardano_magnitude(7.0, 0.0) <= 7.0
+    rng = np.random.default_rng(17)
+    for c in 10.0 ** rng.uniform(-12, 12, 2000):
+        for p in (0.0, 1e-300, 1e-18, 1e-12):
+            assert solve.cardano_magnitude(float(c), p) <= c, (c, p)
 
 
 def test_cardano_equals_safeguarded_newton(solve):
@@ -406,6 +428,28 @@ def test_newton_converges_in_few_steps(monkeypatch):
     monkeypatch.setattr(implicit, "ITERATIONS", 20)
     monkeypatch.setattr(power_rate, "ITERATIONS", 20)
     assert results() == full
+
+
+def test_newton_keeps_iterating_where_its_slope_overflows(solve: types.SimpleNamespace) -> None:
+    """Newton's a solves a + p a^r = c to 1e-15 relative over the cubic's c and p, r < 1.
+
+    Gap: with a tiny and p large the slope 1 + r p a^(r−1) overflowed, the Newton step was 0
+    and the solve stopped where it started: at its lower bound (c/(2p))^(1/r), a residual of
+    c/2 (r = 0.1: a 1024 times too small). The worst is now 2.5e-16 (results that are
+    subnormal or zero, below 1e-290, are left out: they have fewer digits).
+    """
+    worst, checked = 0.0, 0
+    with mpmath.workprec(256):
+        for c, p in cubic_cases():
+            for r in (0.05, 0.1, 0.2, 0.5, 0.9):
+                a = solve.newton_magnitude(c, p, r)
+                if a < 1e-290:
+                    continue
+                rel = abs(mp(a) + mp(p) * mpmath.power(mp(a), mp(r)) - mp(c)) / mp(c)
+                worst = max(worst, float(rel))
+                checked += 1
+    assert worst <= CUBIC_TOL
+    assert checked > 10000
 
 
 def test_newton_matches_closed_forms(solve):
@@ -489,14 +533,15 @@ def test_compiled_equals_uncompiled_bitwise(compiled):
             checked += 1
     for c, p in cubic_cases()[::4]:
         assert bits(implicit.cardano_magnitude(c, p)) == bits(compiled.cardano_magnitude(c, p))
-        assert bits(implicit.newton_magnitude(c, p, 0.7)) == bits(
-            compiled.newton_magnitude(c, p, 0.7)
-        )
+        for r in (0.1, 0.7):
+            assert bits(implicit.newton_magnitude(c, p, r)) == bits(
+                compiled.newton_magnitude(c, p, r)
+            )
     rng = np.random.default_rng(5)
-    for _ in range(1000):
+    for n in range(1000):
         s0, z = (float(v) for v in rng.normal(size=2))
         T, k1, k2 = (float(10.0**e) for e in (rng.uniform(-5, -1), *rng.uniform(-2, 3, 2)))
-        args = (s0, z, T, k1, k2)
+        args = (s0, z, T, 0.0 if n % 10 == 0 else k1, k2)  # k1 = 0: no square-root term
         a, b = super_twisting_implicit(*args), compiled.super_twisting_implicit(*args)
         assert bits(a[0]) == bits(b[0]) and bits(a[1]) == bits(b[1]), args
     assert checked > 5000
@@ -530,6 +575,19 @@ def test_super_twisting_branches(solve):
                 # z_next = z − T k2 σ with σ ∈ [−1, 1]
                 assert abs(zn - z) <= T * k2 * (1 + 1e-12), (s0, z, T, k1, k2)
     assert min(seen.values()) > 100  # both branches were exercised
+
+
+def test_super_twisting_without_its_square_root_term_is_exact(solve: types.SimpleNamespace) -> None:
+    """k₁ = 0 (p = T k₁ = 0): x + T² k₂ sgn x = s̃ + T z, so x = s̃ − T² k₂ exactly.
+
+    Gap: the scaled square root of the general branch gave (√c)², 0.9999990000000001 for
+    1 − 1e-6, and k₁ = 0 was never tried (``SuperTwisting`` refuses it; the kernel takes it).
+    """
+    assert solve.super_twisting_implicit(1.0, 0.0, 1e-3, 0.0, 1.0) == (1 - 1e-6, -1e-3)
+    assert solve.super_twisting_implicit(-1.0, 0.0, 1e-3, 0.0, 1.0) == (-(1 - 1e-6), 1e-3)
+    # with z: v = s̃ + T z = 0.5 + 1e-3·0.2, c = |v| − T² k₂
+    v, b = 0.5 + 1e-3 * 0.2, 1e-3 * 1e-3 * 4.0
+    assert solve.super_twisting_implicit(0.5, 0.2, 1e-3, 0.0, 4.0) == (v - b, 0.2 - 1e-3 * 4.0)
 
 
 def d_integral(t, T):

@@ -323,3 +323,19 @@ def test_hf_fraction_leaves_the_dc_bin_out_of_the_total():
     t = _time(1.0)
     u = (np.cos(2 * math.pi * t) + _sine(t, 1.0, 200.0))[:, None]
     assert metrics.hf_fraction(t, u, cutoff=50.0)[0] == pytest.approx(6 / 11, rel=1e-3)
+
+
+# --- worst ------------------------------------------------------------------------------------
+
+
+def test_worst_counts_an_infinite_value_as_the_worst_and_leaves_nan_out() -> None:
+    """Gap: worst was never given an infinite value, and it dropped inf with NaN.
+
+    A joint whose measure blew up (inf) is the table's worst joint; NaN is a joint without a
+    value (an empty window, an input without a limit) and is left out.
+    """
+    assert metrics.worst([1.0, math.inf, math.nan]) == math.inf
+    assert metrics.worst(np.array([0.5, 2.0, math.nan])) == 2.0
+    assert metrics.worst((-math.inf, -3.0)) == -3.0
+    assert math.isnan(metrics.worst([math.nan, math.nan]))
+    assert math.isnan(metrics.worst([]))

@@ -217,6 +217,35 @@ def test_the_printed_eq24_implicit_is_the_power_roots_at_s_minus_t_dhat():
         assert tau == pytest.approx(-2.0 * s - (s - x) / T, rel=1e-12, abs=1e-12)
 
 
+def test_a_users_implicit_sign_law_with_the_printed_dhat_commands_the_closed_form_root(
+    each_backend: str,
+) -> None:
+    """sign_robust=False with a Sign term: x + T(K sgn x + D̂) = s̃, D̂ adapting, by hand.
+
+    Closed form: with s' = s̃ − T D̂ (D̂ without sgn moves s̃ one way only), x = 0 if
+    |s'| ≤ T K, else s' − T K sgn s'. Gap: the printed D̂ was checked only with the power
+    rate (no set-valued part), one period, uncompiled; backend agreement cannot see a step
+    that shifts s̃ the wrong way (+T D̂): both backends run it.
+    """
+    K, psi, dhat = 0.5, 2.0, 0.7
+    law = tsmc.SlidingModeLaw(lam=2.0, reaching=tsmc.Sign(K=K),
+                              adaptation=tsmc.AdaptiveGain(psi=psi, initial=dhat),
+                              sign_robust=False)  # fmt: skip
+    ctrl = TSMCController(UNIT, law, discretization="implicit")
+    assert ctrl.backend == each_backend
+    outcomes = set()
+    for s in (0.3, -0.3, 1e-4, 1e-3, -2e-4):
+        shifted = s - T * dhat
+        x = 0.0 if abs(shifted) <= T * K else shifted - T * K * math.copysign(1.0, shifted)
+        outcomes.add((x == 0.0, x * s > 0.0))
+        tau = ctrl.compute(Z, np.array([s]), Z, dt=T)[0]
+        assert tau == pytest.approx(-2.0 * s - (s - x) / T, rel=1e-12, abs=1e-12), s
+        dhat += T * psi * abs(s)  # D̂' = ψ|s|, explicit Euler after the command
+        assert ctrl.state.dhat[0] == pytest.approx(dhat, rel=1e-14)
+    # the root on the set, on the side of s̃, and across it (1e-4 − T D̂ < −T K)
+    assert outcomes == {(True, False), (False, True), (False, False)}
+
+
 def test_gains_are_checked_once_by_the_piece_that_takes_them_with_the_laws_names():
     """One vocabulary: the named law's η is the power rate's η, checked there, named eta."""
     with pytest.raises(tsmc.InvalidGainError, match=r"^gain 'eta': must be > 0"):

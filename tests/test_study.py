@@ -5,6 +5,7 @@ from __future__ import annotations
 import contextlib
 import importlib.util
 import os
+import shutil
 import signal
 import socket
 import subprocess
@@ -21,6 +22,7 @@ pd = pytest.importorskip("pandas")
 pytest.importorskip("pyarrow")
 
 import tsmc  # noqa: E402
+from processes import alive, children, started, wait_until  # noqa: E402
 from tsmc import (  # noqa: E402
     MissingExtraError,
     Study,
@@ -200,6 +202,75 @@ def test_an_interrupted_study_resumes_without_redoing_its_finished_runs(tmp_path
     assert (out / "runs.parquet").is_file() and (out / "summary.csv").is_file()
     assert list((out / "parts").iterdir()) == []
     same_rows(sweep("paper-3dof", LAWS, executor="serial", **{**SMALL, "samples": 3}), study)
+
+
+def test_the_progress_failure_count_is_every_run_not_ok_resumed_or_made(tmp_path):
+    """Issue 23: the failure count given to the progress bar after a resume, and its kinds.
+
+    It must count the failed runs found in out= (a resume) and every status that is not
+    ``ok`` (``diverged`` and ``error`` here; ``crashed``: the next test), so that the bar's
+    last count is the study's runs not ok.
+    """
+    out = tmp_path / "study"
+    kw = {"grid": {"K": [30.0, 1e6, -1.0]}, "samples": 2, "duration": 0.05}
+    kw |= {"executor": "serial", "out": out}  # statuses: ok, diverged, error (2 each)
+
+    def stop_after_three(done, total, failures):
+        if done >= 3:
+            raise KeyboardInterrupt
+
+    with pytest.raises(KeyboardInterrupt):
+        sweep("paper-3dof", "smc", progress=stop_after_three, **kw)
+    before = Study.load(out).runs
+    assert before["status"].tolist() == ["ok", "ok", "diverged"]
+    seen = []
+    study = sweep("paper-3dof", "smc", progress=lambda *a: seen.append(a), **kw)
+    assert seen[0] == (3, 6, 1)  # resumed: the diverged run found in out= is a failure
+    assert seen[-1] == (6, 6, int((study.runs.status != "ok").sum()))
+    assert seen[-1][2] == 4 and set(study.runs.status) == {"ok", "diverged", "error"}
+
+
+def test_the_progress_failure_count_counts_a_crashed_run(tmp_path, monkeypatch):
+    """Issue 23: a run that kills its worker (``crashed``) is a failure on the progress bar."""
+    import multiprocessing
+
+    marked, _ = _marking(tmp_path, kill={("smc", 0, 1)})
+    monkeypatch.setattr(executors, "_execute", marked)  # (the forked workers inherit it)
+    seen = []
+    study = sweep(
+        "paper-3dof",
+        "smc",
+        grid={"K": [30.0, 1e6]},
+        samples=2,
+        duration=0.05,
+        executor="processes",
+        workers=2,
+        out=tmp_path / "study",
+        progress=lambda *a: seen.append(a),
+    )
+    assert multiprocessing.active_children() == []
+    assert study.runs["status"].tolist() == ["ok", "crashed", "diverged", "diverged"]
+    assert seen[-1] == (4, 4, int((study.runs.status != "ok").sum())) == (4, 4, 3)
+
+
+def test_a_crash_that_left_runs_parquet_and_its_rows_as_a_part_loads_and_resumes_once(tmp_path):
+    """Issue 23: duplicate rows when a crash leaves both ``runs.parquet`` and part files.
+
+    A study killed while consolidating (``runs.parquet`` written, its part files not all
+    removed yet) holds each row twice: it must load, and the same call consolidate, once each.
+    """
+    out = tmp_path / "study"
+    kw = {"grid": {"K": [30.0, 1e6]}, "samples": 2, "duration": 0.05, "executor": "serial"}
+    first = sweep("paper-3dof", "smc", out=out, **kw)
+    shutil.copy(out / "runs.parquet", out / "parts" / "part-000000.parquet")
+    loaded = Study.load(out).runs
+    assert len(loaded) == 4 and not loaded.duplicated(["law", "point", "sample"]).any()
+    pd.testing.assert_frame_equal(loaded, first.runs)
+    again = sweep("paper-3dof", "smc", out=out, **kw)  # nothing to make: consolidated
+    pd.testing.assert_frame_equal(again.runs, first.runs)
+    written = pd.read_parquet(out / "runs.parquet")
+    assert len(written) == 4 and not written.duplicated(["law", "point", "sample"]).any()
+    assert list((out / "parts").iterdir()) == []
 
 
 KILLED = """
@@ -618,25 +689,48 @@ def _marking(tmp_path, kill=(), kill_once=()):
 
 
 def test_an_interrupted_processes_study_keeps_every_run_that_had_finished(tmp_path, monkeypatch):
-    """Rows came back per chunk of 32: Ctrl-C lost every run finished inside unfinished chunks."""
+    """Rows came back per chunk of 32: Ctrl-C lost every run finished inside unfinished chunks.
+
+    Issue 23 (flaky under load): the interrupt came 0.3 s after the first row, when a worker
+    could be between a run's mark and its row, and needed three runs done by then. Now runs
+    from sample 6 on hold their worker (without a mark), and the interrupt comes, at the
+    first row, once both workers hold: every run before is finished and its row sent, five of
+    them not yet consumed by the study.
+    """
     import multiprocessing
 
     marked, marks = _marking(tmp_path)
-    monkeypatch.setattr(executors, "_execute", marked)  # (the forked workers inherit it)
+    held = tmp_path / "held"
+    held.mkdir()
+
+    def holding(run, sc):
+        if run.sample >= 6:  # a worker stops here, until the study stops it
+            (held / f"{run.sample}-{os.getpid()}").touch()
+            threading.Event().wait()
+        return marked(run, sc)
+
+    monkeypatch.setattr(executors, "_execute", holding)  # (the forked workers inherit it)
     out = tmp_path / "study"
-    at_interrupt = []
+    before = children(os.getpid())
+    workers: dict[int, int | None] = {}  # pid -> start time (its identity)
 
     def interrupt(done, total, failures):
-        if done > 0:
-            time.sleep(0.3)  # the workers go on meanwhile
-            at_interrupt.append(len(list(marks.iterdir())))
-            raise KeyboardInterrupt
+        if done == 0:
+            return
+        pids = children(os.getpid()) - before
+        workers.update({pid: started(pid) for pid in pids})
+        wait_until(
+            lambda: len(list(held.iterdir())) == 2,
+            lambda: sum(alive(pid, start) for pid, start in workers.items()) == 2,
+            "a worker died before the study was interrupted",
+        )
+        raise KeyboardInterrupt
 
     with pytest.raises(KeyboardInterrupt):
         sweep(
             "paper-3dof",
             "smc",
-            samples=64,
+            samples=16,
             duration=0.05,
             executor="processes",
             workers=2,
@@ -644,9 +738,10 @@ def test_an_interrupted_processes_study_keeps_every_run_that_had_finished(tmp_pa
             progress=interrupt,
         )
     assert multiprocessing.active_children() == []
-    kept = len(Study.load(out).runs)
-    finished = len(list(marks.iterdir()))
-    assert at_interrupt[0] > 2 and kept == finished  # every finished run, and no other
+    assert len(workers) == 2 and not any(alive(pid, start) for pid, start in workers.items())
+    kept = Study.load(out).runs
+    assert len(list(marks.iterdir())) == 6  # finished: samples 0 to 5, one consumed
+    assert kept["sample"].tolist() == list(range(6))  # every finished run, and no other
 
 
 def test_a_run_that_kills_its_worker_is_a_crashed_row_and_the_study_goes_on(tmp_path, monkeypatch):

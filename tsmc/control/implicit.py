@@ -156,11 +156,13 @@ def newton_magnitude(c: float, p: float, r: float) -> float:
     also below :math:`(c/p)^{1/r}`, and above :math:`\min(c/2, (c/(2p))^{1/r})` (one of the two
     terms is at least c/2 there). f is concave for r < 1 and convex for r > 1, so Newton
     started at the lower bound (r < 1) or the upper one (r > 1) approaches the root
-    monotonically from that side. The iteration keeps the bracket [lo, hi] (from the signs
-    of f) and takes a bisection step (geometric when hi/lo > 4, from 5e-324 if lo = 0)
-    whenever a Newton step leaves it; it stops when the step is below 1e-15 of a
-    (:data:`TOLERANCE`) or after :data:`ITERATIONS` steps (16 are enough for every case of
-    the tests, c and p from 1e-300 to 1e300). r = 1 is solved in closed form, a = c/(1 + p).
+    monotonically from that side (where the slope :math:`1 + r p a^{r-1}` overflows, the
+    Newton step is taken as :math:`a f/(a + r p a^r)`). The iteration keeps the bracket
+    [lo, hi] (from the signs of f) and takes a bisection step (geometric when hi/lo > 4,
+    from 5e-324 if lo = 0) whenever a Newton step leaves it; it stops when the step is below
+    1e-15 of a (:data:`TOLERANCE`) or after :data:`ITERATIONS` steps (16 are enough for every
+    case of the tests, c and p from 1e-300 to 1e300). r = 1 is solved in closed form,
+    a = c/(1 + p).
     """
     if not (c > 0.0):
         return c if c != c else 0.0
@@ -187,6 +189,7 @@ def newton_magnitude(c: float, p: float, r: float) -> float:
     lo = 0.5 * c if log_lo >= log_half else math.exp(log_lo) * (1.0 - 1e-9)
     if lo < TINY:
         lo = 0.0
+    # Equivalent: for r < 1, starting at hi changes a by at most 3e-15 (the tests' cases).
     a = lo if (r < 1.0 and lo > 0.0) else hi
     for _ in range(ITERATIONS):
         t = power_term(a, p, r, log_p)
@@ -197,7 +200,10 @@ def newton_magnitude(c: float, p: float, r: float) -> float:
             lo = a
         else:
             hi = a
-        step = f / (1.0 + r * t / a)
+        slope = 1.0 + r * t / a
+        # Where r t/a overflows (a tiny, p large), f/slope is 0 and the solve stopped where it
+        # started: a (f/(a + r t)) is the same step without the overflow.
+        step = f / slope if slope < math.inf else a * (f / (a + r * t))
         nxt = a - step
         if abs(step) <= TOLERANCE * a:
             return nxt if (nxt >= lo and nxt <= hi) else a

@@ -93,7 +93,7 @@ N_PARAMETERS = 7
     S,  # sliding variable s (eq. 4)
     FRICTION,  # known friction torque (fully actuated)
     PSD,  # the barrier gain D̂_psd of this command (switched coordinates)
-    PENDING_DHAT,  # dt D̂' of this step
+    PENDING_DHAT,  # dt D̂' of this step (phase 1: _commit skips it once switched)
     Z_NEXT,  # the reaching term's state after this step (a stateful term: super-twisting's z)
     DHAT,  # D̂_a, the adaptive estimate (frozen once a coordinate has switched)
     DHAT_USED,  # the gain the last committed command used: D̂_a, or D̂_psd where switched
@@ -250,7 +250,7 @@ def _adaptive_w(
             gain = barrier_gain(abs(si), dt, P[EPS][i], P[KNEE][i], P[FLOOR][i])
             B[PSD][i] = gain
             w = gain * sg
-        B[PENDING_DHAT][i] = 0.0  # D̂_a is frozen after t̄
+        # D̂_a is frozen after t̄: _commit skips the (stale) increment of a switched coordinate.
     else:
         if not implicit:
             dhat = B[DHAT][i]

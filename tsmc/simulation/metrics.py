@@ -134,9 +134,16 @@ def control_effort(t: np.ndarray, u: np.ndarray, window_start: float = 0.0) -> n
 
 
 def worst(values: np.ndarray | list[float] | tuple[float, ...]) -> float:
-    """The largest finite value of ``values`` (NaN if none): a table's worst joint."""
+    """The largest value of ``values``, NaNs left out (NaN if none): a table's worst joint.
+
+    NaN is a joint without a value (a window without samples, an input without a limit);
+    inf is a value, the worst one: ``worst([1, inf, nan])`` is inf. A joint whose measure
+    blew up is then the worst joint of a study's row (as its per-joint column says), not
+    hidden behind the finite ones; ``tsmc run``'s table prints it as ``-``, and the
+    comparison plot lists the law as not drawn.
+    """
     array = np.asarray(values, dtype=float)
-    array = array[np.isfinite(array)]
+    array = array[~np.isnan(array)]
     return float(array.max()) if array.size else math.nan
 
 

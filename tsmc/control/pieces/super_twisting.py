@@ -83,7 +83,8 @@ def super_twisting_implicit(
       k_2 > 0`: :math:`y = 2c/(T k_1 + \sqrt{(T k_1)^2 + 4c})` (no cancellation; the square
       root is scaled by the larger of :math:`T k_1` and :math:`2\sqrt c`, so that nothing
       overflows), :math:`x = \sigma y^2`,
-      :math:`z_{k+1} = z - T k_2 \sigma`.
+      :math:`z_{k+1} = z - T k_2 \sigma`. With :math:`T k_1 = 0` (k₁ = 0), :math:`y^2 = c`:
+      :math:`x = \sigma c` exactly.
 
     The command is :math:`w = (\tilde s - x)/T = k_1\,\mathrm{sig}(x)^{1/2} - z_{k+1}`.
 
@@ -110,8 +111,10 @@ def super_twisting_implicit(
         return 0.0, -st / T
     sg = 1.0 if v > 0.0 else (-1.0 if v < 0.0 else v)  # NaN stays NaN
     c = abs(v) - b
-    root_c = math.sqrt(c)
     p = T * k1
+    if p == 0.0:  # k1 = 0: y² = c, so |x| = c exactly ((√c)² would round)
+        return sg * c, z - T * k2 * sg
+    root_c = math.sqrt(c)
     q = 2.0 * root_c
     # sqrt(p² + 4c), scaled (math.hypot would round differently in CPython and in numba)
     big, small = (p, q) if p >= q else (q, p)
