@@ -191,10 +191,10 @@ def test_the_compiled_step_takes_read_only_inputs_as_they_are():
     for row in rows:
         row.flags.writeable = False
     kernel = step_module.specialise(S.spec.kernels, "numba")[0]
-    status = kernel(*rows, S.P, S.R, S.A, S.B, S.mode, 1e-3, -1, 0.0)  # a TypeError before
+    status = kernel(*rows, S.P, S.G, S.B, S.mode, 1e-3, -1, 0.0)  # a TypeError before
     assert not status & step_module.NON_FINITE
     strided = [np.repeat(row, 2)[::2] for row in rows]
-    assert kernel(*strided, S.P, S.R, S.A, S.B, S.mode, 1e-3, -1, 0.0) == status
+    assert kernel(*strided, S.P, S.G, S.B, S.mode, 1e-3, -1, 0.0) == status
 
 
 @pytest.mark.parametrize("backend", ["python", "numba"])

@@ -13,8 +13,9 @@ from __future__ import annotations
 
 import hashlib
 import marshal
+import os
 import types
-from collections.abc import Callable, Mapping
+from collections.abc import Callable, Collection, Mapping
 from typing import Any, Generic, TypeVar
 
 __all__ = ["Once", "code_digest", "njit_tree"]
@@ -90,7 +91,23 @@ def code_digest(function: Callable[..., Any]) -> str:
     return hashlib.sha256(b"".join(sorted(seen.values()))).hexdigest()[:16]
 
 
-_TREES: dict[tuple[int, str], Any] = {}
+_TREES: dict[tuple[int, str, bool], Any] = {}
+
+
+def _has_source(function: types.FunctionType, bindings: Mapping[str, Any]) -> bool:
+    """Whether ``function``, what it calls and the bound functions all have a source file."""
+    seen: set[int] = set()
+
+    def visit(f: types.FunctionType) -> bool:
+        if id(f.__code__) in seen:
+            return True
+        seen.add(id(f.__code__))
+        if not os.path.isfile(f.__code__.co_filename):
+            return False
+        return all(visit(g) for _, g in _called(f))
+
+    bound = [v for v in bindings.values() if isinstance(v, types.FunctionType)]
+    return visit(function) and all(visit(f) for f in bound)
 
 
 def _uses(function: types.FunctionType, names: Mapping[str, Any], seen: set[int]) -> bool:
@@ -114,11 +131,17 @@ def njit_tree(
     *,
     bindings: Mapping[str, Any] | None = None,
     name: str | None = None,
+    inline: Collection[str] = (),
+    inlined: bool = False,
 ) -> Any:
     """Numba's ``njit`` of a copy of ``function`` calling compiled copies of its callees.
 
-    The plain functions it calls are compiled copies too (made by this function, once
-    each); everything is cached on disk.
+    The plain functions it calls are compiled copies too (made by this function, once each).
+    Each copy is named after its code and that of every function it calls
+    (:func:`code_digest`), which keys numba's disk cache: numba checks an entry only against
+    its own source file, so a change in a callee elsewhere would otherwise load stale code.
+    Code without a source file (a notebook's cell), and anything that calls it, is compiled
+    without the disk cache, which needs one.
 
     Args:
         function: a function written in the compiled subset.
@@ -126,8 +149,11 @@ def njit_tree(
         bindings: globals to replace in the copy and in the copies of the functions it calls
             that refer to them (a specialisation: the kernels of a law's pieces, constants);
             compiled like the others if they are plain functions.
-        name: the copy's qualified name, which numba's cache is keyed by; required with
-            ``bindings`` (two specialisations of one source must not share a cache entry).
+        name: the copy's qualified name; required with ``bindings`` (two specialisations of
+            one source must not share a cache entry), else made of the code's digest.
+        inline: names of callees (or bindings) to inline into the copy (numba's
+            ``inline="always"``): small ones in a hot loop, which a call would cost more than.
+        inlined: whether this copy is itself to be inlined where it is called.
 
     Raises:
         Exception: whatever numba raises when it cannot compile (the caller decides).
@@ -135,39 +161,43 @@ def njit_tree(
     import numba
 
     bindings = dict(bindings or {})
-    key = (id(function.__code__), name or "")
+    name = name or f"{function.__qualname__}__{code_digest(function)}"
+    key = (id(function.__code__), name, inlined)
     if not bindings and key in _TREES:
         return _TREES[key]
     namespace = dict(function.__globals__)
     for bound_name, value in bindings.items():
-        namespace[bound_name] = njit_tree(value) if isinstance(value, types.FunctionType) else value
+        if isinstance(value, types.FunctionType):
+            value = njit_tree(value, inlined=bound_name in inline)
+        namespace[bound_name] = value
     for callee_name, callee in _called(function):
         if callee_name in bindings:
             continue
+        inlined = callee_name in inline
         if bindings and _uses(callee, bindings, set()):
             specialised = f"{callee.__qualname__}_{name}"
-            namespace[callee_name] = njit_tree(callee, bindings=bindings, name=specialised)
+            namespace[callee_name] = njit_tree(
+                callee, bindings=bindings, name=specialised, inline=inline, inlined=inlined
+            )
         else:
-            namespace[callee_name] = njit_tree(callee)
-    copy = types.FunctionType(
-        function.__code__, namespace, function.__name__, function.__defaults__
-    )
-    copy.__qualname__ = name or function.__qualname__
+            namespace[callee_name] = njit_tree(callee, inlined=inlined)
+    code, defaults = function.__code__, function.__defaults__
+    copy = types.FunctionType(code, namespace, function.__name__, defaults)
+    copy.__qualname__ = name
     copy.__module__ = function.__module__
-    try:
-        compiled = _njit(numba, copy, signature, cache=True)
-    except (RuntimeError, OSError) as exc:  # no source file to cache by (a notebook's code)
-        if isinstance(exc, RuntimeError) and "cannot cache" not in str(exc):
-            raise
-        compiled = _njit(numba, copy, signature, cache=False)
+    cache = _has_source(function, bindings)
+    compiled = _njit(numba, copy, signature, cache=cache, inlined=inlined)
     if not bindings:
         _TREES[key] = compiled
     return compiled
 
 
-def _njit(numba: Any, function: types.FunctionType, signature: Any, *, cache: bool) -> Any:
+def _njit(
+    numba: Any, function: types.FunctionType, signature: Any, *, cache: bool, inlined: bool
+) -> Any:
     """``numba.njit`` of ``function``, eagerly for a ``signature``, else at its first call."""
-    options = {"cache": cache, "nogil": True}
-    return (
-        numba.njit(signature, **options)(function) if signature else numba.njit(**options)(function)
-    )
+    options: dict[str, Any] = {"cache": cache, "nogil": True}
+    if inlined:
+        options["inline"] = "always"
+    compile_ = numba.njit(signature, **options) if signature else numba.njit(**options)
+    return compile_(function)

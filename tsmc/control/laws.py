@@ -306,8 +306,8 @@ class StepSpec:
     Attributes:
         mode: the bits of :mod:`tsmc.control.step` that select the law's options.
         parameters: the parameter rows ``P`` (``step.N_PARAMETERS``, size).
-        reaching_gains: the reaching term's gains ``R``, one row per coordinate.
-        adaptation_gains: the adaptation law's gains ``A``, one row per coordinate.
+        gains: the pieces' gains ``G``: the reaching term's, one row per coordinate, over the
+            adaptation law's (:func:`tsmc.control.step.gain_block`).
         initial: the block ``B`` of a fresh controller (``step.N_ROWS``, size).
         kernels: the pieces' kernels the step is specialised with.
         on_commit: ``on_commit(s, dt)`` after each accepted step (a term of one's own with
@@ -317,8 +317,7 @@ class StepSpec:
 
     mode: int
     parameters: np.ndarray
-    reaching_gains: np.ndarray
-    adaptation_gains: np.ndarray
+    gains: np.ndarray
     initial: np.ndarray
     kernels: step.Kernels
     on_commit: Callable[[np.ndarray, float], None] | None = None
@@ -446,7 +445,7 @@ class SlidingModeLaw(Law):
         kernels = step.Kernels(
             rho, root, barrier_root, increment, stateful, "; ".join(reasons) or None, names
         )
-        return StepSpec(mode, P, R, A, B, kernels, *hooks)
+        return StepSpec(mode, P, step.gain_block(R, A), B, kernels, *hooks)
 
     def check_implicit(self) -> None:
         """See :meth:`Law.check_implicit`: every piece's implicit kernel, or an error naming it."""
@@ -522,7 +521,7 @@ class ComputedTorqueLaw(Law):
         P[step.LAM] = kp / kd
         kernels = step.Kernels(pd_rho, None, None, step._absent, names=("ComputedTorqueLaw",))
         R, A = kd.reshape(size, 1).copy(), np.zeros((size, 0))
-        return StepSpec(step.PD, P, R, A, step.blank(size), kernels)
+        return StepSpec(step.PD, P, step.gain_block(R, A), step.blank(size), kernels)
 
     def parameters(self) -> dict[str, Any]:
         """``kp`` and ``kd``."""

@@ -30,14 +30,15 @@ then ``row[i]``), float arithmetic, ``abs`` and :mod:`math`. ``STATEFUL`` (wheth
 term carries a state z) is bound as a constant: it decides the kernels' signatures, and numba
 removes the branch not taken.
 
-Layout: ``P`` holds the law's parameters, one row per name below (read only); ``R`` and ``A``
-the gains of the reaching term and of the adaptation law, one row per coordinate (``g =
-R[i]`` is what a kernel gets); ``B`` holds what a step writes (v, e, s, the pending increments,
-the friction torque, the barrier gain) and the law's state (:math:`\hat D`, z, the latch, its
-switch times and guard counts), one row each. A step changes no state: :func:`_step` writes
-only the output rows and the pending values, and returns status bits; :func:`_commit` applies
-them once the controller knows the torque is finite, so that a NaN input never corrupts
-:math:`\hat D`.
+Layout: ``P`` holds the law's parameters, one row per name below (read only); ``G`` the gains of
+the reaching term (rows 0 to n − 1, one per coordinate: ``g = G[i]`` is what its kernels get)
+and of the adaptation law (rows n to 2n − 1), each row as wide as the wider of the two (one
+matrix, not two: each array argument costs numba's dispatch about 30 ns a call); ``B`` holds
+what a step writes (v, e, s, the pending increments, the friction torque, the barrier gain) and
+the law's state (:math:`\hat D`, z, the latch, its switch times and guard counts), one row each.
+A step changes no state: :func:`_step` writes only the output rows and the pending values, and
+returns status bits; :func:`_commit` applies them once the controller knows the torque is
+finite, so that a NaN input never corrupts :math:`\hat D`.
 """
 
 from __future__ import annotations
@@ -46,7 +47,7 @@ import hashlib
 import importlib.util
 import math
 import types
-from collections.abc import Callable, Mapping
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -150,56 +151,50 @@ barrier_gain, barrier_root = PSDBarrier.gain, PSDBarrier.root
 
 
 def _step(
-    x: Any, dq: Any, xd: Any, dqd: Any, ddqd: Any, P: Any, R: Any, A: Any, B: Any,
+    x: Any, dq: Any, xd: Any, dqd: Any, ddqd: Any, P: Any, G: Any, B: Any,
     mode: int, dt: float, held: int, held_t: float,
 ) -> int:  # fmt: skip
     """One step's arithmetic for every coordinate (see the module docstring); status bits.
 
-    ``held`` is the status of the last accepted step if its commit was held back, else −1:
-    the compiled step commits it here, at the start of the next call, which saves a call
-    across numba's boundary per step (see :class:`CompiledStep`); ``held_t`` its time.
-    The error is ``x − xd``; ``dq``, ``dqd``, ``ddqd`` are the velocities and the reference
-    acceleration of the coordinates.
+    The error is ``x − xd``; ``held`` is the status of the last accepted step if its commit
+    was held back (committed here first: see :class:`CompiledStep`), else −1; ``held_t`` its
+    time. The adaptive and TDE parts are written out here, not called: a call per coordinate
+    made the compiled step of ``theorem2`` 1.8 times as long.
     """
     if held >= 0:
         _commit(P, B, mode, held, held_t)
-    adaptive = (mode & ADAPTIVE) != 0
-    barrier = (mode & BARRIER) != 0
-    keep_reaching = (mode & KEEP_REACHING) != 0
-    printed = (mode & PRINTED_LAMBDA) != 0
-    viscous = (mode & VISCOUS) != 0
-    dry = (mode & DRY) != 0
-    coulomb_measured = (mode & COULOMB_MEASURED) != 0
-    pd = (mode & PD) != 0
+    adaptive, barrier = (mode & ADAPTIVE) != 0, (mode & BARRIER) != 0
+    keep_reaching, sign_robust = (mode & KEEP_REACHING) != 0, (mode & SIGN_ROBUST) != 0
+    viscous, dry, pd, tde = (
+        (mode & VISCOUS) != 0,
+        (mode & DRY) != 0,
+        (mode & PD) != 0,
+        (mode & TDE) != 0,
+    )
     implicit = (mode & IMPLICIT) != 0 and not pd
-    tde = (mode & TDE) != 0
-    lam_, damping_, coulomb_ = P[LAM], P[DAMPING], P[COULOMB]
+    lam_, eps_, knee_, floor_ = P[LAM], P[EPS], P[KNEE], P[FLOOR]
     v_, e_, s_, friction_, switched_ = B[V], B[E], B[S], B[FRICTION], B[SWITCHED]
-    z_, z_next = B[Z], B[Z_NEXT]
-    a_f = 0.0
-    if tde:
-        # The estimate's low-pass filter d̂_f ← a d̂_f + (1 − a) d̂_k, a = exp(−T/τ) (τ = 0: none)
-        tau = P[TAU][0] if len(x) > 0 else 0.0
-        if tau > 0.0:
-            a_f = math.exp(-dt / tau)
+    z_, z_next, dhat_, pending_dhat, psd_ = B[Z], B[Z_NEXT], B[DHAT], B[PENDING_DHAT], B[PSD]
+    dist_, s_prev, r_prev, primed_ = B[DIST], B[S_PREV], B[R_PREV], B[PRIMED]
+    # TDE's low-pass filter d̂_f ← a d̂_f + (1 − a) d̂_k, a = exp(−T/τ) (τ = 0: none)
+    tau = P[TAU][0] if tde and len(x) > 0 else 0.0
+    a_f = math.exp(-dt / tau) if tau > 0.0 else 0.0
     status = 0
-    for i in range(len(x)):
-        e = x[i] - xd[i]
-        de = dq[i] - dqd[i]
-        lam = lam_[i]
+    n = len(x)
+    for i in range(n):
+        e, de, lam = x[i] - xd[i], dq[i] - dqd[i], lam_[i]
         si = lam * e + de
-        e_[i] = e
-        s_[i] = si
+        e_[i], s_[i] = e, si
+        sg = 1.0 if si > 0.0 else (-1.0 if si < 0.0 else si * 0.0)  # sgn(0) = 0, sgn(NaN) NaN
         on_barrier = barrier and switched_[i] != 0.0
-        g = R[i]
+        g = G[i]
         # w: the robust part of the law, v = q̈_d − λė − w − d̂_f.
         if pd:
-            v = ddqd[i]
-            w = 0.0
+            v, w = ddqd[i], 0.0
             if not STATEFUL:  # (a constant: numba types only the branch taken)
                 w = reaching_rho(si, g)  # k_d ė + k_p e = k_d s with λ = k_p / k_d
         else:
-            v = ddqd[i] - lam * (dq[i] if printed else de)
+            v = ddqd[i] - lam * (dq[i] if (mode & PRINTED_LAMBDA) != 0 else de)
             if implicit:
                 w = _implicit_w(mode, on_barrier, si, dt, i, g, P, B)
             elif on_barrier and not keep_reaching:
@@ -210,67 +205,41 @@ def _step(
                 w, z_next[i] = reaching_rho(si, dt, g, z_[i])
             else:
                 w = reaching_rho(si, g)
-        if adaptive:
-            w += _adaptive_w(mode, on_barrier, implicit, si, dt, i, A[i], P, B)
-            if on_barrier:
-                if abs(si) >= P[EPS][i]:
-                    status |= GUARD
-            elif barrier and abs(si) <= P[EPS][i]:
+        if adaptive and on_barrier:
+            # (D̂_a is frozen after t̄: _commit skips a switched coordinate's increment.)
+            if not implicit:  # the barrier gain of eq. 33, guarded (implicit: in its root)
+                gain = barrier_gain(abs(si), dt, eps_[i], knee_[i], floor_[i])
+                psd_[i] = gain
+                w += gain * sg
+            if abs(si) >= eps_[i]:
+                status |= GUARD
+        elif adaptive:
+            if not implicit:  # D̂ sgn(s), or D̂ (eq. 24 printed)
+                w += dhat_[i] * sg if sign_robust else dhat_[i]
+            pending_dhat[i] = adaptation_increment(si, dt, G[n + i])  # T ψ|s|^p, eqs. 16, 23
+            if barrier and abs(si) <= eps_[i]:
                 status |= LATCH
         v -= w
         if tde:
-            v -= _tde(si, dt, i, w, a_f, B)
+            # d̂_k = (s_k − s_{k−1})/T + r_{k−1}: the lumped disturbance that explains the last
+            # period (r_{k−1} its whole robust command), filtered, fed forward; 0 at first.
+            d_f = 0.0
+            if primed_[i] != 0.0:
+                d_f = a_f * dist_[i] + (1.0 - a_f) * ((si - s_prev[i]) / dt + r_prev[i])
+            v -= d_f
+            B[PENDING_DIST][i], B[PENDING_R][i] = d_f, d_f + w
         v_[i] = v
         if viscous or dry:
+            direction = dq[i] if (mode & COULOMB_MEASURED) != 0 else dqd[i]
             friction_[i] = friction_torque(
-                dq[i], dq[i] if coulomb_measured else dqd[i], damping_[i], coulomb_[i], viscous, dry
+                dq[i], direction, P[DAMPING][i], P[COULOMB][i], viscous, dry
             )
         finite = math.isfinite(si) and math.isfinite(v)
         if adaptive:
-            finite = finite and math.isfinite(B[PENDING_DHAT][i])  # ψ|s|^p can overflow alone
+            finite = finite and math.isfinite(pending_dhat[i])  # ψ|s|^p can overflow alone
         if not finite:
             status |= NON_FINITE
     return status
-
-
-def _adaptive_w(
-    mode: int, on_barrier: bool, implicit: bool, si: float, dt: float, i: int, a: Any, P: Any,
-    B: Any,
-) -> float:  # fmt: skip
-    r"""The adaptive part of w (explicit; the implicit root includes it), and D̂'s increment.
-
-    Before the switch: :math:`\hat D \operatorname{sgn}(s)` (or :math:`\hat D` for the printed
-    eq. 24) and the pending :math:`T\dot{\hat D}` of the adaptation's kernel; after: the barrier
-    gain of its kernel (eq. 33, guarded) times sgn(s), :math:`\hat D_a` frozen.
-    """
-    sg = 1.0 if si > 0.0 else (-1.0 if si < 0.0 else si * 0.0)  # sgn(0) = 0, sgn(NaN) NaN
-    w = 0.0
-    if on_barrier:
-        if not implicit:
-            gain = barrier_gain(abs(si), dt, P[EPS][i], P[KNEE][i], P[FLOOR][i])
-            B[PSD][i] = gain
-            w = gain * sg
-        B[PENDING_DHAT][i] = 0.0  # D̂_a is frozen after t̄
-    else:
-        if not implicit:
-            dhat = B[DHAT][i]
-            w = dhat * sg if (mode & SIGN_ROBUST) != 0 else dhat
-        B[PENDING_DHAT][i] = adaptation_increment(si, dt, a)  # dt ψ|s|^p, eqs. (16), (23)
-    return w
-
-
-def _tde(si: float, dt: float, i: int, w: float, a_f: float, B: Any) -> float:
-    """The time-delay estimate d̂_f fed forward, recorded as pending (0 on the first step).
-
-    d̂_k = (s_k − s_{k−1})/T + r_{k−1}: the lumped disturbance that explains the last period
-    (r_{k−1} its whole robust command), low-pass filtered by a_f.
-    """
-    d_f = 0.0
-    if B[PRIMED][i] != 0.0:
-        d_f = a_f * B[DIST][i] + (1.0 - a_f) * ((si - B[S_PREV][i]) / dt + B[R_PREV][i])
-    B[PENDING_DIST][i] = d_f
-    B[PENDING_R][i] = d_f + w
-    return d_f
 
 
 def _implicit_w(
@@ -362,7 +331,7 @@ def _commit(P: Any, B: Any, mode: int, status: int, t: float) -> None:
 # --- specialisation --------------------------------------------------------------------------
 
 
-def _absent(*args: Any) -> float:
+def _absent(a: Any, b: Any, c: Any) -> float:
     """What an absent kernel is bound to: NaN (unreachable: the controller refuses the law)."""
     return math.nan
 
@@ -418,7 +387,7 @@ class Kernels:
         return hashlib.sha256("|".join(parts).encode()).hexdigest()[:16]
 
 
-_SOURCE = ("_step", "_commit", "_implicit_w", "_adaptive_w", "_tde")
+_SOURCE = ("_step", "_commit", "_implicit_w")
 
 
 def _python(kernels: Kernels) -> tuple[Callable[..., int], Callable[..., None]]:
@@ -446,6 +415,8 @@ def _numba(kernels: Kernels) -> tuple[Any, Any]:
     # about 250 µs a call before the copy).
     vector = numba.types.Array(numba.float64, 1, "A", readonly=True)
     bindings = kernels.bindings()
+    # The explicit kernels are inlined: they are called per coordinate in the loop.
+    inline = ("reaching_rho", "adaptation_increment")
     commit = njit_tree(
         _commit, numba.void(matrix, matrix, i64, i64, f64), bindings=bindings,
         name=f"_commit_{key}",
@@ -454,11 +425,12 @@ def _numba(kernels: Kernels) -> tuple[Any, Any]:
         _step,
         i64(
             vector, vector, vector, vector, vector,  # x, dq, xd, dqd, ddqd (any layout)
-            matrix, matrix, matrix, matrix, i64, f64,  # P, R, A, B, mode, dt
+            matrix, matrix, matrix, i64, f64,  # P, G, B, mode, dt
             i64, f64,  # held, held_t: the commit held back from the last step
         ),
         bindings={**bindings, "_commit": commit},
         name=f"_step_{key}",
+        inline=inline,
     )  # fmt: skip
     _COMPILED[key] = step, commit
     return step, commit
@@ -498,8 +470,7 @@ class PythonStep:
         self.spec = spec
         self.mode = spec.mode
         self.P = spec.parameters.tolist()
-        self.R = spec.reaching_gains.tolist()
-        self.A = spec.adaptation_gains.tolist()
+        self.G = spec.gains.tolist()
         self.B = spec.initial.tolist()
         self.stateful = bool(spec.mode & (ADAPTIVE | BARRIER | TDE)) or spec.kernels.stateful
         self._specialise()
@@ -522,7 +493,7 @@ class PythonStep:
         try:
             status = self._kernel(
                 x.tolist(), dq.tolist(), xd.tolist(), dqd.tolist(), ddqd.tolist(),
-                self.P, self.R, self.A, B, self.mode, dt,
+                self.P, self.G, B, self.mode, dt,
                 -1, 0.0,  # committed at once (see CompiledStep)
             )  # fmt: skip
         except OverflowError:  # float ** float raises where numba returns inf
@@ -568,8 +539,7 @@ class CompiledStep(PythonStep):
     def __init__(self, spec: Any) -> None:
         super().__init__(spec)
         self.P = spec.parameters.copy()
-        self.R = np.ascontiguousarray(spec.reaching_gains, dtype=np.float64)
-        self.A = np.ascontiguousarray(spec.adaptation_gains, dtype=np.float64)
+        self.G = np.ascontiguousarray(spec.gains, dtype=np.float64)
         self.B = spec.initial.copy()
         self.held, self.held_t = -1, 0.0
         self._views()
@@ -598,13 +568,13 @@ class CompiledStep(PythonStep):
         B, held = self.B, self.held
         try:
             status = kernel(
-                x, dq, xd, dqd, ddqd, self.P, self.R, self.A, B, self.mode, dt, held, self.held_t
+                x, dq, xd, dqd, ddqd, self.P, self.G, B, self.mode, dt, held, self.held_t
             )
         except TypeError:
             # Read-only inputs do not match the compiled signature: copy them.
             x, dq, xd, dqd, ddqd = (np.array(a, dtype=np.float64) for a in (x, dq, xd, dqd, ddqd))
             status = kernel(
-                x, dq, xd, dqd, ddqd, self.P, self.R, self.A, B, self.mode, dt, held, self.held_t
+                x, dq, xd, dqd, ddqd, self.P, self.G, B, self.mode, dt, held, self.held_t
             )
         self.held = -1
         return status, self._v
@@ -678,6 +648,15 @@ class MethodRate:
         return T * _number(rate, "(s, i)", rate(s, int(g[0])))
 
 
+def gain_block(reaching: np.ndarray, adaptation: np.ndarray) -> np.ndarray:
+    """``G``: the reaching term's gains (n rows) over the adaptation law's (n rows), padded."""
+    width = max(reaching.shape[1], adaptation.shape[1])
+    block = np.zeros((reaching.shape[0] + adaptation.shape[0], width))
+    block[: reaching.shape[0], : reaching.shape[1]] = reaching
+    block[reaching.shape[0] :, : adaptation.shape[1]] = adaptation
+    return block
+
+
 def index_rows(size: int) -> np.ndarray:
     """The gains of a piece given by methods: its coordinate's index, one row each."""
     return np.arange(size, dtype=float).reshape(size, 1)
@@ -690,8 +669,3 @@ def uncompiled_reason(piece: Any, method: str, kernel: str) -> str:
         f"compile (it is a method of the object): give it a static kernel {kernel} in the "
         "compiled subset (see tsmc.control.pieces.reaching)"
     )
-
-
-def bound(bindings: Mapping[str, Any]) -> dict[str, Any]:
-    """A copy of ``bindings`` (for tests: what a specialisation binds)."""
-    return dict(bindings)
