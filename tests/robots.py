@@ -20,6 +20,7 @@ import tsmc
 
 __all__ = [
     "CHAIN4",
+    "CONTINUOUS_THEN_REVOLUTE",
     "HANGING_ROD",
     "ONE_JOINT",
     "TINY",
@@ -281,6 +282,33 @@ def with_scaled_links(urdf: str, links: dict[str, float]) -> str:
     return re.sub(r"<link\b[^>]*?(?:/>|>.*?</link>)", scale, urdf, flags=re.S)
 
 
+CONTINUOUS_THEN_REVOLUTE = """<?xml version="1.0"?>
+<robot name="continuous_then_revolute">
+  <link name="base"/>
+  <link name="l1">
+    <inertial><origin xyz="0.5 0 0"/><mass value="2"/>
+      <inertia ixx="0.01" ixy="0" ixz="0" iyy="0.2" iyz="0" izz="0.2"/></inertial>
+  </link>
+  <link name="l2">
+    <inertial><origin xyz="0.25 0 0"/><mass value="1"/>
+      <inertia ixx="0.01" ixy="0" ixz="0" iyy="0.1" iyz="0" izz="0.1"/></inertial>
+  </link>
+  <joint name="shoulder" type="continuous">
+    <parent link="base"/><child link="l1"/><axis xyz="0 1 0"/>
+    <limit effort="30" velocity="10"/>
+    <dynamics damping="0.4"/>
+  </joint>
+  <joint name="elbow" type="revolute">
+    <parent link="l1"/><child link="l2"/><origin xyz="1 0 0"/><axis xyz="0 1 0"/>
+    <limit lower="-2" upper="2" effort="10" velocity="10"/>
+    <dynamics damping="0.1"/>
+  </joint>
+</robot>
+"""
+"""A continuous shoulder (q[0:2] = cos, sin) **before** a revolute elbow (q[2]), about y, so
+gravity acts, viscous damping only: the elbow's configuration index (2) differs from its
+velocity index (1), which TWO_LINK_CONTINUOUS (revolute first) cannot show."""
+
 TINY = {
     "unit": UNIT,
     "one_joint": ONE_JOINT,
@@ -289,6 +317,7 @@ TINY = {
     "wheel": WHEEL,
     "two_link_continuous": TWO_LINK_CONTINUOUS,
     "two_link_vertical": TWO_LINK_VERTICAL,
+    "continuous_then_revolute": CONTINUOUS_THEN_REVOLUTE,
     "chain4": CHAIN4,
     "hanging_rod": HANGING_ROD,
     "tool_arm": TOOL_ARM,

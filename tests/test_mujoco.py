@@ -16,7 +16,14 @@ import pinocchio as pin
 import pytest
 
 import tsmc
-from robots import TOOL_ARM, TWO_LINK_VERTICAL, WHEEL, robot, with_scaled_links
+from robots import (
+    CONTINUOUS_THEN_REVOLUTE,
+    TOOL_ARM,
+    TWO_LINK_VERTICAL,
+    WHEEL,
+    robot,
+    with_scaled_links,
+)
 from tsmc import InvalidInputError, MissingExtraError, Payload, Scenario
 
 mujoco = pytest.importorskip("mujoco")
@@ -385,33 +392,6 @@ def test_link_mass_scale_gives_mujoco_the_mass_matrix_of_the_urdf_with_that_link
 
 
 # --- continuous joints, the disturbance's time, armature (issue 23) ----------------------------
-
-CONTINUOUS_THEN_REVOLUTE = """<?xml version="1.0"?>
-<robot name="continuous_then_revolute">
-  <link name="base"/>
-  <link name="l1">
-    <inertial><origin xyz="0.5 0 0"/><mass value="2"/>
-      <inertia ixx="0.01" ixy="0" ixz="0" iyy="0.2" iyz="0" izz="0.2"/></inertial>
-  </link>
-  <link name="l2">
-    <inertial><origin xyz="0.25 0 0"/><mass value="1"/>
-      <inertia ixx="0.01" ixy="0" ixz="0" iyy="0.1" iyz="0" izz="0.1"/></inertial>
-  </link>
-  <joint name="shoulder" type="continuous">
-    <parent link="base"/><child link="l1"/><axis xyz="0 1 0"/>
-    <limit effort="30" velocity="10"/>
-    <dynamics damping="0.4"/>
-  </joint>
-  <joint name="elbow" type="revolute">
-    <parent link="l1"/><child link="l2"/><origin xyz="1 0 0"/><axis xyz="0 1 0"/>
-    <limit lower="-2" upper="2" effort="10" velocity="10"/>
-    <dynamics damping="0.1"/>
-  </joint>
-</robot>
-"""
-"""A continuous shoulder (q[0:2] = cos, sin) **before** a revolute elbow (q[2]), about y, so
-gravity acts, viscous damping only: the elbow's configuration index (2) differs from its
-velocity index (1), which tests/robots.py's TWO_LINK_CONTINUOUS (revolute first) cannot show."""
 
 
 def continuous_robot(name: str) -> tsmc.Robot:
