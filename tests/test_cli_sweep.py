@@ -9,12 +9,11 @@ import signal
 import subprocess
 import sys
 import textwrap
-import time
 from pathlib import Path
 
 import pytest
 
-from processes import alive, children, default_sigint
+from processes import alive, children, default_sigint, wait_until
 from tsmc.cli import main
 
 try:
@@ -163,13 +162,14 @@ def test_sigint_to_a_sweep_exits_130_keeps_what_finished_and_the_rerun_completes
         preexec_fn=default_sigint,
     )
     pids: set[int] = set()
+
+    def wrote_a_part() -> bool:
+        pids.update(children(proc.pid))
+        return any((out / "parts").glob("part-*.parquet"))
+
     try:
-        deadline = time.monotonic() + 180  # a hang guard, not a speed limit
-        while not any((out / "parts").glob("part-*.parquet")):
-            pids |= children(proc.pid)
-            assert proc.poll() is None, proc.communicate()
-            assert time.monotonic() < deadline, "the study never wrote a part file"
-            time.sleep(0.05)
+        # On a state, not a clock: the study has written a part file (or tsmc ended first).
+        wait_until(wrote_a_part, lambda: proc.poll() is None, "the study never wrote a part file")
         pids |= children(proc.pid)
         proc.send_signal(signal.SIGINT)
         _, err = proc.communicate(timeout=120)
