@@ -682,7 +682,7 @@ def _warn_sampled_barrier(law: Law, discretization: str, dt: float, size: int) -
     warn(
         f"{law.name}: eps = {eps} <= dt/2 = {dt / 2:g} s: sampled at dt = {dt:g} s "
         "the barrier is unstable even without a disturbance (it holds |s| < eps only if "
-        "eps > dt (1 + |d|)^2 / 2, see tsmc.barrier); raise eps or the rate, or use "
+        "eps > dt (1 + |d|)^2 / 2, see tsmc.control.pieces.barrier); raise eps or the rate, or use "
         "discretization='implicit'",
         TsmcWarning,
     )

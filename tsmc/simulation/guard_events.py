@@ -37,7 +37,7 @@ def warn_guard_events(controller: TSMCController, result: SimulationResult, dt: 
         why = (
             f"sampled at dt = {dt:g} s the barrier (eps = {_numbers(eps)}) holds only "
             f"|d| < sqrt(2 eps/dt) - 1 = {_numbers(limit)} rad/s^2 (eps > dt (1 + |d|)^2 / 2, "
-            "see tsmc.barrier)"
+            "see tsmc.control.pieces.barrier)"
         )
         fix = "raise eps or the rate, or use discretization='implicit' with estimator='tde'"
     else:
