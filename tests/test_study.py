@@ -618,7 +618,9 @@ def test_a_finished_study_keeps_its_rows_and_no_time_series():
 
     def results() -> int:  # (other tests' fixtures may hold some: count the difference)
         gc.collect()
-        return sum(isinstance(o, tsmc.SimulationResult) for o in gc.get_objects())
+        # type(), not isinstance(): isinstance asks a dead weakref.proxy among the objects for
+        # its __class__, which raises ReferenceError (seen once in CI, from another test's).
+        return sum(type(o) is tsmc.SimulationResult for o in gc.get_objects())
 
     before = results()
     study = sweep("paper-3dof", "smc", samples=6, duration=0.05, executor="serial")
