@@ -65,7 +65,9 @@ def per_period(scenarios=("paper-3dof", "panda-tracking"), law="theorem2", steps
     """``{scenario: Ratio}``: simulate() per control period over the bare RK4 loop."""
     out = {}
     for name in scenarios:
-        sc = tsmc.scenario(name).with_options(substeps=1)
+        # The law explicit, as the bare loop runs it (panda-tracking's own default is implicit +
+        # TDE): the same control work on both sides of the ratio.
+        sc = tsmc.scenario(name).with_options(substeps=1, controller_options={})
         duration = steps / sc.control_rate
         ratios, sims, bares = [], [], []
         tsmc.simulate(sc, law, duration=duration)  # warm up
@@ -127,7 +129,10 @@ def arm2_every_term() -> tsmc.Scenario:
 CASES = {
     "2-joint arm, default task": arm2,
     "2-joint arm, every plant term": arm2_every_term,
-    "panda-tracking": lambda: tsmc.scenario("panda-tracking").with_options(substeps=1),
+    "panda-tracking": lambda: tsmc.scenario("panda-tracking").with_options(
+        substeps=1,
+        controller_options={},  # theorem2 explicit, as the table has always measured
+    ),
 }
 """The scenarios of :func:`over_dynamics`, by the name its table gives them."""
 

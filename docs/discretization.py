@@ -132,8 +132,9 @@ def main() -> None:
         "Example 1 (`paper-3dof`: the disturbance, friction, gravity unknown to the controller; "
         f"{_JOB['duration'] or 20:g} s, default gains, the scenario's own controller options "
         "but for these); each cell is the worst joint's max |e| over t ≥ 2 s [rad] / the "
-        "fraction of the control energy above 50 Hz, averaged over the joints (as `tsmc run` "
-        "reports it). Barrier rows also give the guard events (samples with |s| ≥ ε after the "
+        "fraction of the control energy above 50 Hz, worst joint (as `tsmc run` and a study "
+        "report it; above 0.1 the verdict says the command chatters). Barrier rows also "
+        "give the guard events (samples with |s| ≥ ε after the "
         "switch, all joints).\n\n",
     ]
     for sensor, name in SENSORS.items():
@@ -148,7 +149,7 @@ def main() -> None:
                     if not r.ok:
                         cells.append("diverged")
                         continue
-                    cell = f"{g(r.max_error().max())} / {g(r.hf_fraction().mean())}"
+                    cell = f"{g(r.max_error().max())} / {g(r.hf_fraction_worst())}"
                     if r.guard_events is not None:
                         cell += f" ({int(r.guard_events.sum())} g.e.)"
                     cells.append(cell)
@@ -233,7 +234,7 @@ def barrier_section(runs: dict, rates) -> str:
                     cells.append("diverged")
                     continue
                 cells.append(
-                    f"{g(r.max_error().max())} / {g(r.hf_fraction().mean())} / "
+                    f"{g(r.max_error().max())} / {g(r.hf_fraction_worst())} / "
                     f"{int(r.guard_events.sum())} / {g(after_switch(r)[0])}"
                 )
             stable = math.sqrt(2 * eps * rate) - 1
@@ -256,9 +257,9 @@ def barrier_section(runs: dict, rates) -> str:
     T = 1.0 / reference.control_rate
     margin = math.sqrt(0.2 * T) - T / 2
     s_ratio = max(after_switch(r)[0] / eps for (eps, v, _), r in runs.items() if v == "explicit")
-    hf_low = g(runs[(0.2, "explicit", low)].hf_fraction().mean())
-    hf_mid = g(runs[(0.1, "explicit", mid)].hf_fraction().mean())
-    hf_implicit = g(max(r.hf_fraction().mean() for r in of("implicit")))
+    hf_low = g(runs[(0.2, "explicit", low)].hf_fraction_worst())
+    hf_mid = g(runs[(0.1, "explicit", mid)].hf_fraction_worst())
+    hf_implicit = g(max(r.hf_fraction_worst() for r in of("implicit")))
     tde_events = sum(int(r.guard_events.sum()) for r in of("implicit + TDE"))
     lines.append(
         f"""

@@ -59,7 +59,7 @@ def law_row(law: str, r: tsmc.SimulationResult) -> str:
     """One table row of the measures of a run."""
     return (
         f"| `{law}` | {verdict(r)} | {fmt(r.rms_error())} | {fmt(r.max_error())} | "
-        f"{fmt(r.settle_time())} | {fmt(np.mean(r.hf_fraction()), 2)} | "
+        f"{fmt(r.settle_time())} | {fmt(r.hf_fraction_worst(), 2)} | "
         f"{fmt(np.mean(r.tv_per_s()))} | {fmt(r.peak_abs_u())} | {fmt(r.final_dhat())} |"
     )
 
@@ -166,8 +166,9 @@ at {sc.control_rate:g} Hz with zero-order hold, the plant integrated by RK4 (see
 `tsmc/simulation/loop.py`). Metrics (definitions in `tsmc/simulation/metrics.py`) are over the
 window t ≥ {sc.window_start:g} s unless stated; "settle" is the time after which |e| stays below the
 scenario's tolerance (0.01 rad for Example 1, 0.02 rad for Example 2) on every joint;
-"HF fraction" is the fraction of the energy of u above 50 Hz (mean over joints); "TV" the
-total variation of u per second (mean over joints); "peak abs u" covers the whole run,
+"HF fraction" is the fraction of the energy of u above 50 Hz (worst joint; above 0.1 the
+command chatters, `tsmc.metrics.CHATTERING_HF`); "TV" the total variation of u per second
+(mean over joints); "peak abs u" covers the whole run,
 transient included.
 
 ## Example 1: the 3-DOF arm (`paper-3dof`)
@@ -210,8 +211,8 @@ What the table shows:
 * **The continuous laws track to well under 0.01 rad after about a second** (`continuous`,
   `theorem2`, `theorem2_printed`, `barrier_tsmc`: settle {fmt(t2.settle_time())} s for
   `theorem2`), with a small fraction of the control energy above 50 Hz, against
-  {fmt(np.mean(results["smc"].hf_fraction()), 2)} for `smc` and
-  {fmt(np.mean(results["theorem1"].hf_fraction()), 2)} for `theorem1` (sign-based laws).
+  {fmt(results["smc"].hf_fraction_worst(), 2)} for `smc` and
+  {fmt(results["theorem1"].hf_fraction_worst(), 2)} for `theorem1` (sign-based laws).
 * **The barrier law's error tends to about ε/λ** = {0.2 / 8:g} rad, the level it stays
   below while |s| < ε holds: its max error is {fmt(results["barrier"].max_error())} rad, with
   {barrier_events(results["barrier"])}. After the switch, eq. 34 keeps only D̂_psd sgn(s), whose
@@ -300,7 +301,7 @@ choice (errata E10). For the others, one gain varied at a time around the defaul
 """
         + "\n".join(
             f"| {name} | {value:g} | `{law}` | {fmt(r.rms_error())} | {fmt(r.max_error())} | "
-            f"{fmt(np.mean(r.hf_fraction()), 2)} | {fmt(r.final_dhat())} | "
+            f"{fmt(r.hf_fraction_worst(), 2)} | {fmt(r.final_dhat())} | "
             f"{fmt(r.guard_events) if r.guard_events is not None else '—'} |"
             for name, value, law, r in sensitivity
         )
@@ -323,7 +324,7 @@ At 1 kHz:
             f"| {value:g} | {math.sqrt(2 * value * sc.control_rate) - 1:.3g} | "
             f"{fmt(after_switch(r)[0])} | {fmt(r.guard_events)} | "
             f"{fmt(after_switch(r)[1], 2)} | {fmt(r.max_error())} | "
-            f"{fmt(np.mean(r.hf_fraction()), 2)} |"
+            f"{fmt(r.hf_fraction_worst(), 2)} |"
             for name, value, law, r in sensitivity
             if name == "eps"
         )
@@ -501,7 +502,7 @@ def _barrier_line(r: tsmc.SimulationResult, who: str = "`barrier`") -> str:
         else f"exceeds the {stable:.3g} rad/s² for which ε = {eps:g} holds its balance at "
         f"{r.control_rate:g} Hz"
     )
-    hf = float(np.mean(r.hf_fraction()))
+    hf = float(r.hf_fraction_worst())
     if not np.any(r.guard_events):
         if d < stable:
             cycle = ""

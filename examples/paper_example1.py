@@ -28,7 +28,7 @@ def main() -> None:
         result = tsmc.simulate(sc, law, duration=args.duration)
         dhat = result.final_dhat()
         print(
-            f"{law:18s} {np.max(result.max_error()):24.4f} {np.mean(result.hf_fraction()):12.2f}"
+            f"{law:18s} {np.max(result.max_error()):24.4f} {result.hf_fraction_worst():12.2g}"
             f"  {np.round(dhat, 3) if dhat is not None else '-'}"
         )
         if args.figures and law == "theorem2":

@@ -7,6 +7,8 @@ elapsed time: :func:`wait_until` polls a state and fails as soon as it can no lo
 from __future__ import annotations
 
 import contextlib
+import os
+import select
 import signal
 import time
 from collections.abc import Callable
@@ -22,12 +24,33 @@ def default_sigint() -> None:
     signal.signal(signal.SIGINT, signal.SIG_DFL)
 
 
+def default_signals() -> None:
+    """In the child, before exec: SIGINT, SIGTERM and SIGHUP at their default.
+
+    As :func:`default_sigint`, for the signals a test sends: a suite run under ``nohup``
+    ignores SIGHUP, and tsmc keeps an ignored signal ignored.
+    """
+    for signum in (signal.SIGINT, signal.SIGTERM, signal.SIGHUP):
+        signal.signal(signum, signal.SIG_DFL)
+
+
 def children(pid: int) -> set[int]:
     """The child processes of ``pid`` (Linux: /proc/PID/task/*/children)."""
     found: set[int] = set()
     for task in Path(f"/proc/{pid}/task").glob("*/children"):
         with contextlib.suppress(OSError):
             found |= {int(x) for x in task.read_text().split()}
+    return found
+
+
+def descendants(pid: int) -> set[int]:
+    """Every process below ``pid``: its children, theirs, and so on (a dask nanny's worker)."""
+    found: set[int] = set()
+    todo = [pid]
+    while todo:
+        below = children(todo.pop()) - found
+        found |= below
+        todo.extend(below)
     return found
 
 
@@ -75,17 +98,49 @@ def takes_sigint(pid: int) -> bool:
     Python's handler (KeyboardInterrupt) shows in ``SigCgt``; a thread that holds the signal
     (``pthread_sigmask``) shows it in ``SigBlk``.
     """
+    return disposition(pid, signal.SIGINT) == "caught"
+
+
+def disposition(pid: int, signum: int) -> str | None:
+    """How ``pid``'s main thread takes ``signum`` now, or None (no such process).
+
+    ``"blocked"`` (held: ``SigBlk``), else ``"caught"`` (a handler: ``SigCgt``),
+    ``"ignored"`` (``SigIgn``) or ``"default"``.
+    """
     try:
         status = Path(f"/proc/{pid}/status").read_text()
     except OSError:
-        return False
+        return None
     masks = {}
     for line in status.splitlines():
         name, _, value = line.partition(":")
-        if name in ("SigBlk", "SigCgt"):
+        if name in ("SigBlk", "SigCgt", "SigIgn"):
             masks[name] = int(value.strip(), 16)
-    bit = 1 << (signal.SIGINT - 1)
-    return len(masks) == 2 and bool(masks["SigCgt"] & bit) and not masks["SigBlk"] & bit
+    if len(masks) != 3:
+        return None
+    bit = 1 << (signum - 1)
+    for name, kind in (("SigBlk", "blocked"), ("SigCgt", "caught"), ("SigIgn", "ignored")):
+        if masks[name] & bit:
+            return kind
+    return "default"
+
+
+def ended(pid: int, start: int | None, guard: float = 300.0) -> bool:
+    """Wait until process ``pid`` (started at ``start``) has exited; whether it has.
+
+    On the event itself (its pidfd turns readable as it exits), whatever its parent; the
+    ``guard`` [s] only stops a test that would hang: it measures nothing.
+    """
+    try:
+        fd = os.pidfd_open(pid)
+    except ProcessLookupError:
+        return True
+    try:
+        if alive(pid, start):  # (its pidfd, opened first, is of this very process)
+            select.select([fd], [], [], guard)
+        return not alive(pid, start)
+    finally:
+        os.close(fd)
 
 
 def wait_until(ready: Callable[[], bool], possible: Callable[[], bool], what: str) -> None:

@@ -23,6 +23,7 @@ __all__ = [
     "CONTINUOUS_THEN_REVOLUTE",
     "HANGING_ROD",
     "ONE_JOINT",
+    "TETRAHEDRON_STL",
     "TINY",
     "TOOL_ARM",
     "TWO_LINK_CONTINUOUS",
@@ -31,6 +32,7 @@ __all__ = [
     "WHEEL",
     "XY",
     "XZ",
+    "mesh_arm",
     "robot",
     "with_scaled_links",
 ]
@@ -308,6 +310,50 @@ CONTINUOUS_THEN_REVOLUTE = """<?xml version="1.0"?>
 """A continuous shoulder (q[0:2] = cos, sin) **before** a revolute elbow (q[2]), about y, so
 gravity acts, viscous damping only: the elbow's configuration index (2) differs from its
 velocity index (1), which TWO_LINK_CONTINUOUS (revolute first) cannot show."""
+
+
+def mesh_arm(uri: str) -> str:
+    """UNIT with a visual mesh ``uri`` (``package://...``) on its body.
+
+    Its replay draws that mesh if it resolves, else a skeleton (write :data:`TETRAHEDRON_STL`
+    where it should resolve).
+    """
+    visual = f'<visual><geometry><mesh filename="{uri}"/></geometry></visual>\n  </link>'
+    return UNIT.replace("</inertial>\n  </link>", f"</inertial>\n    {visual}", 1)
+
+
+TETRAHEDRON_STL = """solid tetrahedron
+  facet normal 0 0 -1
+    outer loop
+      vertex 0 0 0
+      vertex 0.1 0 0
+      vertex 0 0.1 0
+    endloop
+  endfacet
+  facet normal 0 -1 0
+    outer loop
+      vertex 0 0 0
+      vertex 0 0 0.1
+      vertex 0.1 0 0
+    endloop
+  endfacet
+  facet normal -1 0 0
+    outer loop
+      vertex 0 0 0
+      vertex 0 0.1 0
+      vertex 0 0 0.1
+    endloop
+  endfacet
+  facet normal 0.577 0.577 0.577
+    outer loop
+      vertex 0.1 0 0
+      vertex 0 0 0.1
+      vertex 0 0.1 0
+    endloop
+  endfacet
+endsolid tetrahedron
+"""
+"""A 0.1 m tetrahedron as an ASCII STL file: a mesh small enough to write in a test."""
 
 TINY = {
     "unit": UNIT,

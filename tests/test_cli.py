@@ -51,7 +51,7 @@ def cli(argv, capsys):
 def assert_one_line_error(err: str) -> str:
     lines = err.splitlines()
     assert len(lines) == 1, err
-    assert lines[0].startswith(("tsmc run: error:", "tsmc: error:")), err
+    assert lines[0].startswith(("tsmc run: error:", "tsmc snapshot: error:", "tsmc: error:")), err
     return lines[0]
 
 
@@ -207,9 +207,11 @@ def test_printed_table_has_one_row_per_law_in_order(paper_run):
     assert set(lines[header + 1]) == {"-"}
     rows = [line.split()[0] for line in lines[header + 2 :] if line and line.split()[0] in LAWS]
     assert rows == list(RUN_LAWS)
+    start, end = lines[header].index("verdict"), lines[header].index("max|e|") - 4
     for i, law in enumerate(RUN_LAWS):  # the verdict column is each saved result's verdict
-        verdict = SimulationResult.from_npz(out / "results" / f"{law}.npz").verdict
-        assert lines[header + 2 + i][18:31].strip() == verdict
+        result = SimulationResult.from_npz(out / "results" / f"{law}.npz")
+        label = lines[header + 2 + i][start:end].strip()
+        assert label == result.verdict_label() and label.startswith(result.verdict)
 
 
 def test_metrics_json_records_verdicts_gains_options_and_units(paper_run):
@@ -225,6 +227,10 @@ def test_metrics_json_records_verdicts_gains_options_and_units(paper_run):
         entry = metrics["laws"][law]
         assert entry["verdict"] == result.verdict and entry["tracking"] == result.tracking
         assert entry["verdict_text"] == result.verdict_text()
+        # one HF fraction: the worst input's, as the table and a study's column give it
+        assert entry["hf_fraction_worst"] == max(entry["hf_fraction"])
+        assert entry["chattering"] == (entry["hf_fraction_worst"] > 0.1)
+        assert entry["verdict_label"] == result.verdict_label()
         assert entry["within_limits"] is None  # the paper states no limits
         assert entry["gains"] == result.gains and entry["gains"]["lam"] > 0
         assert entry["controller_options"]["discretization"] == "explicit"
@@ -671,10 +677,7 @@ def test_controller_options_reach_simulate_only_when_given_and_are_reported(
     assert code == 0, err
     (call,) = logged_calls(log)
     assert call == {"law": "smc", "duration": 0.01, "control_rate": 1000.0, **passed}
-    title = (
-        f"paper-3dof at 1000 Hz{label}; metrics over t >= 0.005 s "
-        "(worst joint; HF, TV: joints' mean)"
-    )
+    title = f"paper-3dof at 1000 Hz{label}; metrics over t >= 0.005 s (worst joint)"
     assert title in stdout.splitlines()
     metrics = json.loads((out / "metrics.json").read_text())
     assert metrics["controller"] == recorded
@@ -900,10 +903,24 @@ def test_robots_lists_the_arms_with_nq_and_nv(capsys):
         assert floating not in rows  # ... but it has a floating base
 
 
-def test_laws_lists_every_law(capsys):
+def test_laws_lists_every_law_with_its_gains_defaults(capsys):
     code, stdout, _ = cli(["laws"], capsys)
     assert code == 0
-    assert [line.split()[0] for line in stdout.splitlines()] == list(LAWS)
+    lines = stdout.splitlines()
+    assert [line.split()[0] for line in lines[::2]] == list(LAWS)
+    gains = dict(zip(LAWS, lines[1::2], strict=True))
+    assert gains["theorem2"].split() == [
+        "gains:",
+        "lam=8",
+        "mu=0.4",
+        "eta=0.005",
+        "m=5",
+        "n=3",
+        "b=1",
+        "psi=0.3",
+        "dhat0=0",
+    ]  # the names --set takes, with Theorem2Gains' defaults
+    assert gains["smc"].split() == ["gains:", "lam=8", "K=30"]
 
 
 def test_scenarios_lists_every_scenario(capsys):
@@ -1114,3 +1131,334 @@ def test_a_diverged_run_says_where_and_when_under_the_table(tmp_path, capsys):
     assert any(line.startswith("barrier            diverged") for line in lines)
     (note,) = [line for line in lines if line.startswith("barrier: ")]
     assert "diverged at t = 1.776 s: joint 'arm_joint'" in note  # 1.804 s with the spring unknown
+
+
+# --- meshes: package folders, and a replay that cannot find them ------------------------------
+
+
+def _ur5_urdf() -> Path:
+    """example-robot-data's UR5 file, as a user would give its path (with its ``..``)."""
+    from example_robot_data.robots_loader import getModelPath
+
+    subpath = "ur_description/urdf/ur5_robot.urdf"
+    return Path(getModelPath(subpath)) / subpath
+
+
+def _drawn_meshes(html: str) -> list[str]:
+    """The file type of each mesh snapshot.html draws the robot with ("stl", "dae")."""
+    import base64
+    import re
+
+    import umsgpack
+
+    found = []
+    for payload in re.findall(r'tsmcCommand\("([A-Za-z0-9+/=]*)"\);', html):
+        command = umsgpack.unpackb(base64.b64decode(payload))
+        if command["type"] == "set_object" and command["path"].startswith("/meshcat/robot/"):
+            geometry = command["object"]["geometries"][0]
+            found += [geometry["format"]] if "format" in geometry else []
+    return found
+
+
+def _warnings(err: str) -> list[str]:
+    return [line for line in err.splitlines() if line.startswith("tsmc: warning:")]
+
+
+def test_ur5_by_path_runs_and_its_replay_draws_its_meshes(tmp_path, capsys):
+    """Regression (issue 22): the UR5 by path simulated, then its replay lost every result.
+
+    Its meshes are package://example-robot-data/robots/...; the URDF's folder and its parent
+    were the only package folders, so Pinocchio's ValueError ended the run: nothing written.
+    """
+    out = tmp_path / "x"
+    argv = ["run", "--robot", str(_ur5_urdf()), "--law", "computed_torque", "--duration", "0.05"]
+    code, _, err = cli([*argv, "--no-figures", "--out", str(out), "-q"], capsys)
+    assert code == 0, err
+    assert _warnings(err) == []
+    assert json.loads((out / "metrics.json").read_text())["laws"]["computed_torque"]
+    assert (out / "results" / "computed_torque.npz").is_file()
+    html = (out / "snapshot.html").read_text()
+    assert "geometry: collision" in html  # auto: the visual meshes are over the limit
+    assert _drawn_meshes(html) == ["stl"] * 7
+    skeleton = tmp_path / "skeleton.html"
+    argv = ["snapshot", str(out / "results" / "computed_torque.npz"), "--out", str(skeleton)]
+    assert cli([*argv, "--geometry", "skeleton"], capsys)[0] == 0
+    assert (out / "snapshot.html").stat().st_size > skeleton.stat().st_size + 500_000
+
+
+@pytest.fixture
+def lost_mesh_urdf(tmp_path):
+    """A URDF file whose visual, package://nowhere/mesh.stl, no package folder holds."""
+    from robots import mesh_arm
+
+    urdf = tmp_path / "arm" / "arm.urdf"
+    urdf.parent.mkdir()
+    urdf.write_text(mesh_arm("package://nowhere/mesh.stl"))
+    return urdf
+
+
+def test_a_mesh_that_cannot_be_found_costs_the_run_only_its_replays_meshes(
+    lost_mesh_urdf, tmp_path, capsys
+):
+    """Regression (issue 22): a missing mesh crashed the run after it had simulated."""
+    out = tmp_path / "out"
+    argv = ["run", "--robot", str(lost_mesh_urdf), "--law", "computed_torque", "--duration"]
+    code, stdout, err = cli([*argv, "0.05", "--no-figures", "--out", str(out)], capsys)
+    assert code == 0, err
+    assert "computed_torque" in stdout and stdout.splitlines()[-1].startswith(f"wrote {out}/")
+    assert sorted(p.name for p in out.iterdir()) == ["metrics.json", "results", "snapshot.html"]
+    assert "geometry: skeleton" in (out / "snapshot.html").read_text()
+    (warning,) = _warnings(err)
+    assert "package://nowhere/mesh.stl" in warning and "--package-dir" in warning
+    # tsmc snapshot of its result: the same skeleton, the same warning
+    html = tmp_path / "again.html"
+    argv = ["snapshot", str(out / "results" / "computed_torque.npz"), "--out", str(html)]
+    code, _, err = cli(argv, capsys)
+    assert code == 0, err
+    assert _warnings(err) == [warning]
+    assert "geometry: skeleton" in html.read_text()
+
+
+def test_package_dir_resolves_the_meshes_of_run_and_snapshot(lost_mesh_urdf, tmp_path, capsys):
+    from robots import TETRAHEDRON_STL
+
+    packages = tmp_path / "packages"
+    (packages / "nowhere").mkdir(parents=True)
+    (packages / "nowhere" / "mesh.stl").write_text(TETRAHEDRON_STL)
+    out = tmp_path / "out"
+    argv = ["run", "--robot", str(lost_mesh_urdf), "--law", "computed_torque", "--duration"]
+    argv += ["0.05", "--no-figures", "--package-dir", str(tmp_path / "empty"), "-q"]
+    (tmp_path / "empty").mkdir()
+    code, _, err = cli([*argv, "--package-dir", str(packages), "--out", str(out)], capsys)
+    assert code == 0, err
+    assert _warnings(err) == []
+    assert _drawn_meshes((out / "snapshot.html").read_text()) == ["stl"]
+    for extra in ([], ["--robot", str(lost_mesh_urdf)]):
+        html = tmp_path / f"snapshot{len(extra)}.html"
+        argv = ["snapshot", str(out / "results" / "computed_torque.npz"), "--out", str(html)]
+        code, _, err = cli([*argv, *extra, "--package-dir", str(packages)], capsys)
+        assert code == 0, err
+        assert _warnings(err) == []
+        assert _drawn_meshes(html.read_text()) == ["stl"]
+
+
+@pytest.mark.parametrize(
+    ("argv", "expected"),
+    [
+        (["run", "--robot", "ur5", "--package-dir", "missing"], "no such folder: missing"),
+        (["run", "--robot", "ur5", "--package-dir", "a.txt"], "not a folder: a.txt"),
+        (["run", "--package-dir", "."], "only with --robot"),
+        (["snapshot", "r.npz", "--out", "s.html", "--package-dir", "missing"], "no such folder"),
+    ],
+    ids=["run, missing", "run, a file", "run, no robot", "snapshot, missing"],
+)
+def test_a_bad_package_dir_is_a_one_line_error_naming_it(
+    tmp_path, monkeypatch, capsys, argv, expected
+):
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "a.txt").write_text("not a folder")
+    (tmp_path / "r.npz").write_bytes(b"")
+    code, stdout, err = cli(argv, capsys)
+    assert code == 2
+    line = assert_one_line_error(err)
+    assert "argument --package-dir: " in line and expected in line
+    assert stdout == ""
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["a.txt", "r.npz"]
+
+
+def test_robot_given_a_folder_says_it_is_one_and_lists_its_urdf_files(tmp_path, capsys):
+    from robots import ONE_JOINT
+
+    package = tmp_path / "arm_description"
+    (package / "urdf").mkdir(parents=True)
+    for name in ("arm.urdf", "arm_gripper.urdf"):
+        (package / "urdf" / name).write_text(ONE_JOINT)
+    code, _, err = cli(["run", "--robot", str(package)], capsys)
+    assert code == 2
+    line = assert_one_line_error(err)
+    assert f"argument --robot: {package} is a folder, not a URDF file" in line
+    assert "urdf/arm.urdf, urdf/arm_gripper.urdf" in line
+    code, _, err = cli(["run", "--robot", str(tmp_path / "arm_description" / "urdf") + "/"], capsys)
+    assert "arm.urdf, arm_gripper.urdf" in assert_one_line_error(err)
+    (tmp_path / "empty").mkdir()
+    code, _, err = cli(["run", "--robot", str(tmp_path / "empty")], capsys)
+    assert code == 2
+    assert "is a folder, not a URDF file, and holds no .urdf file" in assert_one_line_error(err)
+
+
+def test_the_table_is_printed_before_the_outputs_are_written(tmp_path, monkeypatch, capsys):
+    """A run whose writing fails still shows its results (the replay is the last thing made)."""
+    import tsmc.snapshot
+
+    def no_html(*args):
+        raise tsmc.snapshot.SnapshotError("no room for the replay")
+
+    monkeypatch.setattr(tsmc.snapshot, "_html", no_html)
+    argv = ["run", "--law", "smc", "--duration", "0.01", "--no-figures"]
+    code, stdout, err = cli([*argv, "--out", str(tmp_path / "out")], capsys)
+    assert code == 1  # all or nothing, but for a replay's meshes
+    assert any(line.startswith("smc ") for line in stdout.splitlines())
+    assert "no room for the replay" in err
+    assert list(tmp_path.iterdir()) == []
+
+
+# --- --set: gains on the command line --------------------------------------------------------
+
+
+def test_set_gives_a_gain_to_every_law_that_has_it_and_one_law_its_own(tmp_path, capsys):
+    out = tmp_path / "out"
+    argv = ["run", "--law", "theorem2", "smc", "--duration", "0.01", "--no-figures"]
+    argv += ["--no-snapshot", "--set", "lam=5", "--set", "theorem2.eta=0.01"]
+    argv += ["--set", "theorem2.mu=0.3,0.4,0.5", "--out", str(out)]
+    code, _, err = cli(argv, capsys)
+    assert code == 0, err
+    laws = json.loads((out / "metrics.json").read_text())["laws"]
+    theorem2, smc = laws["theorem2"]["gains"], laws["smc"]["gains"]
+    assert theorem2["lam"] == 5 and smc["lam"] == 5  # both have λ
+    assert theorem2["eta"] == 0.01 and "eta" not in smc
+    assert theorem2["mu"] == [0.3, 0.4, 0.5]  # one per joint
+    for law in ("theorem2", "smc"):  # what the run used, not only what metrics.json says
+        result = SimulationResult.from_npz(out / "results" / f"{law}.npz")
+        assert result.gains["lam"] == 5
+
+
+@pytest.mark.parametrize(
+    ("setting", "message"),
+    [
+        ("eta=-0.01", "argument --set: theorem2: gain 'eta': must be > 0, got -0.01"),
+        ("theorem2.m=4", "gain 'm': must be a positive odd integer, got 4"),
+        ("theorem2.lam=1,2", "gain 'lam': has 2 values, expected 1 or 3"),
+        ("smc.eta=1", "smc.eta: smc has no gain 'eta' (its gains: lam, K); theorem2 has it"),
+        ("foo=1", "argument --set: foo: no law run has a gain 'foo'"),
+        ("barrier.eps=0.1", "'barrier' is not among the laws run; add it to --law"),
+        ("eta", "expected NAME=VALUE or LAW.NAME=VALUE"),
+        ("eta=fast", "expected a number or numbers separated by commas after 'eta='"),
+        ("Theorem2.eta=1", "unknown law 'Theorem2' (did you mean 'theorem2'?)"),
+    ],
+)
+def test_a_bad_set_is_a_one_line_error_before_anything_runs(tmp_path, capsys, setting, message):
+    out = tmp_path / "out"
+    argv = ["run", "--law", "theorem2", "smc", "--duration", "0.01", "--set", setting]
+    code, stdout, err = cli([*argv, "--out", str(out)], capsys)
+    assert code == 2 and message in err, err
+    assert len(err.strip().splitlines()) == 1 and not out.exists()
+    assert "paper-3dof at" not in stdout  # no table: nothing ran
+
+
+@pytest.mark.parametrize(
+    ("argv", "option", "value"),
+    [
+        (["--estimator", "TDE"], "estimator", "tde"),
+        (["--estimator", "None"], "estimator", None),
+        (["--discretization", "Implicit"], "discretization", "implicit"),
+    ],
+)
+def test_option_values_that_differ_only_in_case_are_taken(tmp_path, capsys, argv, option, value):
+    out = tmp_path / "out"
+    code, _, err = cli(["run", *QUICK, *argv, "--out", str(out)], capsys)
+    assert code == 0, err
+    assert json.loads((out / "metrics.json").read_text())["controller"][option] == value
+
+
+def test_a_law_name_in_the_wrong_case_is_refused_with_the_right_one(capsys):
+    code, _, err = cli(["run", "--law", "Barrier"], capsys)
+    assert code == 2 and "unknown law 'Barrier' (did you mean 'barrier'?)" in err
+
+
+# --- signals: SIGTERM and SIGHUP stop a run as SIGINT does; no interrupt lost (issue 22) -------
+
+
+@pytest.mark.skipif(not Path("/proc/self/task").is_dir(), reason="reads /proc (Linux)")
+@pytest.mark.parametrize("signum", [signal.SIGTERM, signal.SIGHUP], ids=["SIGTERM", "SIGHUP"])
+def test_sigterm_or_sighup_to_a_run_stops_its_workers_writes_nothing_and_exits_128_plus_signum(
+    tmp_path, signum
+):
+    """Issue 22: ``kill -TERM`` killed tsmc run at once (status -15), its law workers lived on.
+
+    They ran their laws to the end, for minutes, with nobody to read their results. The
+    signal now stops the run as SIGINT does: the workers (forked with the signal at its
+    default, not with tsmc's handler) are stopped, nothing is written, and the status is
+    128 + the signal's number (143, 129). The laws are 10^4 s long: only stopping them ends
+    the run before the hang guard.
+    """
+    from processes import default_signals, disposition, ended
+
+    workers = min(2, os.cpu_count() or 1)  # tsmc.cli.simulating.workers for two laws
+    work = tmp_path / "cwd"
+    work.mkdir()
+    run = ["run", "--law", "barrier", "smc", "--duration", "10000", "--out", "out"]
+    log = tmp_path / "stderr.txt"
+    with log.open("w") as stderr:  # (a file, not a pipe: workers left alive would hold a pipe)
+        proc = subprocess.Popen(
+            [sys.executable, "-m", "tsmc", *run, "--no-figures", "--no-snapshot"],
+            cwd=work,
+            stdout=subprocess.DEVNULL,
+            stderr=stderr,
+            start_new_session=True,
+            preexec_fn=default_signals,
+        )
+    pids: dict[int, int | None] = {}  # each worker: pid -> start time (its identity)
+
+    def under_way() -> bool:
+        # Inside the all-or-nothing block, past forking (the signal caught, not held), and
+        # every worker past its start (the signal no longer held) and computing.
+        if not any(work.glob(".out.partial-*")) or disposition(proc.pid, signum) != "caught":
+            return False
+        if workers == 1:
+            return running(proc.pid)
+        found = children(proc.pid)
+        pids.update({p: started(p) for p in found if p not in pids})
+        return len(found) >= workers and all(
+            disposition(p, signum) not in (None, "blocked") and running(p) for p in found
+        )
+
+    try:
+        wait_until(under_way, lambda: proc.poll() is None, "tsmc ended before its laws ran")
+        taken = {disposition(p, signum) for p in pids}
+        proc.send_signal(signum)
+        proc.wait(timeout=600)  # (a hang guard: tsmc ends within seconds, its laws in hours)
+        left = sorted(pid for pid, start in pids.items() if alive(pid, start))
+        gone = all(ended(pid, start, guard=60) for pid, start in pids.items())
+    finally:
+        if proc.poll() is None or any(alive(pid, start) for pid, start in pids.items()):
+            with contextlib.suppress(ProcessLookupError):
+                os.killpg(proc.pid, signal.SIGKILL)  # tsmc and whatever it left running
+            proc.wait()
+    err = log.read_text()
+    assert proc.returncode == 128 + signum, err
+    assert f"tsmc: stopped by {signal.Signals(signum).name}" in err.splitlines()
+    assert "nothing written: out was not created" in err and "Traceback" not in err
+    assert list(work.iterdir()) == []
+    assert left == [] and gone, "worker processes outlived tsmc"
+    assert taken <= {"default"}, "the workers took tsmc's own handler"
+
+
+@pytest.mark.parametrize("signum", [signal.SIGINT, signal.SIGTERM], ids=["SIGINT", "SIGTERM"])
+def test_an_interrupt_python_drops_in_a_finalizer_still_stops_the_run(
+    tmp_path, monkeypatch, capsys, signum
+):
+    """Issue 22: a SIGINT early in tsmc run (in its preflight) was ignored; the run completed.
+
+    A law's first run compiles its step with numba, for seconds, and llvmlite frees its
+    objects in ``__del__``: a KeyboardInterrupt raised there (by Python's handler, wherever
+    the signal lands) is printed as "Exception ignored in ..." and dropped. tsmc now delivers
+    such an interrupt again, once the finalizer is done. Here the handler raises inside a
+    ``__del__``, and the preflight then waits for the interrupt that should follow.
+    """
+    import threading
+
+    monkeypatch.chdir(tmp_path)
+
+    def preflight_dropping_the_interrupt(sc, laws, rate, options):
+        class Freed:
+            def __del__(self):
+                signal.getsignal(signum)(signum, None)  # the handler raises, in a finalizer
+
+        Freed()  # (freed at once)
+        threading.Event().wait(60)  # (a hang guard: the interrupt comes back within ms)
+
+    monkeypatch.setattr(tsmc.cli.simulating, "preflight", preflight_dropping_the_interrupt)
+    code, _, err = cli(["run", *QUICK, "--out", "out"], capsys)
+    assert code == 128 + signum, err
+    assert "Exception ignored" not in err
+    assert list(tmp_path.iterdir()) == []

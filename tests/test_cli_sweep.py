@@ -13,7 +13,16 @@ from pathlib import Path
 
 import pytest
 
-from processes import alive, children, default_sigint, wait_until
+from processes import (
+    alive,
+    children,
+    default_sigint,
+    default_signals,
+    descendants,
+    ended,
+    started,
+    wait_until,
+)
 from tsmc.cli import main
 
 try:
@@ -196,16 +205,20 @@ def test_sigint_to_a_sweep_exits_130_keeps_what_finished_and_the_rerun_completes
 
 @needs_sweep
 def test_sweep_of_a_study_whose_every_run_fails_writes_its_files(tmp_path, capsys):
-    """No run succeeding was "tsmc: error: metric: no column 'max_error'", on every rerun."""
+    """No run succeeding was "tsmc: error: metric: no column 'max_error'", on every rerun.
+
+    (Each run raises as it runs: a duration shorter than one control period. The study is
+    written, and the exit status says that its runs raised.)
+    """
     path = tmp_path / "allbad.toml"
     path.write_text(
-        'scenario = "paper-3dof"\nlaws = ["smc"]\nduration = 0.05\nsamples = 2\n'
-        "[grid]\nK = [-1.0]\n"
+        'scenario = "paper-3dof"\nlaws = ["smc"]\nsamples = 2\n[grid]\nduration = [1e-6]\n'
     )
     out = tmp_path / "o"
     for _ in range(2):
         code, stdout, err = cli(["sweep", str(path), "--out", str(out), "--no-figures"], capsys)
-        assert code == 0, err
+        assert code == 1, err
+        assert "tsmc: error: 2 of 2 runs raised or crashed" in err
     assert "2 runs, all 2 from an earlier call" in stdout
     assert (out / "runs.parquet").is_file()
     assert pd.read_csv(out / "summary.csv")[["runs", "failures", "n"]].values.tolist() == [
@@ -294,8 +307,8 @@ def test_sweep_progress_bar_counts_every_run_not_ok_after_a_resume(tmp_path, cap
 
     path = tmp_path / "bad.toml"
     path.write_text(
-        'scenario = "paper-3dof"\nlaws = ["smc"]\nduration = 0.05\nsamples = 2\n'
-        "[grid]\nK = [30.0, 1e6, -1.0]\n"  # ok, diverged, error: 2 runs each
+        'scenario = "paper-3dof"\nlaws = ["smc"]\nsamples = 2\n[grid]\n'
+        "duration = [0.05, 1e-6]\nK = [30.0, 1e6]\n"  # ok, diverged: 2 runs each; error: 4
     )
     out = tmp_path / "o"
     argv = ["sweep", str(path), "--out", str(out), "--executor", "serial", "--no-figures"]
@@ -313,8 +326,163 @@ def test_sweep_progress_bar_counts_every_run_not_ok_after_a_resume(tmp_path, cap
     stop.clear()
     seen.clear()
     code, _, err = cli(argv, capsys)
-    assert code == 0, err
+    assert code == 1, err  # (runs raised)
     runs = pd.read_parquet(out / "runs.parquet")
     failed = int((runs["status"] != "ok").sum())
-    assert seen[0] == (3, 6, 1, "failed=1")  # resumed: one diverged run in out= already
-    assert seen[-1] == (6, 6, failed, f"failed={failed}") and failed == 4
+    assert seen[0] == (3, 8, 1, "failed=1")  # resumed: one diverged run in out= already
+    assert seen[-1] == (8, 8, failed, f"failed={failed}") and failed == 6
+
+
+@needs_sweep
+def test_sweep_of_a_gain_a_law_refuses_is_a_one_line_error_before_any_run(tmp_path, capsys):
+    """Issue 22: ``eta = [-0.01, 0.005]`` exited 0, its runs "not ok" and the table NaN.
+
+    The reason was only in runs.parquet's message column. The law's own checks now refuse
+    the grid point before any run: one line naming the law, the point and the gain.
+    """
+    path = tmp_path / "eta.toml"
+    path.write_text(
+        'scenario = "paper-3dof"\nlaws = ["theorem2", "smc"]\nduration = 0.05\n'
+        "[grid]\neta = [-0.01, 0.005]\n"
+    )
+    code, stdout, err = cli(["sweep", str(path), "--out", str(tmp_path / "s")], capsys)
+    assert code == 1 and stdout == ""
+    assert err.count("\n") == 1 and err.startswith(
+        "tsmc: error: grid.eta: law 'theorem2' at grid point 0 (eta = -0.01): gain 'eta': "
+        "must be > 0, got -0.01"
+    )
+    assert not (tmp_path / "s").exists()  # nothing ran, nothing was written
+
+
+@needs_sweep
+@pytest.mark.parametrize(
+    ("grid", "status", "listed", "finished"),
+    [
+        (  # a law diverging at some gains: a result of the study, not a failure of tsmc
+            "duration = [0.05]\nK = [30.0, 1e6]\n",
+            0,
+            ["runs not ok: 1 of 2", "  diverged, 1 run(s) of smc: diverged at t = "],
+            "finished 2 runs (1 not ok: 1 diverged)",
+        ),
+        (  # runs that raise: the study is written, and the status says they raised
+            "duration = [0.05, 1e-6]\nK = [30.0, 1e6]\n",
+            1,
+            [
+                "runs not ok: 3 of 4",
+                "  error, 2 run(s) of smc: InvalidInputError: duration: 1e-06 s is shorter",
+                "      e.g. smc point 2 (duration = 1e-06, K = 30) sample 0; smc point 3 "
+                "(duration = 1e-06, K = 1e+06) sample 0",
+                "  diverged, 1 run(s) of smc: diverged at t = ",
+            ],
+            "finished 4 runs (3 not ok: 1 diverged, 2 error)",
+        ),
+    ],
+    ids=["diverged", "raised"],
+)
+def test_sweep_lists_the_runs_not_ok_by_message_and_exits_1_if_runs_raised(
+    tmp_path, capsys, grid, status, listed, finished
+):
+    """Issue 22: runs that raised were "not ok" in the table, exit status 0, no reason shown."""
+    path = tmp_path / "mixed.toml"
+    path.write_text(f'scenario = "paper-3dof"\nlaws = ["smc"]\n[grid]\n{grid}')
+    argv = ["sweep", str(path), "--out", str(tmp_path / "o"), "--no-figures", "--executor"]
+    code, stdout, err = cli([*argv, "serial"], capsys)
+    assert code == status, err
+    lines = stdout.splitlines()
+    start = lines.index(listed[0])
+    for i, text in enumerate(listed):
+        assert lines[start + i].startswith(text), lines
+    assert finished in stdout
+    errors = [line for line in err.splitlines() if line.startswith("tsmc: error:")]
+    if status:
+        assert errors == [
+            "tsmc: error: 2 of 4 runs raised or crashed (kept in runs.parquet, status and "
+            "message); the most frequent, 2 runs: InvalidInputError: duration: 1e-06 s is "
+            "shorter than one control period (0.001 s)"
+        ]
+    else:
+        assert errors == []
+
+
+@pytest.mark.slow
+@needs_sweep
+@pytest.mark.skipif(not Path("/proc/self/task").is_dir(), reason="reads /proc (Linux)")
+@pytest.mark.parametrize(
+    ("executor", "signum"),
+    [
+        ("processes", signal.SIGTERM),
+        ("processes", signal.SIGHUP),
+        pytest.param("dask", signal.SIGTERM, marks=needs_dask),
+        ("serial", signal.SIGTERM),
+    ],
+    ids=["processes-SIGTERM", "processes-SIGHUP", "dask-SIGTERM", "serial-SIGTERM"],
+)
+def test_sigterm_or_sighup_to_a_sweep_stops_its_workers_and_keeps_what_finished(
+    tmp_path, capsys, monkeypatch, executor, signum
+):
+    """Issue 22: ``kill -TERM`` left a sweep's two forked workers running for minutes.
+
+    The parent died at once (status -15) and its workers went on with their runs. A SIGTERM
+    or SIGHUP now stops the study as SIGINT does: every process it started ends (the fork
+    pool's workers, the local dask cluster's), the runs finished are kept (the same command
+    resumes them), and the status is 128 + the signal's number.
+    """
+    from tsmc.cli import sweep as command
+
+    spec = tmp_path / "long.toml"
+    spec.write_text(
+        'scenario = "paper-3dof"\nlaws = ["theorem2", "smc"]\nsamples = 400\nduration = 1.0\n'
+    )
+    out = tmp_path / "study"
+    argv = ["sweep", str(spec), "--out", str(out), "--executor", executor, "--no-figures"]
+    workers = ["--workers", "2"] if executor != "serial" else []
+    log = tmp_path / "stderr.txt"
+    with log.open("w") as stderr:  # (a file, not a pipe: workers left alive would hold a pipe)
+        proc = subprocess.Popen(
+            [sys.executable, "-m", "tsmc", *argv, *workers],
+            cwd=tmp_path,
+            stdout=subprocess.DEVNULL,
+            stderr=stderr,
+            start_new_session=True,
+            preexec_fn=default_signals,
+        )
+    pids: dict[int, int | None] = {}  # every process below tsmc: pid -> start time
+
+    def wrote_a_part() -> bool:
+        pids.update({p: started(p) for p in descendants(proc.pid) if p not in pids})
+        return any((out / "parts").glob("part-*.parquet"))
+
+    try:
+        # On a state, not a clock: the study has written a part file (or tsmc ended first).
+        wait_until(wrote_a_part, lambda: proc.poll() is None, "the study never wrote a part file")
+        wrote_a_part()
+        proc.send_signal(signum)
+        proc.wait(timeout=600)  # (a hang guard: tsmc ends within seconds)
+        left_at_exit = sorted(pid for pid, start in pids.items() if alive(pid, start))
+        left = sorted(pid for pid, start in pids.items() if not ended(pid, start, guard=60))
+    finally:
+        if proc.poll() is None or any(alive(pid, start) for pid, start in pids.items()):
+            with contextlib.suppress(ProcessLookupError):
+                os.killpg(proc.pid, signal.SIGKILL)
+            proc.wait()
+    err = log.read_text()
+    assert proc.returncode == 128 + signum, err
+    assert f"tsmc: stopped by {signal.Signals(signum).name}" in err.splitlines()
+    assert "Traceback" not in err
+    if executor == "processes":
+        assert len(pids) == 2 and left_at_exit == [], "worker processes outlived tsmc"
+    elif executor == "dask":
+        assert len(pids) >= 2  # its nannies and their workers
+    assert left == [], "processes of the study outlived tsmc"
+    kept = pd.concat([pd.read_parquet(p) for p in sorted((out / "parts").glob("part-*"))])
+    assert 0 < len(kept) < 800 and not kept.duplicated(["law", "point", "sample"]).any()
+    # Resumable: the same command finds them (and is stopped at once, here).
+    resumed = []
+
+    def first_report(self, done, total, failures):
+        resumed.append(done)
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(command._Progress, "__call__", first_report)
+    assert cli([*argv[:-3], "--executor", "serial", "-q"], capsys)[0] == 130
+    assert resumed == [len(kept)]

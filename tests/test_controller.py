@@ -83,7 +83,9 @@ def test_unknown_law_lists_every_law():
     with pytest.raises(UnknownLawError) as info:
         TSMCController(ARM, "tsmc")
     assert info.value.available == tsmc.LAWS
-    assert str(info.value) == "unknown law 'tsmc'; available laws: " + ", ".join(tsmc.LAWS)
+    assert str(info.value) == (
+        "unknown law 'tsmc' (did you mean 'smc'?); available laws: " + ", ".join(tsmc.LAWS)
+    )
     assert isinstance(info.value, LookupError) and isinstance(info.value, TsmcError)
     for bad in [None, 3, "Barrier"]:
         with pytest.raises(UnknownLawError, match="available laws: continuous, theorem1"):
@@ -591,3 +593,33 @@ def test_one_overflowing_entry_names_its_argument_not_the_gains(argument):
     assert info.value.argument == argument
     assert str(info.value).startswith(f"{argument}: values are finite but too large")
     assert ctrl.state.steps == 0
+
+
+@pytest.mark.parametrize(
+    ("option", "given", "taken"),
+    [
+        ("estimator", "TDE", "tde"),
+        ("estimator", "none", None),
+        ("discretization", "Implicit", "implicit"),
+        ("coulomb_from", "Reference", "reference"),
+        ("backend", "Python", "python"),
+    ],
+)
+def test_option_values_are_taken_whatever_their_case(option, given, taken):
+    """Issue 22: ``estimator="TDE"`` was refused, though it can only mean one thing."""
+    controller = TSMCController(robot("unit"), "theorem2", **{option: given})
+    assert getattr(controller, option) == taken
+
+
+@pytest.mark.parametrize(
+    ("option", "given", "hint"),
+    [
+        ("estimator", "tdee", "(did you mean 'tde'?)"),
+        ("discretization", "implict", "(did you mean 'implicit'?)"),
+        ("backend", "numbaa", "(did you mean 'numba'?)"),
+    ],
+)
+def test_an_option_value_that_is_none_of_the_choices_names_the_nearest(option, given, hint):
+    with pytest.raises(InvalidInputError, match=rf"^{option}: expected one of \[") as caught:
+        TSMCController(robot("unit"), "theorem2", **{option: given})
+    assert str(caught.value).endswith(f"got {given!r} {hint}")

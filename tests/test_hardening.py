@@ -400,9 +400,19 @@ BAD += [
     ),
     ("gain-kp-on-smc", gains("smc", kp=1.0), InvalidGainError, "gain 'kp': law 'smc' has no"),
     # laws, robots, joints, actuation
-    ("unknown-law", gains("tsmc"), UnknownLawError, "unknown law 'tsmc'; available laws: "),
+    (
+        "unknown-law",
+        gains("tsmc"),
+        UnknownLawError,
+        "unknown law 'tsmc' (did you mean 'smc'?); available laws: ",
+    ),
     ("law-None", gains(None), UnknownLawError, "unknown law 'None'"),
-    ("law-wrong-case", gains("Barrier"), UnknownLawError, "unknown law 'Barrier'"),
+    (
+        "law-wrong-case",
+        gains("Barrier"),
+        UnknownLawError,
+        "unknown law 'Barrier' (did you mean 'barrier'?)",
+    ),
     (
         "unknown-robot",
         lambda tmp: TSMCController("not_a_robot"),
@@ -525,7 +535,7 @@ BAD += [
         "coulomb-from-unknown",
         lambda tmp: TSMCController(ARM, coulomb_from="desired"),
         InvalidInputError,
-        "coulomb_from: expected 'measured' or 'reference', got 'desired'",
+        "coulomb_from: expected one of ['measured', 'reference'], got 'desired'",
     ),
     (
         "printed-lambda-with-computed-torque",

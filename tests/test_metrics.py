@@ -339,3 +339,17 @@ def test_worst_counts_an_infinite_value_as_the_worst_and_leaves_nan_out() -> Non
     assert metrics.worst((-math.inf, -3.0)) == -3.0
     assert math.isnan(metrics.worst([math.nan, math.nan]))
     assert math.isnan(metrics.worst([]))
+
+
+def test_spectrum_peaks_at_each_tone_with_its_amplitude_and_is_what_hf_fraction_counts():
+    """One spectrum: the control figure draws it and the HF fraction sums its squares."""
+    t = np.arange(0.0, 2.0, 1e-3)
+    u = 3.0 * np.sin(2 * np.pi * 20.0 * t) + 0.5 * np.sin(2 * np.pi * 200.0 * t) + 7.0
+    freqs, amplitude = metrics.spectrum(t, u[:, None])
+    assert freqs[0] == 0.0 and amplitude.shape == (freqs.size, 1)
+    for f, a in ((20.0, 3.0), (200.0, 0.5)):
+        k = int(np.argmin(np.abs(freqs - f)))
+        assert freqs[k] == pytest.approx(f) and amplitude[k, 0] == pytest.approx(a, rel=2e-3)
+    # The share of the energy above 50 Hz: that of the 0.5 tone, 0.25 / (9 + 0.25), tapered.
+    assert metrics.hf_fraction(t, u[:, None])[0] == pytest.approx(0.25 / 9.25, rel=1e-3)
+    assert metrics.spectrum(t[:3], u[:3, None])[0].size == 0

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import os
 import subprocess
 import sys
 import warnings
@@ -399,3 +400,124 @@ def test_only_example_robot_data_robots_with_massless_links_are_refused():
             model = load_robot(name, allow_singular=True).model
         assert any(model.inertias[j].mass == 0.0 for j in range(1, model.njoints)), name
     assert set(refused) <= {"bravo7_gripper"}  # the release installed here has this one
+
+
+# --- where package:// meshes resolve ------------------------------------------------------------
+
+
+def _mesh_path(robot: tsmc.Robot) -> Path:
+    """Where Pinocchio finds the robot's (one) visual mesh, searching robot.package_dirs only."""
+    geom = pin.buildGeomFromUrdfString(
+        robot.model, robot.urdf, pin.GeometryType.VISUAL, package_dirs=list(robot.package_dirs)
+    )
+    return Path(geom.geometryObjects[0].meshPath).resolve()
+
+
+def _arm_with_mesh(urdf: Path, uri: str, mesh: Path | None = None) -> Path:
+    """Write the tiny arm whose visual is ``uri`` at ``urdf`` (and a mesh at ``mesh``)."""
+    from robots import TETRAHEDRON_STL, mesh_arm
+
+    urdf.parent.mkdir(parents=True, exist_ok=True)
+    urdf.write_text(mesh_arm(uri))
+    if mesh is not None:
+        mesh.parent.mkdir(parents=True, exist_ok=True)
+        mesh.write_text(TETRAHEDRON_STL)
+    return urdf
+
+
+@pytest.fixture
+def no_ros_paths(monkeypatch):
+    """No ROS environment: Pinocchio itself searches ROS_PACKAGE_PATH and AMENT_PREFIX_PATH."""
+    monkeypatch.delenv("ROS_PACKAGE_PATH", raising=False)
+    monkeypatch.delenv("AMENT_PREFIX_PATH", raising=False)
+
+
+@pytest.mark.parametrize(
+    ("urdf_at", "uri", "mesh_at"),
+    [
+        (
+            "share/example-robot-data/robots/arm_description/urdf/arm.urdf",
+            "package://example-robot-data/robots/arm_description/meshes/m.stl",
+            "share/example-robot-data/robots/arm_description/meshes/m.stl",
+        ),
+        (
+            "ws/src/arm_description/urdf/v2/arm.urdf",
+            "package://arm_description/meshes/m.stl",
+            "ws/src/arm_description/meshes/m.stl",
+        ),
+    ],
+    ids=["an ancestor holds the package (example-robot-data)", "an ancestor is the package"],
+)
+def test_package_uris_resolve_through_every_ancestor_of_the_urdf(
+    tmp_path, no_ros_paths, urdf_at, uri, mesh_at
+):
+    """Regression (issue 22): only the URDF's folder and its parent were searched.
+
+    example-robot-data's UR5 loaded by path (share/example-robot-data/robots/ur_description/
+    urdf/ur5_robot.urdf, meshes at package://example-robot-data/robots/...) lost its meshes:
+    the folder that holds example-robot-data is four levels up.
+    """
+    robot = load_robot(_arm_with_mesh(tmp_path / urdf_at, uri, tmp_path / mesh_at))
+    assert _mesh_path(robot) == (tmp_path / mesh_at).resolve()
+    urdf = (tmp_path / urdf_at).resolve()
+    assert robot.package_dirs[: len(urdf.parents)] == tuple(str(p) for p in urdf.parents)
+
+
+def test_package_uris_resolve_through_ros_package_path_which_the_robot_keeps(
+    tmp_path, monkeypatch, no_ros_paths
+):
+    mesh = tmp_path / "ros" / "arm_description" / "meshes" / "m.stl"
+    urdf = _arm_with_mesh(
+        tmp_path / "elsewhere" / "arm.urdf", "package://arm_description/meshes/m.stl", mesh
+    )
+    ros = os.pathsep.join([str(tmp_path / "nothing"), "", str(tmp_path / "ros")])
+    monkeypatch.setenv("ROS_PACKAGE_PATH", ros)
+    robot = load_robot(urdf)
+    monkeypatch.delenv("ROS_PACKAGE_PATH")  # (Pinocchio reads it too): the robot kept it
+    assert str(tmp_path / "ros") in robot.package_dirs
+    assert str(tmp_path / "nothing") in robot.package_dirs
+    assert _mesh_path(robot) == mesh.resolve()
+
+
+def test_package_dirs_given_are_searched_first_and_extend_the_defaults(tmp_path, no_ros_paths):
+    """The folders given go first, and the URDF's own ones still follow (they replaced them)."""
+    uri = "package://arm_description/meshes/m.stl"
+    project = tmp_path / "project" / "arm_description"
+    urdf = _arm_with_mesh(project / "urdf" / "arm.urdf", uri, project / "meshes" / "m.stl")
+    mine = tmp_path / "mine" / "arm_description" / "meshes" / "m.stl"
+    _arm_with_mesh(tmp_path / "mine" / "unused.urdf", uri, mine)
+    robot = load_robot(urdf, package_dirs=[tmp_path / "mine"])
+    assert robot.package_dirs[0] == str(tmp_path / "mine")
+    assert _mesh_path(robot) == mine.resolve()  # the copy given wins
+    elsewhere = load_robot(urdf, package_dirs=[tmp_path / "empty"])
+    assert elsewhere.package_dirs[0] == str(tmp_path / "empty")
+    assert _mesh_path(elsewhere) == (project / "meshes" / "m.stl").resolve()  # not replaced
+    one = load_robot(urdf, package_dirs=str(tmp_path / "mine"))  # one folder, not characters
+    assert one.package_dirs == robot.package_dirs
+
+
+def test_robots_by_name_keep_their_meshes_and_take_package_dirs_first(tmp_path):
+    robot = load_robot("ur5", package_dirs=[tmp_path])
+    assert robot.package_dirs[0] == str(tmp_path)
+    geom = pin.buildGeomFromUrdfString(
+        robot.model, robot.urdf, pin.GeometryType.VISUAL, package_dirs=list(robot.package_dirs)
+    )
+    assert all(Path(g.meshPath).is_file() for g in geom.geometryObjects)
+
+
+@pytest.mark.parametrize(
+    "prefix",
+    ["package://example-robot-data/robots/ur_description/", "package://ur_description/"],
+    ids=["from its share folder", "from its model folder"],
+)
+def test_a_urdf_string_finds_example_robot_data_meshes(no_ros_paths, prefix):
+    """A URDF string has no ancestors: example-robot-data's folders are still searched."""
+    text = load_robot("ur5").urdf.replace(
+        "package://example-robot-data/robots/ur_description/", prefix
+    )
+    robot = load_robot(text)
+    geom = pin.buildGeomFromUrdfString(
+        robot.model, robot.urdf, pin.GeometryType.COLLISION, package_dirs=list(robot.package_dirs)
+    )
+    meshes = [Path(g.meshPath) for g in geom.geometryObjects if g.meshPath.endswith(".stl")]
+    assert len(meshes) == 7 and all(mesh.is_file() for mesh in meshes)

@@ -430,8 +430,8 @@ def test_paper_pendulum_hanging_matches_an_independent_closed_loop_of_eq42(known
 # --- panda-tracking --------------------------------------------------------------------------
 
 
-# Max |e| over [2, 3] s, measured: theorem2 0.0222 rad (joint 7), barrier_tsmc 0.0191; the
-# other joints <= 6 mrad. Bound 0.04 rad.
+# Max |e| over [2, 3] s, measured (implicit + TDE, the scenario's default): theorem2 and
+# barrier_tsmc 4.9e-6 rad, RMS 2.9e-6. Bound 1e-4 rad.
 @pytest.mark.parametrize("law", ["theorem2", "barrier_tsmc"])
 def test_panda_tracking_runs_and_tracks_under_payload_friction_and_disturbance(law):
     sc = scenario("panda-tracking")
@@ -439,19 +439,44 @@ def test_panda_tracking_runs_and_tracks_under_payload_friction_and_disturbance(l
     assert result.ok, result.message
     assert result.info["payload"] == {"mass": 1.0, "joint": "panda_joint7", "position": [0, 0, 0.1]}
     assert len(result.output_names) == 9
-    assert result.max_error(2.0).max() < 0.04
-    assert result.rms_error(2.0).max() < 0.03  # measured 0.0156
+    assert result.controller_options["discretization"] == "implicit"
+    assert result.controller_options["estimator"] == "tde"
+    assert result.max_error(2.0).max() < 1e-4
+    assert result.rms_error(2.0).max() < 5e-5
 
 
 def test_panda_tracking_also_tracks_within_the_effort_limits():
-    # Unlimited, the first 6 ms ask up to 104 N m of 87 N m joints; clipped, the error after
-    # 2 s is unchanged (measured 0.0222 rad).
+    # The first steps ask at most 0.61 of a limit (mu = 0.2; 1.31x on joint 6 with 0.4):
+    # clipping changes nothing.
     sc = scenario("panda-tracking").with_options(torque_limit=True)
     result = simulate(sc, "theorem2", duration=3.0)
     limit = tsmc.load_robot("panda").effort_limit
     assert result.ok
     assert np.all(np.abs(result.tau) <= limit + 1e-9)
-    assert result.max_error(2.0).max() < 0.04
+    assert np.all(np.abs(result.u) <= limit)
+    assert result.max_error(2.0).max() < 1e-4
+
+
+@pytest.mark.slow
+def test_every_law_tracks_the_shipped_panda_task_within_its_limits_by_default():
+    """Issue 22: panda-tracking failed by default (theorem2, barrier not tracking, 3.7x a limit).
+
+    Measured, 10 s, metrics over t >= 2 s: max |e| 8.4e-6 rad (theorem2) to 2.2e-3 (barrier,
+    its ε/λ design), peak |u| 0.36 to 0.86 of a limit, HF <= 1.3e-10.
+    """
+    sc = scenario("panda-tracking")
+    for law in tsmc.LAWS:
+        result = simulate(sc, law)
+        assert result.verdict_label() == "tracking", (law, result.verdict_text())
+        assert result.verdict_text() == "tracking, within the effort limits"
+
+
+def test_the_panda_task_sampled_as_the_paper_does_chatters_and_says_so():
+    """Explicit, no estimator: the light wrist chatters at 1 kHz (HF 0.99), 0.14 rad lost."""
+    sc = scenario("panda-tracking")
+    result = simulate(sc, "theorem2", duration=3.0, discretization="explicit", estimator=None)
+    assert result.max_error(2.0).max() > 0.05
+    assert result.chattering and result.verdict_label().startswith("not tracking, chattering")
 
 
 def test_saturation_lets_the_barrier_pass_eps_in_the_transient_of_example_1():

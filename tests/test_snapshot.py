@@ -730,3 +730,76 @@ def test_chromium_shows_the_time_of_the_pose_shown(arm_html, tmp_path):
     html.write_text(arm_html)
     dom = _dom(chromium, html, 0.5, tmp_path)
     assert '<div id="clock">t = 0.50 s / 1.00 s</div>' in dom
+
+
+# --- meshes that cannot be found: the replay is drawn as a skeleton --------------------------
+
+
+@pytest.fixture(scope="module")
+def lost_mesh(tmp_path_factory):
+    """A result of the tiny arm from a URDF file whose visual is package://nowhere/mesh.stl.
+
+    Also a folder, ``packages``, that holds nowhere/mesh.stl.
+    """
+    from robots import TETRAHEDRON_STL, mesh_arm
+
+    folder = tmp_path_factory.mktemp("lost")
+    (folder / "arm.urdf").write_text(mesh_arm("package://nowhere/mesh.stl"))
+    (folder / "packages" / "nowhere").mkdir(parents=True)
+    (folder / "packages" / "nowhere" / "mesh.stl").write_text(TETRAHEDRON_STL)
+    robot = load_robot(folder / "arm.urdf")
+    return folder, robot, simulate(robot_tracking(robot), "computed_torque", duration=0.05)
+
+
+def _mesh_formats(html: str) -> list[str]:
+    """The file type of each mesh the robot is drawn with ("stl", "dae"...)."""
+    geometries = [c["object"]["geometries"][0] for c in objects(commands(html), "robot").values()]
+    return [g["format"] for g in geometries if "format" in g]
+
+
+@pytest.mark.parametrize("geometry", ["auto", "visual"])
+def test_a_mesh_that_cannot_be_found_draws_a_skeleton_with_a_warning_naming_it(
+    lost_mesh, tmp_path, geometry
+):
+    """Regression (issue 22): Pinocchio's ValueError "Mesh ... could not be found" escaped."""
+    _, robot, result = lost_mesh
+    with pytest.warns(tsmc.TsmcWarning) as caught:
+        path = write_snapshot(result, tmp_path / "s.html", robot=robot, geometry=geometry)
+    (warning,) = [w for w in caught if "package://nowhere/mesh.stl" in str(w.message)]
+    message = str(warning.message)
+    assert "\n" not in message
+    assert "skeleton" in message and "--package-dir" in message and "package_dirs" in message
+    html = path.read_text()
+    assert _caption_geometry(html) == "skeleton"
+    kinds = [
+        c["object"]["geometries"][0]["type"] for c in objects(commands(html), "robot").values()
+    ]
+    assert sorted(kinds) == ["CylinderGeometry", "SphereGeometry", "SphereGeometry"]
+
+
+def test_geometry_size_of_a_mesh_that_cannot_be_found_is_a_snapshot_error(lost_mesh):
+    _, robot, _ = lost_mesh
+    with pytest.raises(SnapshotError, match=r"package://nowhere/mesh\.stl was not found"):
+        geometry_size(robot, "visual")
+
+
+def test_a_mesh_that_cannot_be_read_draws_a_skeleton_with_a_warning_naming_it(lost_mesh, tmp_path):
+    from robots import mesh_arm
+
+    (tmp_path / "broken").mkdir()
+    (tmp_path / "broken" / "mesh.stl").write_text("not an STL file")
+    robot = load_robot(mesh_arm("package://broken/mesh.stl"), package_dirs=[tmp_path])
+    with pytest.warns(tsmc.TsmcWarning, match=r"broken/mesh\.stl cannot be read"):
+        path = write_snapshot(lost_mesh[2], tmp_path / "s.html", robot=robot)
+    assert _caption_geometry(path.read_text()) == "skeleton"
+
+
+def test_package_dirs_reload_the_robot_of_a_result_with_its_meshes(lost_mesh, tmp_path):
+    folder, robot, result = lost_mesh
+    path = write_snapshot(result, tmp_path / "s.html", package_dirs=[folder / "packages"])
+    html = path.read_text()
+    assert _caption_geometry(html) == "visual"
+    assert _mesh_formats(html) == ["stl"]
+    with pytest.raises(SnapshotError, match="package_dirs"):
+        write_snapshot(result, tmp_path / "t.html", robot=robot, package_dirs=[folder])
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["s.html"]

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import contextlib
 import importlib.util
+import multiprocessing
 import os
 import shutil
 import signal
@@ -14,6 +15,7 @@ import textwrap
 import threading
 import time
 from pathlib import Path
+from types import SimpleNamespace
 
 import numpy as np
 import pytest
@@ -23,6 +25,7 @@ pytest.importorskip("pyarrow")
 
 import tsmc  # noqa: E402
 from processes import alive, children, started, wait_until  # noqa: E402
+from robots import robot  # noqa: E402
 from tsmc import (  # noqa: E402
     MissingExtraError,
     Study,
@@ -153,16 +156,84 @@ def test_link_masses_are_drawn_per_body_independently_one_column_each():
     assert study.runs.loc[0, columns].nunique() == 3
 
 
+# A grid whose points run ok, diverge, and raise as they run (a duration shorter than one
+# control period: simulate refuses it, the controller's checks do not see it): 2 x 2 points.
+MIXED = {"duration": [0.05, 1e-6], "K": [30.0, 1e6]}
+
+
 def test_a_diverging_run_and_a_raising_run_are_rows_not_the_end_of_the_study():
-    study = sweep(
-        "paper-3dof", "smc", grid={"K": [30.0, 1e6, -1.0]}, duration=0.05, executor="serial"
-    )
-    assert list(study.runs.status) == ["ok", "diverged", "error"]
+    study = sweep("paper-3dof", "smc", grid=MIXED, executor="serial")
+    assert list(study.runs.status) == ["ok", "diverged", "error", "error"]
     assert "diverged at t" in study.runs.message[1]
-    assert study.runs.message[2].startswith("InvalidGainError: gain 'K'")
+    assert study.runs.message[2].startswith("InvalidInputError: duration: 1e-06 s is shorter")
     assert np.isnan(study.runs.max_error[2])
     summary = study.summary()
-    assert list(summary.failures) == [0, 1, 1]
+    assert list(summary.failures) == [0, 1, 1, 1]
+
+
+def test_the_failures_are_grouped_by_status_and_message_numbers_aside():
+    study = sweep("paper-3dof", "smc", grid=MIXED, samples=2, executor="serial")
+    failures = study.failures()
+    assert failures["status"].tolist() == ["error", "diverged"]  # what tsmc could not make first
+    assert failures["runs"].tolist() == [4, 2] and failures["laws"].tolist() == ["smc", "smc"]
+    assert failures["message"][0] == study.runs.message[4]
+    assert failures["examples"][0] == [("smc", 2, 0), ("smc", 3, 0)]  # one run per point
+    assert failures["examples"][1] == [("smc", 1, 0)]
+    assert len(sweep("paper-3dof", "smc", grid={"K": [30.0]}, duration=0.05).failures()) == 0
+
+
+@pytest.mark.parametrize(
+    ("laws", "kwargs", "field", "fragments"),
+    [
+        (  # the issue's case: eta < 0 in the grid was two rows of status error, silently
+            ["theorem2", "smc"],
+            {"grid": {"eta": [-0.01, 0.005]}},
+            "grid.eta",
+            ["law 'theorem2' at grid point 0 (eta = -0.01)", "gain 'eta': must be > 0"],
+        ),
+        (  # a gain valid alone, not with the others (m > n, the power rate's check)
+            "barrier",
+            {"grid": {"m": [3, 7], "n": [5]}},
+            "grid.m",
+            ["law 'barrier' at grid point 0 (m = 3, n = 5)", "must be > n"],
+        ),
+        (  # a drawn gain: the sample and its draw named
+            "theorem2",
+            {"perturb": {"psi": ("uniform", -1.0, -0.5)}, "samples": 3},
+            "perturb.psi",
+            ["at grid point 0, sample 0 (psi = -", "drawn)", "2 other run(s) refused so"],
+        ),
+        (  # a controller option the controller refuses in this combination
+            "theorem2",
+            {"grid": {"tde_tau": [0.0, 0.01]}},
+            "grid.tde_tau",
+            ["grid point 1 (tde_tau = 0.01)", "give estimator='tde' too"],
+        ),
+        (  # an option the law has no use for
+            ["smc", "computed_torque"],
+            {"grid": {"printed_lambda": [False, True]}},
+            "grid.printed_lambda",
+            ["law 'computed_torque' at grid point 1 (printed_lambda = True)", "no λ term"],
+        ),
+    ],
+)
+def test_a_gain_or_option_a_law_refuses_fails_the_study_before_any_run(
+    tmp_path, laws, kwargs, field, fragments
+):
+    """Issue 22: a bad gain in a grid was a row of status ``error``, and the study went on.
+
+    The law's own checks (those the controller makes when built) now run on every grid
+    point before any run: the error names the law, the point and its values, and the gain
+    with what it expects; nothing is written.
+    """
+    out = tmp_path / "study"
+    with pytest.raises(StudySpecError) as info:
+        sweep("paper-3dof", laws, duration=0.05, executor="processes", out=out, **kwargs)
+    assert info.value.field == field
+    for fragment in fragments:
+        assert fragment in str(info.value)
+    assert isinstance(info.value.__cause__, tsmc.TsmcError)  # the controller's own error
+    assert not out.exists()
 
 
 def _raising_disturbance(t, q, dq):
@@ -212,8 +283,8 @@ def test_the_progress_failure_count_is_every_run_not_ok_resumed_or_made(tmp_path
     last count is the study's runs not ok.
     """
     out = tmp_path / "study"
-    kw = {"grid": {"K": [30.0, 1e6, -1.0]}, "samples": 2, "duration": 0.05}
-    kw |= {"executor": "serial", "out": out}  # statuses: ok, diverged, error (2 each)
+    kw = {"grid": MIXED, "samples": 2, "executor": "serial", "out": out}
+    # statuses: ok, diverged (2 each), error (4)
 
     def stop_after_three(done, total, failures):
         if done >= 3:
@@ -225,9 +296,9 @@ def test_the_progress_failure_count_is_every_run_not_ok_resumed_or_made(tmp_path
     assert before["status"].tolist() == ["ok", "ok", "diverged"]
     seen = []
     study = sweep("paper-3dof", "smc", progress=lambda *a: seen.append(a), **kw)
-    assert seen[0] == (3, 6, 1)  # resumed: the diverged run found in out= is a failure
-    assert seen[-1] == (6, 6, int((study.runs.status != "ok").sum()))
-    assert seen[-1][2] == 4 and set(study.runs.status) == {"ok", "diverged", "error"}
+    assert seen[0] == (3, 8, 1)  # resumed: the diverged run found in out= is a failure
+    assert seen[-1] == (8, 8, int((study.runs.status != "ok").sum()))
+    assert seen[-1][2] == 6 and set(study.runs.status) == {"ok", "diverged", "error"}
 
 
 def test_the_progress_failure_count_counts_a_crashed_run(tmp_path, monkeypatch):
@@ -613,6 +684,78 @@ def test_a_studys_table_tells_the_figures_its_grid_its_draws_and_their_units(tmp
     assert sorted(p.name for p in paths) == ["study_boxplot_control_rate.png", "study_scatter.png"]
 
 
+def test_runs_parquet_gives_the_unit_of_every_measure_column_each_joint_its_own(tmp_path):
+    """Issue 22: runs.parquet's attrs gave the grid's units only, none of the measures'."""
+    from tsmc.studies.table import column_units, metric_units
+
+    out = tmp_path / "study"
+    kw = {"grid": {"eta": [0.005]}, "duration": 0.05, "executor": "serial", "out": out}
+    sweep("paper-3dof", "theorem2", **kw)
+    runs = pd.read_parquet(out / "runs.parquet")
+    units = runs.attrs["units"]
+    measures = [c for c in runs.columns if c.partition(".")[0] in tsmc.studies.METRICS]
+    assert set(measures) <= set(units) and "max_error.joint2" in measures
+    assert units["max_error"] == units["rms_error.joint1"] == "rad"  # as metrics.json's
+    assert units["max_abs_u.joint3"] == "N m" and units["tv_per_s"] == "N m/s"
+    assert units["final_Dhat.joint1"] == "rad/s^2" and units["settle_time"] == "s"
+    assert units["hf_fraction"] == units["hf_fraction.joint1"] == units["limit_ratio"] == "1"
+    assert Study.load(out).runs.attrs["units"] == units  # read back, as written
+    # Stopped after its last run, before consolidating: the part files give the units.
+    again = tmp_path / "again"
+
+    def stop_at_the_end(done, total, failures):
+        if done == total:
+            raise KeyboardInterrupt
+
+    with pytest.raises(KeyboardInterrupt):
+        sweep("paper-3dof", "theorem2", **{**kw, "out": again}, progress=stop_at_the_end)
+    assert Study.load(again).runs.attrs["units"] == units
+    sweep("paper-3dof", "theorem2", **{**kw, "out": again})  # made nothing: all resumed
+    assert pd.read_parquet(again / "runs.parquet").attrs["units"] == units
+    # A prismatic robot: metres and newtons, in every column (memory, no directory).
+    sc = tsmc.robot_tracking(robot("xy"), 0.05)
+    study = sweep(sc, "smc", executor="serial")
+    units = study.runs.attrs["units"]
+    assert units["max_error.x"] == units["max_error"] == "m" and units["effort.y"] == "(N)^2 s"
+    # Joints of both kinds: the worst joint's column is "per joint", each joint its own.
+    mixed = SimpleNamespace(
+        output_names=("j", "x"), output_units=("rad", "m"), input_names=("j", "x"),
+        input_units=("N m", "N"), input_unit="N m",
+    )  # fmt: skip
+    columns = column_units(mixed)
+    assert metric_units(mixed)["max_error"] == columns["max_error"] == "per joint"
+    assert (columns["max_error.j"], columns["max_error.x"]) == ("rad", "m")
+    assert (columns["max_abs_u.j"], columns["tv_per_s.x"]) == ("N m", "N/s")
+    assert columns["final_Dhat.x"] == "m/s^2"
+
+
+def test_forked_workers_end_on_sigterm_and_sighup_whatever_handler_the_parent_set():
+    """Issue 22: workers inherited the parent's SIGTERM handler and lived on when stopped.
+
+    A Python handler in a worker raises inside its job (the pool sends that back as the job's
+    result) and the worker goes on to the next; a worker must take both signals at their
+    default, hold none of them, and keep what the parent ignores ignored.
+    """
+    from tsmc.studies.pool import in_parallel
+
+    def raising(signum, frame):
+        raise KeyboardInterrupt
+
+    previous = signal.signal(signal.SIGTERM, raising), signal.signal(signal.SIGHUP, signal.SIG_IGN)
+    try:
+        [(_, seen)] = list(in_parallel(_worker_signals, [0], workers=1))
+    finally:
+        signal.signal(signal.SIGTERM, previous[0])
+        signal.signal(signal.SIGHUP, previous[1])
+    assert seen == (signal.SIG_DFL, signal.SIG_IGN, set())
+
+
+def _worker_signals(_):
+    blocked = signal.pthread_sigmask(signal.SIG_BLOCK, [])
+    held = blocked & {signal.SIGINT, signal.SIGTERM, signal.SIGHUP}
+    return signal.getsignal(signal.SIGTERM), signal.getsignal(signal.SIGHUP), held
+
+
 def test_a_finished_study_keeps_its_rows_and_no_time_series():
     import gc
 
@@ -634,7 +777,7 @@ def test_a_finished_study_keeps_its_rows_and_no_time_series():
 def test_a_study_in_which_no_run_succeeds_is_consolidated_with_nan_statistics(tmp_path):
     """Every run failing left no max_error column: summary() raised, nothing consolidated."""
     out = tmp_path / "study"
-    kw = {"grid": {"K": [-1.0]}, "samples": 2, "duration": 0.05, "executor": "serial"}
+    kw = {"grid": {"duration": [1e-6]}, "samples": 2, "executor": "serial"}  # (too short)
     study = sweep("paper-3dof", "smc", out=out, **kw)
     assert (out / "runs.parquet").is_file() and (out / "summary.csv").is_file()
     summary = study.summary()
@@ -1047,3 +1190,44 @@ def test_every_example_spec_loads_and_runs_its_first_runs(path, tmp_path):
 
 def test_the_example_specs_are_found():
     assert {p.name for p in EXAMPLE_SPECS} >= {"quick.toml", "robustness.toml", "gains.toml"}
+
+
+def _slow_square(x):
+    import time
+
+    time.sleep(0.05)
+    return x * x
+
+
+@pytest.mark.parametrize("signum", [signal.SIGINT, signal.SIGTERM], ids=["SIGINT", "SIGTERM"])
+def test_an_interrupt_during_the_pools_wait_is_raised_once_the_wait_has_let_go(
+    monkeypatch, signum
+):
+    """Regression (issue 22): a SIGTERM to ``tsmc sweep`` hung it, once in a few dozen.
+
+    The signal's exception was raised inside ``concurrent.futures.wait`` while it held its
+    futures' locks (``_AcquireFutures.__enter__``, a loop of acquires); the pool's manager
+    thread then waited on a lock nobody would release, and so did the shutdown. Here the
+    signal comes inside the wait; its exception must come out only after the wait returned,
+    and the pool stops as on any interrupt.
+    """
+    from tsmc.cli.stopping import Stop, Terminated
+    from tsmc.studies import pool
+
+    real_wait, returned = pool.wait, []
+
+    def wait_with_a_signal(*args, **kwargs):
+        signal.raise_signal(signum)  # (its handler runs here, inside the wait)
+        done = real_wait(*args, **kwargs)
+        returned.append(True)
+        return done
+
+    monkeypatch.setattr(pool, "wait", wait_with_a_signal)
+    expected = KeyboardInterrupt if signum == signal.SIGINT else Terminated
+    with Stop().installed(), pytest.raises(expected):
+        for _ in pool.in_parallel(_slow_square, list(range(8)), workers=2):
+            pass
+    assert returned == [True]  # the wait returned before the exception was raised
+    assert signal.getsignal(signal.SIGINT) is signal.default_int_handler
+    assert not pool._DEFERRAL.depth and pool._DEFERRAL.pending is None
+    assert multiprocessing.active_children() == []

@@ -70,14 +70,51 @@ def test_limit_ratio_is_the_peak_commanded_force_over_the_urdf_effort_limit():
     assert ratio[0] == pytest.approx(128.0 / 3.0, rel=1e-9)  # the first sample: u = M kp e
     assert math.isnan(ratio[1])
     assert result.within_limits is False
-    assert "42.7x the effort limit on x" in result.verdict_text()
+    assert "beyond the effort limit on x (42.7x)" in result.verdict_text()
+    assert result.verdict_label() == "not tracking, over limit"  # clipped at 3 N, it lags
 
 
 def test_a_run_within_its_limits_says_so():
     result = simulate(hold("xy", [0.02, 0.0]), "computed_torque")  # 2.56 N of 3 N at t = 0
     assert result.limit_ratio()[0] == pytest.approx(2.56 / 3.0, rel=1e-9)
     assert result.within_limits is True
-    assert result.verdict_text() == "tracking; within the effort limits"
+    assert result.verdict_text() == "tracking, within the effort limits"
+
+
+def _hf_by_periodogram(result) -> float:
+    """The share of u's energy above 50 Hz over the window, by a plain periodogram (no taper)."""
+    window = result.t >= result.window_start
+    u = result.u[window, 0] - result.u[window, 0].mean()
+    power = np.abs(np.fft.rfft(u)) ** 2
+    freqs = np.fft.rfftfreq(u.size, 1.0 / result.control_rate)
+    return float(power[freqs > 50].sum() / power[freqs > 0].sum())
+
+
+def test_a_command_that_switches_at_the_sampling_rate_is_tracking_but_chattering():
+    """The bug: theorem2 with HF 1.00 on a plain URDF read "tracking; within the effort limits"."""
+    result = simulate(hold("unit", [0.05]), "smc")
+    # u = -K sgn(s) flips sign at nearly every sample: the energy is at 500 Hz, none below 50.
+    flips = np.mean(np.diff(np.sign(result.u[result.t >= 0.5, 0])) != 0)
+    assert flips > 0.5 and _hf_by_periodogram(result) > 0.9
+    assert result.tracking and result.chattering is True
+    assert result.verdict_label() == "tracking, chattering"
+    text = result.verdict_text()
+    assert text.startswith("tracking, chattering (HF 1 on j)"), text
+    assert result.summary()["chattering"] is True
+
+
+def test_a_smooth_command_is_not_chattering_and_the_threshold_is_the_documented_one():
+    result = simulate(hold("unit", [0.05]), "computed_torque")
+    # The decaying error leaks across 50 Hz without a taper (0.026); it is far below 0.1.
+    assert _hf_by_periodogram(result) < 0.05 and result.hf_fraction_worst() < 1e-6
+    assert result.chattering is False and "chattering" not in result.verdict_text()
+    assert tsmc.metrics.CHATTERING_HF == 0.1
+    assert result.hf_fraction_worst() == pytest.approx(result.hf_fraction().max())
+
+
+def test_a_diverged_run_is_not_judged_for_chattering():
+    result = simulate(hold("unit", [0.2], max_speed=0.01), "computed_torque")
+    assert result.chattering is None and result.verdict_label() == "diverged"
 
 
 def test_limits_that_are_not_ratings_are_not_judged():

@@ -8,6 +8,7 @@ also derives from the builtin exception a Python user would expect (``ValueError
 
 from __future__ import annotations
 
+import difflib
 import os
 import sys
 import warnings
@@ -16,6 +17,13 @@ from pathlib import Path
 from types import FrameType
 
 _PACKAGE_DIR = str(Path(__file__).resolve().parent)
+
+
+def did_you_mean(name: object, available: Iterable[str]) -> str:
+    """`` (did you mean 'x'?)`` for the available name nearest ``name``, whatever its case."""
+    by_fold = {a.casefold(): a for a in available}
+    match = difflib.get_close_matches(str(name).casefold(), list(by_fold), n=1, cutoff=0.6)
+    return f" (did you mean {by_fold[match[0]]!r}?)" if match else ""
 
 
 class TsmcError(Exception):
@@ -145,7 +153,10 @@ class UnknownLawError(TsmcError, LookupError):
     def __init__(self, name: str, available: Iterable[str]) -> None:
         self.name = name
         self.available = tuple(available)
-        super().__init__(f"unknown law {name!r}; available laws: {', '.join(self.available)}")
+        super().__init__(
+            f"unknown law {name!r}{did_you_mean(name, self.available)}; available laws: "
+            f"{', '.join(self.available)}"
+        )
 
 
 class UnknownScenarioError(TsmcError, LookupError):
@@ -160,7 +171,8 @@ class UnknownScenarioError(TsmcError, LookupError):
         self.name = name
         self.available = tuple(available)
         super().__init__(
-            f"unknown scenario {name!r}; available scenarios: {', '.join(self.available)}"
+            f"unknown scenario {name!r}{did_you_mean(name, self.available)}; available scenarios: "
+            f"{', '.join(self.available)}"
         )
 
 

@@ -12,6 +12,7 @@ import os
 from pathlib import Path
 
 from ..control.laws import LAWS, REGISTRY
+from ..exceptions import did_you_mean
 from ..robots.robot import available_robots
 from ..simulation.scenarios import SCENARIOS
 
@@ -22,7 +23,9 @@ ESTIMATORS = ("none", "tde")
 def law(value: str) -> str:
     """A law of :data:`tsmc.LAWS`."""
     if value not in REGISTRY:
-        raise argparse.ArgumentTypeError(f"unknown law {value!r}; choose from {', '.join(LAWS)}")
+        raise argparse.ArgumentTypeError(
+            f"unknown law {value!r}{did_you_mean(value, LAWS)}; choose from {', '.join(LAWS)}"
+        )
     return value
 
 
@@ -30,25 +33,52 @@ def scenario_name(value: str) -> str:
     """A scenario ``tsmc scenarios`` lists."""
     if value not in SCENARIOS:
         raise argparse.ArgumentTypeError(
-            f"unknown scenario {value!r}; choose from {', '.join(SCENARIOS)}"
+            f"unknown scenario {value!r}{did_you_mean(value, SCENARIOS)}; choose from "
+            f"{', '.join(SCENARIOS)}"
         )
     return value
 
 
 def robot(value: str) -> str:
-    """A robot name ``tsmc robots`` lists, or the path of a URDF file of one's own."""
+    """A robot name ``tsmc robots`` lists, or the path of a URDF file of one's own.
+
+    A folder is refused with the URDF files it holds (itself or one level down, as a ROS
+    package's ``urdf/``), so that the user can pick one.
+    """
     robots = available_robots()
     if value in robots:
         return value
     path = Path(value).expanduser()
     if path.is_file():
         return str(path.resolve())
+    if path.is_dir():
+        found = sorted({*path.glob("*.urdf"), *path.glob("*/*.urdf")})
+        if not found:
+            raise argparse.ArgumentTypeError(
+                f"{value} is a folder, not a URDF file, and holds no .urdf file (nor do its "
+                "subfolders)"
+            )
+        shown = ", ".join(str(p.relative_to(path)) for p in found[:4])
+        more = f" and {len(found) - 4} more" if len(found) > 4 else ""
+        raise argparse.ArgumentTypeError(
+            f"{value} is a folder, not a URDF file; it holds {shown}{more}: give one of them"
+        )
     if path.suffix.lower() == ".urdf" or os.sep in value:
         raise argparse.ArgumentTypeError(f"no such URDF file: {value}")
     raise argparse.ArgumentTypeError(
         f"unknown robot {value!r}: give a URDF file, or a name from {', '.join(robots)} "
         "(see: tsmc robots)"
     )
+
+
+def folder(value: str) -> Path:
+    """The path of a folder that exists (``--package-dir``)."""
+    path = Path(value).expanduser()
+    if not path.is_dir():
+        raise argparse.ArgumentTypeError(
+            f"{'not a folder' if path.exists() else 'no such folder'}: {value}"
+        )
+    return path
 
 
 def positive(value: str) -> float:
@@ -85,18 +115,60 @@ def non_negative(value: str) -> float:
 
 
 def discretization(value: str) -> str:
-    """One of :data:`DISCRETIZATIONS`."""
-    if value not in DISCRETIZATIONS:
+    """One of :data:`DISCRETIZATIONS`, whatever its case."""
+    folded = value.strip().casefold()
+    if folded not in DISCRETIZATIONS:
         raise argparse.ArgumentTypeError(
             f"unknown discretization {value!r}; choose from {', '.join(DISCRETIZATIONS)}"
         )
-    return value
+    return folded
 
 
 def estimator(value: str) -> str | None:
-    """One of :data:`ESTIMATORS`, ``none`` as None (the controller's "no estimator")."""
-    if value not in ESTIMATORS:
+    """One of :data:`ESTIMATORS`, whatever its case; ``none`` as None (no estimator)."""
+    folded = value.strip().casefold()
+    if folded not in ESTIMATORS:
         raise argparse.ArgumentTypeError(
             f"unknown estimator {value!r}; choose from {', '.join(ESTIMATORS)}"
         )
-    return None if value == "none" else value
+    return None if folded == "none" else folded
+
+
+def _number(text: str) -> int | float:
+    """A whole number as int (an exponent such as m, n stays one), else a float."""
+    try:
+        return int(text)
+    except ValueError:
+        return float(text)
+
+
+def gain_setting(value: str) -> tuple[str | None, str, int | float | list[int | float]]:
+    """``NAME=VALUE`` or ``LAW.NAME=VALUE`` of ``--set``: ``(law or None, name, value)``.
+
+    VALUE is a number, or numbers separated by commas (one per output coordinate,
+    ``lam=8,8,4``); whether the law has the gain and the value is in its range is checked by
+    the law itself, once the laws run are known.
+    """
+    key, sep, text = value.partition("=")
+    key, text = key.strip(), text.strip()
+    if not sep or not key or not text:
+        raise argparse.ArgumentTypeError(
+            f"expected NAME=VALUE or LAW.NAME=VALUE (eta=0.01, theorem2.lam=8,8,4), got {value!r}"
+        )
+    law_name, dot, name = key.rpartition(".")
+    if dot and law_name not in REGISTRY:
+        raise argparse.ArgumentTypeError(
+            f"unknown law {law_name!r}{did_you_mean(law_name, LAWS)} in {value!r}; choose from "
+            f"{', '.join(LAWS)}"
+        )
+    if not name.isidentifier():
+        raise argparse.ArgumentTypeError(f"expected a gain's name before '=', got {key!r}")
+    try:
+        numbers = [_number(part) for part in text.strip("[]").split(",")]
+    except ValueError:
+        raise argparse.ArgumentTypeError(
+            f"expected a number or numbers separated by commas after '{key}=', got {text!r}"
+        ) from None
+    if not all(math.isfinite(x) for x in numbers):
+        raise argparse.ArgumentTypeError(f"expected finite numbers after '{key}=', got {text!r}")
+    return (law_name or None), name, numbers[0] if len(numbers) == 1 else numbers

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from dataclasses import fields
+
 from ..control.laws import REGISTRY
 from ..exceptions import TsmcError
 from ..robots.robot import available_robots, load_robot
@@ -33,7 +35,13 @@ def list_scenarios() -> int:
 
 
 def list_laws() -> int:
-    """Print every law with its equations and summary; exit status 0."""
+    """Print every law with its equations and summary, then its gains' defaults; status 0.
+
+    The gains are the names ``tsmc run --set`` takes (their symbols, equations and units:
+    the law's gains dataclass, e.g. :class:`tsmc.control.laws.Theorem2Gains`).
+    """
     for name, spec in REGISTRY.items():
         print(f"{name:18s} {spec.equations:28s} {spec.summary}")
+        defaults = " ".join(f"{f.name}={f.default:g}" for f in fields(spec.gains))
+        print(f"{'':18s} gains: {defaults}")
     return 0

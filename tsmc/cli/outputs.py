@@ -14,7 +14,9 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 from .. import __version__
+from ..robots.robot import Robot
 from ..simulation.loop import SimulationResult
+from ..studies.table import metric_units
 from . import simulating
 from .parser import controller_options
 
@@ -49,7 +51,12 @@ def write_outputs(
     results: dict[str, SimulationResult],
     args: argparse.Namespace,
 ) -> None:
-    """Write every output of the run into ``directory`` (which exists and is empty)."""
+    """Write every output of the run into ``directory`` (which exists and is empty).
+
+    The results first (results/*.npz, metrics.json, figures/), the replay last: it reloads
+    the robot's meshes, and one that cannot be found draws the replay as a skeleton (with a
+    warning) rather than fail the run.
+    """
     (directory / "results").mkdir()
     for law, result in results.items():
         result.to_npz(directory / "results" / f"{law}.npz")
@@ -61,7 +68,12 @@ def write_outputs(
         from ..views.snapshot import write_snapshot
 
         featured = replayed(args, list(results))
-        write_snapshot(results[featured], directory / "snapshot.html", geometry=args.geometry)
+        # The scenario's own Robot (with --robot: loaded with --package-dir) draws the replay;
+        # a robot given by name is reloaded from the name the result records.
+        robot = sc.robot if isinstance(sc.robot, Robot) else None
+        write_snapshot(
+            results[featured], directory / "snapshot.html", robot=robot, geometry=args.geometry
+        )
 
 
 def _write_figures(figures: Path, results: dict[str, SimulationResult]) -> None:
@@ -103,7 +115,7 @@ def _metrics(sc: Scenario, results: Mapping[str, SimulationResult], options: dic
         "tsmc_version": __version__,
         "plant": first.plant,
         "tracking_tol": first.tracking_tol,
-        "units": _metric_units(first),
+        "units": metric_units(first),
         "units_per_joint": {
             "outputs": dict(zip(first.output_names, first.output_units, strict=False)),
             "inputs": dict(zip(first.input_names, first.input_units, strict=False)),
@@ -137,13 +149,16 @@ def _law_metrics(result: SimulationResult) -> dict:
     return {
         "verdict": summary["verdict"],
         "verdict_text": result.verdict_text(),
+        "verdict_label": result.verdict_label(),
         "tracking": summary["tracking"],
+        "chattering": summary["chattering"],
         "within_limits": summary["within_limits"],
         "limit_ratio": summary["limit_ratio"],
         "rms_error": summary["rms_error"],
         "max_error": summary["max_error"],
         "tv_per_s": summary["tv_per_s"],
         "hf_fraction": summary["hf_fraction"],
+        "hf_fraction_worst": summary["hf_fraction_worst"],
         "max_abs_u": summary["max_abs_u"],
         "final_Dhat": summary["final_Dhat"],
         "settle_time": summary["settle_time"],
@@ -156,34 +171,4 @@ def _law_metrics(result: SimulationResult) -> dict:
         "singular_steps": summary["singular_steps"],
         "gains": result.gains,
         "controller_options": result.controller_options,
-    }
-
-
-def _metric_units(result: SimulationResult) -> dict:
-    """The unit of each per-law metric in metrics.json.
-
-    A robot whose joints differ (revolute and prismatic) gets "per joint": ``units_per_joint``
-    gives each joint's.
-    """
-
-    def one(units: Sequence[str], default: str) -> str:
-        return units[0] if len(set(units)) == 1 else ("per joint" if units else default)
-
-    e = one(result.output_units, "rad")
-    u = one(result.input_units, result.input_unit)
-    return {
-        "rms_error": e,
-        "max_error": e,
-        "tracking_tol": e,
-        "settle_time": "s",
-        "reaching_time": "s",
-        "tv_per_s": u if u == "per joint" else f"{u}/s",
-        "hf_fraction": "1 (fraction of the energy of u above 50 Hz)",
-        "effort": u if u == "per joint" else f"({u})^2 s",
-        "max_abs_u": u,
-        "peak_abs_u": u,
-        "limit_ratio": "1 (peak |u| over the effort limit)",
-        "final_Dhat": e if e == "per joint" else f"{e}/s^2",
-        "guard_events": "count",
-        "singular_steps": "count",
     }

@@ -144,6 +144,14 @@ def _add_task(run: argparse.ArgumentParser) -> None:
         metavar="KG_M2",
         help="with --robot: reflected rotor inertia added to every joint (URDFs have none)",
     )
+    run.add_argument(
+        "--package-dir",
+        action="append",
+        type=arguments.folder,
+        metavar="DIR",
+        help="with --robot: a folder where the URDF's package:// meshes resolve, searched "
+        "before the URDF's ancestors, ROS_PACKAGE_PATH and example-robot-data's (repeatable)",
+    )
 
 
 def _add_controller_options(run: argparse.ArgumentParser) -> None:
@@ -173,6 +181,17 @@ def _add_controller_options(run: argparse.ArgumentParser) -> None:
         metavar="S",
         help="time constant of the TDE estimate's low-pass filter [s] (default: 0, none)",
     )
+    run.add_argument(
+        "--set",
+        dest="gains",
+        action="append",
+        type=arguments.gain_setting,
+        default=[],
+        metavar="[LAW.]GAIN=VALUE",
+        help="a gain of every law run that has it (eta=0.01), or of one law "
+        "(theorem2.lam=8,8,4: one value per joint); repeatable; checked by the laws (see: "
+        "tsmc laws, docs/gains.md)",
+    )
 
 
 def _add_sweep(commands: argparse._SubParsersAction) -> None:
@@ -185,7 +204,10 @@ def _add_sweep(commands: argparse._SubParsersAction) -> None:
             "duration, [grid], [perturb]; examples in examples/studies/) on local cores or a "
             "Dask cluster, print a summary table and write runs.parquet, summary.csv, "
             "spec.json and figures/ to the output directory. Run the same command again to "
-            "resume: finished runs are not made again."
+            "resume: finished runs are not made again. Every run's gains and options are "
+            "checked by its law before any run starts. Exit status: 0 when every run is ok or "
+            "diverged, 1 when a run raised or crashed (listed after the table; the study is "
+            "written), 130/143/129 on SIGINT/SIGTERM/SIGHUP (the finished runs are kept)."
         ),
     )
     study.add_argument("spec", type=Path, metavar="SPEC.toml", help="the study's spec")
@@ -237,4 +259,12 @@ def _add_snapshot(commands: argparse._SubParsersAction) -> None:
         metavar="NAME|URDF",
         help="the robot to draw (default: the one the result records; give it if that file "
         "has moved)",
+    )
+    snap.add_argument(
+        "--package-dir",
+        action="append",
+        type=arguments.folder,
+        metavar="DIR",
+        help="a folder where the robot's package:// meshes resolve, searched before the "
+        "URDF's ancestors, ROS_PACKAGE_PATH and example-robot-data's (repeatable)",
     )

@@ -12,11 +12,12 @@ import os
 import shutil
 import sys
 import tempfile
+from dataclasses import fields
 from pathlib import Path
 from typing import TYPE_CHECKING
 
-from ..control.laws import LAWS
-from ..exceptions import TsmcError
+from ..control.laws import LAWS, REGISTRY, make_gains
+from ..exceptions import InvalidGainError, TsmcError
 from ..robots.robot import load_robot
 from ..simulation.loop import controller_option_names
 from ..simulation.scenarios import robot_tracking, scenario
@@ -32,12 +33,15 @@ def run_command(args: argparse.Namespace, parser: argparse.ArgumentParser) -> in
     """Run ``tsmc run`` with its parsed ``args``; return the exit status (0).
 
     A bad combination of arguments is a one-line error (``parser.error``), made before
-    anything runs.
+    anything runs. Once the laws have run, the table is printed, then the results are
+    written, the replay last: a replay whose meshes cannot be loaded is drawn as a skeleton
+    with a warning, and costs nothing else.
     """
     sc = _task(args, parser)
     options = _options(args, parser)
     laws = list(dict.fromkeys(args.law or LAWS))
     _check_replay(args, laws, parser)
+    sc = _with_gains(sc, args, laws, parser)
     duration = args.duration or sc.duration
     rate = args.rate or sc.control_rate
     if sc.window_start >= duration:
@@ -54,6 +58,10 @@ def run_command(args: argparse.Namespace, parser: argparse.ArgumentParser) -> in
         results = simulating.simulate_all(
             sc, laws, duration, rate, quiet=args.quiet, options=options
         )
+        if not args.quiet:  # the results, before anything can go wrong in writing them
+            print_table(
+                sc.name, rate, sc.window_start, results, {**sc.controller_options, **options}
+            )
         outputs.write_outputs(staging, sc, results, args)
         umask = os.umask(0)
         os.umask(umask)
@@ -64,8 +72,6 @@ def run_command(args: argparse.Namespace, parser: argparse.ArgumentParser) -> in
         if not args.quiet and not isinstance(exc, TsmcError):  # a TsmcError says it itself
             print(f"nothing written: {out} was not created", file=sys.stderr)
         raise
-    if not args.quiet:
-        print_table(sc.name, rate, sc.window_start, results, options)
     print(f"wrote {out}/ (metrics.json, results/, " + outputs.written(args, list(results)) + ")")
     return 0
 
@@ -79,8 +85,10 @@ def _task(args: argparse.Namespace, parser: argparse.ArgumentParser) -> Scenario
         parser.error("give a SCENARIO or --robot, not both")
     if args.armature is not None and not args.robot:
         parser.error("argument --armature: only with --robot")
+    if args.package_dir and not args.robot:
+        parser.error("argument --package-dir: only with --robot")
     if args.robot:
-        robot = load_robot(args.robot, armature=args.armature)
+        robot = load_robot(args.robot, package_dirs=args.package_dir, armature=args.armature)
         sc = robot_tracking(robot)
     else:
         sc = scenario(args.scenario or DEFAULT_SCENARIO)
@@ -176,3 +184,51 @@ def _move_into_place(staging: Path, out: Path, explicit: bool, quiet: bool) -> P
             taken, (out, _) = out, _output_directory(None, None)
             if not quiet:
                 print(f"{taken} was created meanwhile by another run; writing to {out} instead")
+
+
+def _with_gains(
+    sc: Scenario, args: argparse.Namespace, laws: list[str], parser: argparse.ArgumentParser
+) -> Scenario:
+    """``sc`` with the gains of ``--set``, each checked by the laws it applies to.
+
+    ``GAIN=VALUE`` sets the gain of every law run that has it (an error if none has it);
+    ``LAW.GAIN=VALUE`` one law's, which must be run and have it. A value out of the gain's
+    range is the law's own error (:class:`~tsmc.exceptions.InvalidGainError`), as
+    ``TSMCController`` and :func:`tsmc.simulate` raise it, on one line.
+    """
+    settings = getattr(args, "gains", None) or []
+    if not settings:
+        return sc
+    gains = {law: dict(values) for law, values in sc.gains.items()}
+    for law, name, value in settings:
+        given = f"{law}.{name}" if law else name
+        if law is not None and law not in laws:
+            parser.error(
+                f"argument --set: {given}: {law!r} is not among the laws run; add it to --law"
+            )
+        applies = [law] if law is not None else [x for x in laws if name in _gain_names(x)]
+        if not applies or name not in _gain_names(applies[0]):
+            owners = sorted({x for x in laws for g in _gain_names(x) if g == name})
+            if law is None:
+                whose = f"no law run has a gain {name!r} (see: tsmc laws)"
+            else:
+                whose = f"{law} has no gain {name!r} (its gains: {', '.join(_gain_names(law))})"
+            parser.error(
+                f"argument --set: {given}: {whose}"
+                + (f"; {', '.join(owners)} has it" if owners else "")
+            )
+        for target in applies:
+            gains.setdefault(target, {})[name] = value
+    sc = sc.with_options(gains=gains)
+    size = len(sc.outputs) if sc.outputs else load_robot(sc.robot).nv  # output coordinates
+    for law in laws:
+        try:
+            REGISTRY[law].build(make_gains(law, **sc.gains_for(law)), size)
+        except InvalidGainError as exc:
+            parser.error(f"argument --set: {law}: {exc}")
+    return sc
+
+
+def _gain_names(law: str) -> tuple[str, ...]:
+    """The names of a registered law's gains."""
+    return tuple(f.name for f in fields(REGISTRY[law].gains))

@@ -28,7 +28,14 @@ def snapshot_command(args: argparse.Namespace, parser: argparse.ArgumentParser) 
         result = SimulationResult.from_npz(args.result)
     except (OSError, ValueError, KeyError, TypeError, zipfile.BadZipFile) as exc:
         parser.error(f"argument RESULT.npz: not a tsmc result ({exc})")
-    robot = None if args.robot is None else load_robot(args.robot)
-    path = write_snapshot(result, args.out, robot=robot, geometry=args.geometry)
+    folders = args.package_dir or []
+    robot = None if args.robot is None else load_robot(args.robot, package_dirs=folders)
+    path = write_snapshot(
+        result,
+        args.out,
+        robot=robot,
+        geometry=args.geometry,
+        package_dirs=folders if robot is None else (),
+    )
     print(f"wrote {path} ({path.stat().st_size / 1e6:.1f} MB): replay of {result.law}")
     return 0

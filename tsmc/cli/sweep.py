@@ -2,19 +2,34 @@
 
 The study (extra ``sweep``: dask, pandas, pyarrow) runs on local cores or a Dask cluster and
 resumes: the runs found in its directory are not made again.
+
+A gain or controller option that a law refuses, at any grid point, is an error before any run
+starts (``tsmc: error: grid.eta: law 'theorem2' at grid point 0 (eta = -0.01): ...``, exit
+status 1, nothing written). Runs that are not ok are listed after the table, grouped by
+message. Exit status: 0 when every run is ``ok`` or ``diverged`` (a law that diverges with
+some gains is a result of the study, not a failure of tsmc); 1 when a run raised (``error``)
+or killed its worker (``crashed``): the study is written all the same, and those runs are in
+it (a rerun in the same directory does not make them again).
 """
 
 from __future__ import annotations
 
 import argparse
+import sys
 import warnings
 from pathlib import Path
 from typing import TYPE_CHECKING
 
 if TYPE_CHECKING:
+    import pandas as pd
     from tqdm import tqdm
 
     from ..studies import Study
+
+_FAILED = ("error", "crashed")
+"""The statuses of runs tsmc could not make (exit status 1); ``diverged`` is a result."""
+
+_GROUPS_SHOWN = 8  # message groups listed after the table (runs.parquet has every message)
 
 
 class _Progress:
@@ -49,7 +64,12 @@ class _Progress:
 
 
 def sweep_command(args: argparse.Namespace, parser: argparse.ArgumentParser) -> int:
-    """Run ``tsmc sweep`` with its parsed ``args``; return the exit status (0)."""
+    """Run ``tsmc sweep`` with its parsed ``args``; return the exit status.
+
+    0: every run ``ok`` or ``diverged``; 1: some run raised (``error``) or crashed its worker
+    (``crashed``), the study written all the same (the runs not ok are listed after the
+    table, grouped by message, and the most frequent error is repeated on stderr).
+    """
     from .. import studies  # (looked up at each call: tests replace studies.sweep)
 
     if args.scheduler is not None and args.workers is not None:
@@ -74,25 +94,78 @@ def sweep_command(args: argparse.Namespace, parser: argparse.ArgumentParser) -> 
     finally:
         progress.close()
     figures = [] if args.no_figures else result.figures(out / "figures")
+    failures = result.failures()
     if not args.quiet:
         print(study_table(result))
         print()
+        if len(failures):
+            print(failure_report(result, failures))
+            print()
     print(
         f"{_finished(result, progress.earlier or 0)} in {out}: runs.parquet, summary.csv, "
         "spec.json" + (f", figures/ ({len(figures)} PNG)" if figures else "")
     )
-    return 0
+    failed = failures[failures["status"].isin(_FAILED)]
+    if not len(failed):
+        return 0
+    count = int(failed["runs"].sum())
+    first = failed.iloc[0]
+    print(
+        f"tsmc: error: {count} of {len(result.runs)} runs raised or crashed (kept in "
+        f"runs.parquet, status and message); the most frequent, {int(first['runs'])} runs: "
+        f"{first['message']}",
+        file=sys.stderr,
+    )
+    return 1
 
 
 def _finished(study: Study, earlier: int) -> str:
     """How many runs the study holds, how many came from an earlier call, how many not ok."""
     runs = study.runs
     failed = int((runs["status"] != "ok").sum()) if len(runs) else 0
+    if failed:
+        counts = runs.loc[runs["status"] != "ok", "status"].value_counts(sort=False)
+        kinds = ", ".join(f"{n} {status}" for status, n in counts.items())
+        not_ok = f"{failed} not ok: {kinds}"
+    else:
+        not_ok = "0 not ok"
     if earlier == len(runs):
-        return f"{len(runs)} runs, all {earlier} from an earlier call,"
+        return f"{len(runs)} runs, all {earlier} from an earlier call ({not_ok}),"
     if earlier:
-        return f"finished {len(runs)} runs ({earlier} from an earlier call, {failed} not ok)"
-    return f"finished {len(runs)} runs ({failed} not ok)"
+        return f"finished {len(runs)} runs ({earlier} from an earlier call, {not_ok})"
+    return f"finished {len(runs)} runs ({not_ok})"
+
+
+def failure_report(study: Study, failures: pd.DataFrame | None = None) -> str:
+    """The runs not ok, by status and message (:meth:`Study.failures`), a few runs named each.
+
+    Args:
+        study: the study.
+        failures: ``study.failures()``, if made already.
+    """
+    failures = study.failures() if failures is None else failures
+    lines = [f"runs not ok: {int(failures['runs'].sum())} of {len(study.runs)}"]
+    runs = study.runs.set_index(["law", "point", "sample"])
+    grid = study.grid_names
+    for _, group in failures.head(_GROUPS_SHOWN).iterrows():
+        lines.append(f"  {group['status']}, {group['runs']} run(s) of {group['laws']}: ")
+        lines[-1] += str(group["message"])
+        named = []
+        for law, point, sample in group["examples"]:
+            values = ", ".join(
+                f"{g} = {_cell_text(runs.loc[(law, point, sample), g])}" for g in grid
+            )
+            named.append(
+                f"{law} point {point}" + (f" ({values})" if values else "") + f" sample {sample}"
+            )
+        lines.append("      e.g. " + "; ".join(named))
+    if len(failures) > _GROUPS_SHOWN:
+        rest = failures.iloc[_GROUPS_SHOWN:]
+        lines.append(
+            f"  and {int(rest['runs'].sum())} more run(s), {len(rest)} other message(s): "
+            "runs.parquet's message column"
+        )
+    return "\n".join(lines)
 
 
 def study_table(study: Study) -> str:

@@ -7,7 +7,7 @@ import math
 from collections.abc import Mapping
 
 from ..simulation.loop import SimulationResult
-from ..simulation.metrics import finite_mean, worst
+from ..simulation.metrics import CHATTERING_HF, HF_CUTOFF, worst
 
 
 def _controller_label(options: Mapping[str, object]) -> str:
@@ -34,14 +34,14 @@ def _cell(value: object, width: int, spec: str = ".3g") -> str:
     return f"{'-':>{width}s}"
 
 
-def _row(law: str, r: SimulationResult) -> str:
-    """One law's line: its verdict and measures over the metric window."""
+def _row(law: str, r: SimulationResult, width: int) -> str:
+    """One law's line: its verdict (in ``width`` characters) and measures over the window."""
     dhat = r.final_dhat()
     return (
-        f"{law:18s} {r.verdict:12s} {_cell(worst(r.max_error()), 9)} "
+        f"{law:18s} {r.verdict_label():{width}s} {_cell(worst(r.max_error()), 9)} "
         f"{_cell(worst(r.rms_error()), 9)} {_cell(r.settle_time(), 7)} "
-        f"{_cell(finite_mean(r.hf_fraction()), 7, '.2f')} "
-        f"{_cell(finite_mean(r.tv_per_s()), 9)} {_cell(worst(r.max_abs_u()), 9)} "
+        f"{_cell(r.hf_fraction_worst(), 7, '.2g')} "
+        f"{_cell(worst(r.tv_per_s()), 9)} {_cell(worst(r.max_abs_u()), 9)} "
         f"{_cell(worst(r.limit_ratio()), 7, '.2g')} "
         f"{_cell(None if dhat is None else worst(dhat), 9)}"
     )
@@ -68,23 +68,26 @@ def print_table(
     engine = next(iter(results.values())).plant if results else "pinocchio"
     if engine != "pinocchio":  # (the default plant goes unsaid, as the default options do)
         title += f", plant {engine}"
-    print(f"\n{title}; metrics over t >= {window:g} s (worst joint; HF, TV: joints' mean)")
+    print(f"\n{title}; metrics over t >= {window:g} s (worst joint)")
+    width = max([12, *(len(r.verdict_label()) for r in results.values())])
     header = (
-        f"{'law':18s} {'verdict':12s} {'max|e|':>9s} {'RMS e':>9s} {'settle':>7s} "
-        f"{'HF frac':>7s} {'TV [u/s]':>9s} {'max|u|':>9s} {'u/limit':>7s} {'final D^':>9s}"
+        f"{'law':18s} {'verdict':{width}s} {'max|e|':>9s} {'RMS e':>9s} {'settle':>7s} "
+        f"{'HF':>7s} {'TV [u/s]':>9s} {'max|u|':>9s} {'u/limit':>7s} {'final D^':>9s}"
     )
     print(header)
     print("-" * len(header))
     for law, r in results.items():
-        print(_row(law, r))
+        print(_row(law, r, width))
     first = next(iter(results.values()), None)
     if first is not None:
         print(
             f"verdict: tracking if max|e| <= {first.tracking_tol:g} over the window; "
-            "u/limit: peak commanded |u| over the rated effort limit (-: none rated)"
+            f"chattering if HF > {CHATTERING_HF:g} (HF: the share of u's energy above "
+            f"{HF_CUTOFF:g} Hz); over limit if the peak commanded |u| exceeds the rated effort "
+            "limit (u/limit; -: none rated)"
         )
     for law, r in results.items():
         if not r.ok:  # where and why, not only in metrics.json
             print(f"{law}: {r.message}")
-        elif not r.tracking or r.within_limits is False:
+        elif r.verdict_label() != "tracking":
             print(f"{law}: {r.verdict_text()}")

@@ -16,6 +16,7 @@ One control step, as data (see the README's architecture):
 
 from __future__ import annotations
 
+import difflib
 import math
 from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass, replace
@@ -212,24 +213,11 @@ class TSMCController:
         self.known = known_terms(known)
         self.dt = _check_dt(dt)
         self.printed_lambda = bool(printed_lambda)
-        if coulomb_from not in ("measured", "reference"):
-            raise InvalidInputError(
-                "coulomb_from", f"expected 'measured' or 'reference', got {coulomb_from!r}"
-            )
-        self.coulomb_from = coulomb_from
+        self.coulomb_from = choice("coulomb_from", coulomb_from, ("measured", "reference"))
         self.known_forces = _check_known_forces(known_forces, model)
-        if discretization not in DISCRETIZATIONS:
-            raise InvalidInputError(
-                "discretization",
-                f"expected one of {list(DISCRETIZATIONS)}, got {discretization!r}",
-            )
-        self.discretization = discretization
-        if estimator not in ESTIMATORS:
-            raise InvalidInputError(
-                "estimator", f"expected one of {list(ESTIMATORS)}, got {estimator!r}"
-            )
-        self.estimator = estimator
-        self.tde_tau = _check_tau(tde_tau, estimator)
+        self.discretization = choice("discretization", discretization, DISCRETIZATIONS)
+        self.estimator = choice("estimator", estimator, ESTIMATORS)
+        self.tde_tau = _check_tau(tde_tau, self.estimator)
         if (actuated is None) != (outputs is None):
             raise ActuationError(
                 "actuated and outputs go together: give both (an underactuated robot) or "
@@ -575,6 +563,25 @@ def _check_tau(tau: object, estimator: str | None) -> float:
     return value
 
 
+def choice(argument: str, value: Any, choices: tuple[str | None, ...]) -> str | None:
+    """``value`` as one of ``choices``, whatever its case (``"TDE"`` is ``"tde"``), or an error.
+
+    None among the choices (no estimator) is also given as ``"none"``, as the command line
+    and study specs write it. A value that is none of them is an :class:`InvalidInputError`
+    naming ``argument``, the choices and the nearest one.
+    """
+    if value in choices:
+        return value
+    if isinstance(value, str):
+        folded = value.strip().casefold()
+        for option in choices:
+            if (option if option is not None else "none").casefold() == folded:
+                return option
+    nearest = difflib.get_close_matches(str(value).casefold(), [str(c) for c in choices], n=1)
+    hint = f" (did you mean {nearest[0]!r}?)" if nearest else ""
+    raise InvalidInputError(argument, f"expected one of {list(choices)}, got {value!r}{hint}")
+
+
 def _resolve_backend(backend: str, spec: StepSpec) -> str:
     """``"python"`` or ``"numba"`` for a ``backend`` argument, or a clear error.
 
@@ -582,10 +589,9 @@ def _resolve_backend(backend: str, spec: StepSpec) -> str:
     kernels that numba compiles; else python, with a warning that says why when numba is
     installed (a piece given by a method, or kernels outside the compiled subset).
     """
-    if backend == "numpy":
-        backend = "python"
-    if backend not in BACKENDS:
-        raise InvalidInputError("backend", f"expected one of {list(BACKENDS)}, got {backend!r}")
+    if isinstance(backend, str) and backend.casefold() == "numpy":
+        backend = "python"  # (its former name)
+    backend = choice("backend", backend, BACKENDS)
     if backend == "python":
         return backend
     if not step.available():

@@ -14,12 +14,13 @@ on the C-level stderr; tsmc captures it and puts it in the exception).
 from __future__ import annotations
 
 import contextlib
+import functools
 import math
 import os
 import sys
 import tempfile
 import xml.etree.ElementTree as ET
-from collections.abc import Iterator
+from collections.abc import Iterable, Iterator
 from dataclasses import dataclass, field
 from importlib import resources
 from pathlib import Path
@@ -110,7 +111,8 @@ class Robot:
         source: Where it came from: a file path, ``"<URDF string>"``,
             ``"tsmc:<name>"``, ``"example-robot-data:<name>"`` or ``"<pin.Model>"``.
         urdf: The URDF text, if the robot came from a URDF (used to load its geometry).
-        package_dirs: Directories against which ``package://`` mesh paths resolve.
+        package_dirs: Folders where ``package://`` mesh paths resolve, in the order they are
+            searched: those given to :func:`load_robot`, then its defaults.
         mimic_joints: Joints the URDF declares as ``<mimic>``, mapped to
             ``(mimicked joint, multiplier, offset)``. They are loaded as independent joints
             (Pinocchio's default), so that forward dynamics (``pin.aba``) works on the model.
@@ -271,7 +273,7 @@ def available_robots() -> dict[str, str]:
 def load_robot(
     source: str | os.PathLike | pin.Model | Robot,
     *,
-    package_dirs: list[str | os.PathLike] | None = None,
+    package_dirs: str | os.PathLike | Iterable[str | os.PathLike] | None = None,
     armature: float | np.ndarray | None = None,
     mimic: bool = False,
     allow_singular: bool = False,
@@ -284,8 +286,13 @@ def load_robot(
             an example-robot-data robot (``"ur5"``, ``"panda"``, ... — see
             :func:`available_robots`); an existing ``pin.Model``; or a :class:`Robot`
             (returned as is, unless ``armature`` is given).
-        package_dirs: Where ``package://`` mesh paths resolve (default: the URDF's folder and
-            its parent; example-robot-data's share folder for its robots).
+        package_dirs: Folders where ``package://`` mesh paths resolve, searched first; they
+            extend the defaults, which follow: every ancestor folder of a URDF file (nearest
+            first), each entry of ``ROS_PACKAGE_PATH``, then example-robot-data's share and
+            model folders. ``package://pkg/mesh.stl`` resolves in the first folder that holds
+            ``pkg/mesh.stl``: a URDF inside its package ``pkg`` finds its meshes with no help.
+            One folder may be given as a string or a path. The folders are not checked
+            (Pinocchio skips those that do not exist); :attr:`Robot.package_dirs` lists them.
         armature: Reflected rotor inertia per degree of freedom [kg m²] (scalar or (nv,)),
             written into the model (URDF cannot declare it). Default: leave the model's.
         mimic: Load ``<mimic>`` joints as Pinocchio mimic joints. Off by default, because
@@ -417,10 +424,12 @@ def _joint_of_dof(model: pin.Model, index: int) -> int:
 
 def _load(
     source: str | os.PathLike | pin.Model | Robot,
-    package_dirs: list[str | os.PathLike] | None,
+    package_dirs: str | os.PathLike | Iterable[str | os.PathLike] | None,
     mimic: bool,
 ) -> Robot:
-    dirs = tuple(str(d) for d in package_dirs) if package_dirs is not None else None
+    if isinstance(package_dirs, (str, os.PathLike)):
+        package_dirs = [package_dirs]  # one folder, not a sequence of characters
+    dirs = tuple(os.path.abspath(d) for d in package_dirs or ())  # whatever the cwd later
     if isinstance(source, Robot):
         return source
     if isinstance(source, pin.Model):
@@ -434,7 +443,7 @@ def _load(
         )
     text = source.strip()
     if text.startswith("<"):
-        return _from_xml(source, "<URDF string>", dirs, mimic)
+        return _from_xml(source, "<URDF string>", _package_dirs(dirs, None), mimic)
     if not text:
         raise URDFError("<URDF string>", "the source is an empty string")
     if text in REFERENCE_ROBOTS:
@@ -451,7 +460,8 @@ def _load(
     raise RobotNotFoundError(text, available_robots())
 
 
-def _from_file(path: Path, package_dirs: tuple[str, ...] | None, mimic: bool) -> Robot:
+def _from_file(path: Path, package_dirs: tuple[str, ...], mimic: bool) -> Robot:
+    """A robot from a URDF file; ``package_dirs`` (the caller's) go before the defaults."""
     if not path.exists():
         raise URDFFileNotFoundError(f"URDF file not found: {path}")
     if path.is_dir():
@@ -460,12 +470,63 @@ def _from_file(path: Path, package_dirs: tuple[str, ...] | None, mimic: bool) ->
         text = path.read_text(encoding="utf-8")
     except UnicodeDecodeError as exc:
         raise URDFError(str(path), f"not a text file ({exc.reason} at byte {exc.start})") from None
-    if package_dirs is None:
-        package_dirs = (str(path.parent.resolve()), str(path.parent.parent.resolve()))
-    return _from_xml(text, str(path), package_dirs, mimic)
+    return _from_xml(text, str(path), _package_dirs(package_dirs, path), mimic)
 
 
-def _from_xml(text: str, source: str, package_dirs: tuple[str, ...] | None, mimic: bool) -> Robot:
+def _default_package_dirs(urdf: str | os.PathLike | None = None) -> tuple[str, ...]:
+    """The folders where :func:`load_robot` resolves ``package://`` mesh paths by default.
+
+    In this order, each folder once:
+
+    1. every ancestor folder of the URDF file ``urdf``, nearest first: those of its real
+       path, then those of the path as given where a symbolic link makes them differ. So
+       ``package://pkg/meshes/a.dae`` resolves when an ancestor is ``pkg`` or holds it (the
+       layout of a ROS package, and of example-robot-data's share folder:
+       ``share/example-robot-data/robots/ur_description/urdf/ur5_robot.urdf`` refers to
+       ``package://example-robot-data/robots/...``);
+    2. each entry of the ``ROS_PACKAGE_PATH`` environment variable (read at each call);
+    3. example-robot-data's share folder (which holds ``example-robot-data``) and its model
+       folder (which holds ``ur_description``, ``panda_description``...), if installed.
+
+    Args:
+        urdf: The URDF file's path, or None (a URDF string: no ancestors).
+
+    Returns:
+        The folders, as absolute paths.
+    """
+    folders: list[str] = []
+    if urdf is not None:
+        given = Path(os.path.abspath(urdf))
+        folders += [str(folder) for folder in given.resolve().parents]
+        folders += [str(folder) for folder in given.parents]
+    ros = os.environ.get("ROS_PACKAGE_PATH", "")
+    folders += [os.path.abspath(entry) for entry in ros.split(os.pathsep) if entry]
+    folders += _erd_package_dirs()
+    return tuple(dict.fromkeys(folders))
+
+
+def _package_dirs(given: tuple[str, ...], urdf: Path | None) -> tuple[str, ...]:
+    """The caller's folders, then the defaults (:func:`_default_package_dirs`), each once."""
+    return tuple(dict.fromkeys((*given, *_default_package_dirs(urdf))))
+
+
+@functools.cache
+def _erd_package_dirs() -> tuple[str, ...]:
+    """example-robot-data's share folder and model folder, if it is installed; else none.
+
+    Found the way its own ``getModelPath`` does for an installed copy, without importing it
+    (that waits for a robot loaded by name): ``<prefix>/share/example-robot-data/robots``
+    beside a ``<prefix>/lib/pythonX.Y/site-packages`` on ``sys.path``.
+    """
+    for entry in sys.path:
+        models = Path(entry, "..", "..", "..", "share", "example-robot-data", "robots")
+        if entry and models.is_dir():
+            models = models.resolve()
+            return (str(models.parent.parent), str(models))
+    return ()
+
+
+def _from_xml(text: str, source: str, package_dirs: tuple[str, ...], mimic: bool) -> Robot:
     root = _parse_urdf(text, source)
     with _captured_c_stderr() as stderr:
         try:
@@ -492,7 +553,7 @@ def _from_xml(text: str, source: str, package_dirs: tuple[str, ...] | None, mimi
         model=robot.model,
         source=source,
         urdf=text,
-        package_dirs=tuple(package_dirs or ()),
+        package_dirs=package_dirs,
         mimic_joints=mimic_joints,
     )
 
@@ -653,7 +714,7 @@ def _erd_urdf_filename(name: str, loader: type[RobotLoader]) -> str:
     return _ERD_URDF_OVERRIDES.get(name, loader.urdf_filename)
 
 
-def _from_erd(name: str, package_dirs: tuple[str, ...] | None, mimic: bool) -> Robot:
+def _from_erd(name: str, package_dirs: tuple[str, ...], mimic: bool) -> Robot:
     from example_robot_data.robots_loader import getModelPath
 
     loader = _erd_loaders()[name]
@@ -670,9 +731,7 @@ def _from_erd(name: str, package_dirs: tuple[str, ...] | None, mimic: bool) -> R
         raise RobotNotFoundError(
             name, available_robots(), hint=f"example-robot-data has no file {subpath}"
         ) from None
-    path = Path(model_dir) / subpath
-    if package_dirs is None:
-        # Mesh paths are package://example-robot-data/robots/...: resolve against share/.
-        package_dirs = (str((Path(model_dir) / ".." / "..").resolve()),)
-    robot = _from_file(path, package_dirs, mimic)
+    # Its mesh paths are package://example-robot-data/robots/...: share/, an ancestor of the
+    # URDF, holds example-robot-data (and is among the defaults in any case).
+    robot = _from_file(Path(model_dir) / subpath, package_dirs, mimic)
     return _renamed(robot, name, f"example-robot-data:{name}")

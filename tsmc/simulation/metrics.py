@@ -13,15 +13,34 @@ import math
 import numpy as np
 
 __all__ = [
+    "CHATTERING_HF",
+    "HF_CUTOFF",
     "control_effort",
     "final_time_below",
     "finite_mean",
     "hf_fraction",
     "max_abs",
     "rms",
+    "spectrum",
     "total_variation_per_second",
     "worst",
 ]
+
+
+HF_CUTOFF = 50.0
+"""The frequency above which the energy of u counts as chattering in :func:`hf_fraction` [Hz]."""
+
+CHATTERING_HF = 0.1
+"""The HF fraction above which a run's command is called chattering (its verdict says so).
+
+A run's HF fraction is its worst input's (:func:`worst` of :func:`hf_fraction`), the same
+number in ``tsmc run``'s table, metrics.json's ``hf_fraction_worst``, a study's
+``hf_fraction`` column and the docs. A smooth command (a boundary layer, an implicit law)
+has an HF fraction of 1e-6 to 1e-3; the sampled power-rate laws 0.05 to 0.5 at 1 kHz, the
+sign laws 0.9 and more. Above 0.1, a tenth of the command's energy is in a band no
+actuator's current loop and no gearbox should be asked to follow: the threshold tsmc's docs
+also use for "smooth" (docs/robustness.md).
+"""
 
 
 def _window(t: np.ndarray, x: np.ndarray, window_start: float) -> tuple[np.ndarray, np.ndarray]:
@@ -94,15 +113,42 @@ def total_variation_per_second(
     return np.sum(np.abs(np.diff(uw, axis=0)), axis=0) / (tw[-1] - tw[0])
 
 
+def spectrum(
+    t: np.ndarray, u: np.ndarray, window_start: float = 0.0
+) -> tuple[np.ndarray, np.ndarray]:
+    r"""The one-sided spectrum of ``u`` over the window, per column, as the HF fraction sees it.
+
+    The window's mean is removed and a Hann taper applied (so a pure tone does not leak far
+    from its frequency). The amplitude is scaled so that a sine of amplitude A peaks at about
+    A: :math:`2 |U(f)| / \sum_k w_k`.
+
+    Args:
+        t: equally spaced sample times (N,) [s].
+        u: the signal (N, k) or (N,).
+        window_start: start of the window [s].
+
+    Returns:
+        The frequencies (F,) [Hz], 0 Hz included, and the amplitudes (F, k) (or (F,)) in u's
+        units; both empty if the window has fewer than 4 samples.
+    """
+    tw, uw = _window(t, u, window_start)
+    if len(tw) < 4:
+        return np.empty(0), np.empty((0, *u.shape[1:]))
+    dt = (tw[-1] - tw[0]) / (len(tw) - 1)
+    taper = np.hanning(len(tw))
+    shaped = taper if uw.ndim == 1 else taper[:, None]
+    amplitude = 2.0 * np.abs(np.fft.rfft((uw - uw.mean(axis=0)) * shaped, axis=0)) / taper.sum()
+    return np.fft.rfftfreq(len(tw), dt), amplitude
+
+
 def hf_fraction(
-    t: np.ndarray, u: np.ndarray, cutoff: float = 50.0, window_start: float = 0.0
+    t: np.ndarray, u: np.ndarray, cutoff: float = HF_CUTOFF, window_start: float = 0.0
 ) -> np.ndarray:
     r"""Chattering as spectrum: the fraction of the energy of u above ``cutoff`` Hz, per column.
 
-    The window's mean is removed and a Hann taper applied (so a pure tone does not leak
-    across the cutoff), then :math:`\sum_{f > f_c} |U(f)|^2 / \sum_{f > 0} |U(f)|^2` on the
-    one-sided spectrum. 0 for a smooth control, close to 1 for sampling-rate chattering;
-    NaN for a constant signal (no energy at all).
+    On :func:`spectrum` (the window's mean removed, a Hann taper), the one-sided
+    :math:`\sum_{f > f_c} |U(f)|^2 / \sum_{f > 0} |U(f)|^2`. 0 for a smooth control, close
+    to 1 for sampling-rate chattering; NaN for a constant signal (no energy at all).
 
     Args:
         t: equally spaced sample times (N,) [s].
@@ -110,17 +156,14 @@ def hf_fraction(
         cutoff: the frequency above which energy counts as chattering [Hz].
         window_start: start of the window [s].
     """
-    tw, uw = _window(t, u, window_start)
-    if len(tw) < 4:
+    freqs, amplitude = spectrum(t, u, window_start)
+    if not freqs.size:
         return np.full(u.shape[1:], np.nan)
-    dt = (tw[-1] - tw[0]) / (len(tw) - 1)
-    x = (uw - uw.mean(axis=0)) * np.hanning(len(tw))[:, None]
-    power = np.abs(np.fft.rfft(x, axis=0)) ** 2
-    freqs = np.fft.rfftfreq(len(tw), dt)
+    power = amplitude**2
     total = power[freqs > 0].sum(axis=0)
     high = power[freqs > cutoff].sum(axis=0)
     # A constant has no energy; its mean-removed float residue (one ulp) must not count.
-    moving = np.ptp(uw, axis=0) > 0
+    moving = np.ptp(_window(t, u, window_start)[1], axis=0) > 0
     with np.errstate(invalid="ignore", divide="ignore"):
         return np.where(moving & (total > 0), high / np.where(total > 0, total, 1.0), np.nan)
 

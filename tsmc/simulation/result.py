@@ -212,34 +212,66 @@ class SimulationResult:
 
     @property
     def verdict(self) -> str:
-        """``"diverged"``, ``"tracking"`` or ``"not tracking"`` (see :attr:`tracking`)."""
+        """``"diverged"``, ``"tracking"`` or ``"not tracking"`` (see :attr:`tracking`).
+
+        Whether the command chatters and stays within the effort limits are said beside it:
+        :attr:`chattering`, :attr:`within_limits`, :meth:`verdict_label`, :meth:`verdict_text`.
+        """
         if not self.ok:
             return "diverged"
         return "tracking" if self.tracking else "not tracking"
 
-    def verdict_text(self) -> str:
-        """The verdict and the effort limits, for a person.
+    @property
+    def chattering(self) -> bool | None:
+        """Whether the command chatters: HF fraction above :data:`~tsmc.metrics.CHATTERING_HF`.
 
-        For example ``"not tracking (max|e| 0.79 rad on joint6, tolerance 0.01); 20x the
-        effort limit on joint1"``. A barrier law's guard events are named too: the barrier
-        did not keep |s| < ε for that run (see :mod:`tsmc.barrier`), whatever the error.
+        The run's HF fraction is its worst input's (:meth:`hf_fraction_worst`) over the
+        metric window; None when no input has one (a constant command, an empty window) or
+        the run diverged.
         """
-        text = self.verdict
-        if text == "not tracking":
+        if not self.ok:
+            return None
+        hf = self.hf_fraction_worst()
+        return None if math.isnan(hf) else hf > metrics.CHATTERING_HF
+
+    def verdict_label(self) -> str:
+        """The verdict in a few words, for a table: ``"tracking, chattering, over limit"``."""
+        label = self.verdict
+        if self.chattering:
+            label += ", chattering"
+        if self.within_limits is False:
+            label += ", over limit"
+        return label
+
+    def verdict_text(self) -> str:
+        """The verdict, the command's smoothness and the effort limits, for a person.
+
+        For example ``"not tracking (max|e| 0.79 rad on joint6, tolerance 0.01), chattering
+        (HF 0.97 on joint2), beyond the effort limit on joint1 (20x)"``. A barrier law's guard
+        events are named too: the barrier did not keep |s| < ε for that run (see
+        :mod:`tsmc.barrier`), whatever the error.
+        """
+        parts = [self.verdict]
+        if parts[0] == "not tracking":
             worst = self.max_error()
             if worst.size and np.any(np.isfinite(worst)):
                 i = int(np.nanargmax(worst))
                 unit = self.output_units[i] if len(self.output_units) > i else "rad"
-                text += (
+                parts[0] += (
                     f" (max|e| {worst[i]:.3g} {unit} on {self.output_names[i]}, tolerance "
                     f"{self.tracking_tol:g})"
                 )
+        if self.chattering:
+            hf = self.hf_fraction()
+            i = int(np.nanargmax(hf))
+            parts.append(f"chattering (HF {hf[i]:.2g} on {self.input_names[i]})")
         ratio = self.limit_ratio()
         if np.any(ratio > 1.0):
             i = int(np.nanargmax(ratio))
-            text += f"; {ratio[i]:.3g}x the effort limit on {self.input_names[i]}"
+            parts.append(f"beyond the effort limit on {self.input_names[i]} ({ratio[i]:.3g}x)")
         elif self.within_limits:
-            text += "; within the effort limits"
+            parts.append("within the effort limits")
+        text = ", ".join(parts)
         events = self.guard_events
         if events is not None and np.any(events > 0):
             where = ", ".join(
@@ -275,9 +307,19 @@ class SimulationResult:
         """Total variation of u per second over the window (chattering) [u/s]."""
         return metrics.total_variation_per_second(self.t, self.u, self._start(window_start))
 
-    def hf_fraction(self, cutoff: float = 50.0, window_start: float | None = None) -> np.ndarray:
-        """Fraction of the energy of u (mean removed) above ``cutoff`` Hz over the window."""
+    def hf_fraction(
+        self, cutoff: float = metrics.HF_CUTOFF, window_start: float | None = None
+    ) -> np.ndarray:
+        """Per input, the fraction of the energy of u (mean removed) above ``cutoff`` Hz."""
         return metrics.hf_fraction(self.t, self.u, cutoff, self._start(window_start))
+
+    def hf_fraction_worst(self, window_start: float | None = None) -> float:
+        """The run's HF fraction: its worst input's (NaN if none has one).
+
+        The number ``tsmc run``'s table, a study's ``hf_fraction`` column, the verdict
+        (:attr:`chattering`) and the docs report.
+        """
+        return metrics.worst(self.hf_fraction(window_start=window_start))
 
     def effort(self, window_start: float | None = None) -> np.ndarray:
         """Control effort ∫u² dt per input over the window [u² s]."""
@@ -319,6 +361,8 @@ class SimulationResult:
             "reaching_time": clean(self.reaching_time()),
             "tv_per_s": clean(self.tv_per_s()),
             "hf_fraction": clean(self.hf_fraction()),
+            "hf_fraction_worst": clean(self.hf_fraction_worst()),
+            "chattering": self.chattering,
             "effort": clean(self.effort()),
             "max_abs_u": clean(self.max_abs_u()),
             "peak_abs_u": clean(self.peak_abs_u()),

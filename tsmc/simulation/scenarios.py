@@ -214,14 +214,19 @@ def _panda_tracking() -> Scenario:
         reference=reference,
         q0=reference(0.0)[0] + np.r_[0.1, -0.1, 0.1, 0.1, -0.1, 0.1, 0.1, 0.0, 0.0],
         duration=10.0,
-        gains={"*": {"lam": 10.0, "mu": 0.4, "eps": 0.3, "psi": 1.0}},
+        # mu = 0.2 keeps every law's first reaching steps within the wrist's 12 N m (0.4: 1.3x
+        # on panda_joint6); implicit + TDE is the discretization that tracks at 1 kHz: the
+        # explicit laws chatter on the light wrist (HF 0.9) and lose 0.03-0.08 rad in bursts.
+        gains={"*": {"lam": 10.0, "mu": 0.2, "eps": 0.3, "psi": 1.0}},
+        controller_options={"discretization": "implicit", "estimator": "tde"},
         disturbance=disturbance,
         payload=Payload(1.0, "panda_joint7", (0.0, 0.0, 0.1)),
         description=(
             "A joint-space sinusoid on the Franka Panda under its URDF friction, a 1 kg payload "
             "the controller does not know, and a sinusoidal disturbance of ~1 % of the effort "
-            "limits: Remark 2's "
-            "model-generic case."
+            "limits: Remark 2's model-generic case. Controlled implicit + TDE (every law tracks "
+            "within the limits); --discretization explicit --estimator none for the laws as "
+            "the paper samples them (they chatter on the light wrist and do not track)."
         ),
     )
 

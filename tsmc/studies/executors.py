@@ -24,7 +24,7 @@ from ..exceptions import MissingExtraError, StudyError, StudySpecError, TsmcErro
 from ..simulation.loop import Scenario, SimulationResult, simulate
 from .plan import _Run, _scenario_of
 from .spec import _law_name
-from .table import _measures
+from .table import _JOINTS, _joints, _measures
 
 if TYPE_CHECKING:
     from .spec import _Arguments
@@ -71,6 +71,7 @@ def _execute(run: _Run, sc: Scenario) -> Row:
     else:
         row.update(status=result.status, message=result.message, verdict=result.verdict)
         row.update(_measures(result))
+        row[_JOINTS] = _joints(result)  # (not a column: the study takes it out, for units)
     row["wall_time"] = wall
     row["warnings"] = "; ".join(dict.fromkeys(str(w.message) for w in caught))
     return row, result if run.keep else None

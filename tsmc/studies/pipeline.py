@@ -30,11 +30,11 @@ from ..control.laws import Law
 from ..exceptions import StudyError
 from ..simulation.loop import Scenario
 from .executors import Row, _Executor, _executor
-from .plan import _plan, _Run
+from .plan import _check_controllers, _plan, _Run
 from .spec import _checked, _spec
 from .store import _Directory
 from .study import Study, _require
-from .table import _normalize
+from .table import _JOINTS, _column_units, _normalize
 
 __all__ = ["sweep"]
 
@@ -116,6 +116,7 @@ def sweep(
         args.duration,
         args.keep is not None,
     )
+    _check_controllers(runs, args.scenario, args.grid, args.perturb)  # before anything runs
     directory = None if args.out is None else _Directory(args.out, spec)  # checked, not made yet
     with contextlib.ExitStack() as stack:
         # Everything that can fail before a run is made fails before out= is written: the
@@ -137,6 +138,7 @@ class _Sink:
         rows: the rows of a study without a directory.
         count: the runs done (those resumed from the directory too), of ``total``.
         failures: the runs done that are not ``ok``.
+        units: the units of the measure columns of the rows kept (the directory's too).
     """
 
     def __init__(
@@ -150,6 +152,8 @@ class _Sink:
         self.total = total
         self.count = 0
         self.failures = 0
+        self.units: dict[str, str] = {} if directory is None else directory.units
+        self._joints: set[Any] = set()
         self._progress = progress
 
     def resume(self, runs: list[_Run]) -> list[_Run]:
@@ -164,8 +168,12 @@ class _Sink:
         return runs
 
     def keep(self, made: list[Row]) -> None:
-        """Keep rows (and the time series of kept runs, in the directory)."""
+        """Keep rows (and the time series of kept runs, in the directory), their units apart."""
         for row, result in made:
+            joints = row.pop(_JOINTS, None)  # (not a column: what the units are made of)
+            if joints is not None and joints not in self._joints:
+                self._joints.add(joints)
+                self.units.update(_column_units(joints))
             if self.directory is not None and result is not None:
                 self.directory.series((row["law"], row["point"], row["sample"]), result)
         if self.directory is not None:
@@ -207,6 +215,9 @@ def _make(execute: _Executor, runs: list[_Run], sink: _Sink) -> None:
 def _consolidated(sink: _Sink, spec: dict[str, Any], runs: list[_Run], laws: list[str]) -> Study:
     """The study of every run, in canonical order; with a directory, consolidated and summarised.
 
+    The measure columns' ``units`` join the settings' in the table's ``attrs["units"]`` (and
+    so in ``runs.parquet``'s).
+
     Raises:
         StudyError: the directory holds other runs than the study's (nothing is removed).
     """
@@ -216,8 +227,11 @@ def _consolidated(sink: _Sink, spec: dict[str, Any], runs: list[_Run], laws: lis
     if directory is None:
         rows = sink.rows
         table = _normalize(pd.DataFrame(rows), laws) if rows else pd.DataFrame()
+        table.attrs["units"] = {c: u for c, u in sink.units.items() if c in table.columns}
         return Study(table, spec, None)
-    study = Study.load(directory.path)
+    study = Study.load(directory.path)  # (with the units its part files and runs.parquet give)
+    present = {c: u for c, u in sink.units.items() if c in study.runs.columns}
+    study.runs.attrs["units"] = {**study.runs.attrs.get("units", {}), **present}
     expected, total = {run.key for run in runs}, len(runs)
     keys = list(zip(study.runs["law"], study.runs["point"], study.runs["sample"], strict=True))
     if len(keys) != total or set(keys) != expected:

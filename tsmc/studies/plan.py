@@ -2,6 +2,8 @@
 
 A run holds what to simulate (its law, gains, controller options and scenario changes) and
 its row's identity and settings columns, so that any executor makes the same row of it.
+Before any run starts, :func:`_check_controllers` makes each run's controller as its run will:
+a gain or an option the law refuses is an error of the study, not a row of status ``error``.
 """
 
 from __future__ import annotations
@@ -9,15 +11,19 @@ from __future__ import annotations
 import dataclasses
 import itertools
 import json
-from collections.abc import Mapping, Sequence
+import math
+import warnings
+from collections.abc import Collection, Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 
 from ..control.laws import Law
+from ..exceptions import StudySpecError, TsmcError
 from ..robots.robot import load_robot
 from ..simulation.loop import Payload, Scenario
+from ..simulation.options import run_controller
 from ..simulation.plants.rk4 import moving_bodies
 from .sampling import _Distribution, draws, sample_seed
 from .spec import _gain_names, _jsonable, _kind_of, _law_name
@@ -75,6 +81,112 @@ def _plan(
                 columns["not_applied"] = ",".join(not_applied)
                 runs.append(_Run(li, p, i, law, gains, options, changes, columns, keep))
     return runs
+
+
+# The scenario fields a run's controller is made of (run_controller; its period from the rate),
+# besides its law's gains and its options; the other fields (masses, noise, ...) are the plant's.
+_CONTROLLER_FIELDS = (
+    "robot",
+    "known",
+    "actuated",
+    "outputs",
+    "controller_options",
+    "gains",
+    "control_rate",
+)
+
+
+def _check_controllers(
+    runs: Sequence[_Run], sc: Scenario, grid: Collection[str], perturbed: Collection[str]
+) -> None:
+    """Make every run's controller, as its run will, before any run starts; refuse what fails.
+
+    The gains and controller options of each law at each grid point (each sample's, if drawn)
+    go through the checks the controller makes when it is built (each piece of the law checks
+    its gains), once per distinct controller. A run whose controller would refuse them is an
+    error of the study here, rather than one row of status ``error`` among the others.
+
+    Args:
+        runs: the study's runs (:func:`_plan`).
+        sc: the study's scenario.
+        grid: the grid's names.
+        perturbed: the names drawn at random.
+
+    Raises:
+        StudySpecError: naming the law, the grid point (its values; the sample and its draws if
+            a drawn name is at fault) and the gain or option with what it expects;
+            ``field`` is the setting at fault (``grid.eta``, ``perturb.psi``), else ``grid``,
+            ``perturb`` or ``scenario``. The controller's error is its ``__cause__``.
+    """
+    seen: set[str] = set()
+    refused: list[tuple[_Run, TsmcError]] = []
+    for run in runs:
+        key = _controller_key(run)
+        if key in seen:
+            continue
+        seen.add(key)
+        try:
+            this = _scenario_of(run, sc)
+            rate = float(this.control_rate)
+            if not (math.isfinite(rate) and rate > 0):
+                continue  # (its run says so: simulate checks the rate)
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore")  # (each run's warnings are in its row)
+                run_controller(this, run.law, None, 1.0 / rate, {**run.options, **run.gains})
+        except TsmcError as exc:
+            refused.append((run, exc))
+        except (TypeError, ValueError):
+            continue  # (a rate that is not a number: its run says so, simulate checks it)
+    if refused:
+        run, exc = refused[0]
+        raise _refusal(run, exc, refused[1:], grid, perturbed) from exc
+
+
+def _controller_key(run: _Run) -> str:
+    """What a run's controller is made of: its law, gains, options and controller fields."""
+    fields_ = {k: v for k, v in run.changes.items() if k in _CONTROLLER_FIELDS}
+    made_of = [run.law_index, run.gains, run.options, fields_]
+    return json.dumps(_jsonable(made_of), sort_keys=True, default=repr)
+
+
+def _refusal(
+    run: _Run,
+    exc: TsmcError,
+    others: Sequence[tuple[_Run, TsmcError]],
+    grid: Collection[str],
+    perturbed: Collection[str],
+) -> StudySpecError:
+    """The error of a study whose run ``run`` has a controller that refused its settings."""
+    name = getattr(exc, "gain", None) or getattr(exc, "argument", None)
+    if name in grid:
+        field = f"grid.{name}"
+    elif name in perturbed:
+        field = f"perturb.{name}"
+    else:
+        field = "grid" if grid else ("perturb" if perturbed else "scenario")
+    values = ", ".join(f"{k} = {_shown(run.columns[k])}" for k in grid)
+    where = f"law {_law_name(run.law)!r} at grid point {run.point}"
+    where += f" ({values})" if values else ""
+    if name in perturbed:
+        drawn = [k for k in run.columns if k == name or k.startswith(f"{name}.")]
+        where += (
+            f", sample {run.sample} ("
+            + ", ".join(f"{k} = {_shown(run.columns[k])} drawn" for k in drawn)
+            + ")"
+        )
+    message = f"{where}: {exc}"
+    if others:
+        named = [f"{_law_name(r.law)!r} at point {r.point}" for r, _ in others[:3]]
+        if perturbed:
+            named = [f"{n} sample {r.sample}" for n, (r, _) in zip(named, others, strict=False)]
+        more = ", ..." if len(others) > 3 else ""
+        message += f" (and {len(others)} other run(s) refused so: {'; '.join(named)}{more})"
+    return StudySpecError(field, f"{message}; nothing was run")
+
+
+def _shown(value: Any) -> str:
+    """A setting's value in a message: numbers with ``:g``, the rest as given."""
+    return f"{value:g}" if isinstance(value, float) else str(value)
 
 
 def _applied(

@@ -3,8 +3,20 @@
 The ``tsmc run`` command runs its laws here, and :func:`tsmc.sweep` (``executor="processes"``)
 its runs, one job each. Workers are made by ``fork``, so a job can reach what the parent holds
 (scenarios with closures, which do not pickle) through module globals set before the pool
-starts. A Ctrl-C in the parent, or a job that raises, terminates every worker rather than
-waiting for the jobs they have begun.
+starts. A Ctrl-C in the parent (any exception there: the ``tsmc`` command raises one on
+SIGTERM and SIGHUP too), or a job that raises, terminates every worker rather than waiting for
+the jobs they have begun.
+
+An interrupt never lands inside ``concurrent.futures``' own locking: a signal's exception
+raised there (between acquiring the futures' locks and entering the block that releases them)
+leaves a lock held, and the pool's shutdown then waits on it for ever (seen: a SIGTERM to
+``tsmc sweep``, one run in a few dozen). While the parent waits on the pool, a handler that
+goes through :func:`interrupt` (the ``tsmc`` command's, and the pool's own for SIGINT) only
+records its exception, raised as soon as the wait has let go of its locks.
+
+A worker takes SIGTERM and SIGHUP as a process without handlers does (it ends at once): it does
+not inherit the parent's Python handlers of them, which would make it raise inside its job and
+go on to the next one. What the parent ignores (``nohup``) it ignores too.
 """
 
 from __future__ import annotations
@@ -13,12 +25,95 @@ import contextlib
 import multiprocessing
 import os
 import signal
+import threading
 import time
 from collections.abc import Callable, Iterable, Iterator, Sequence
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
+from types import FrameType
 from typing import Any
 
-__all__ = ["can_fork", "in_parallel", "stop_workers", "worker_count"]
+__all__ = ["can_fork", "in_parallel", "interrupt", "stop_workers", "worker_count"]
+
+_HELD = frozenset({signal.SIGINT, signal.SIGTERM, signal.SIGHUP})
+"""The signals held while workers are forked: a handler that raises must not run in the fork's
+hooks (Python swallows what they raise), nor in a child before it sets its own handlers."""
+
+
+class _Deferral:
+    """The exception of a signal that came while the pool held its locks, raised after.
+
+    Attributes:
+        depth: how many :func:`_deferred` blocks the main thread is in (0: raise at once).
+        pending: the first exception a handler gave meanwhile, or None.
+    """
+
+    def __init__(self) -> None:
+        self.depth = 0
+        self.pending: BaseException | None = None
+
+
+_DEFERRAL = _Deferral()
+
+
+def interrupt(exc: BaseException) -> None:
+    """Raise ``exc`` now, from a signal handler, or once the pool has let go of its locks.
+
+    Inside the pool's waits (``concurrent.futures`` holding its futures' locks) the exception
+    is recorded and raised when the wait returns; the first one counts.
+    """
+    if _DEFERRAL.depth:
+        if _DEFERRAL.pending is None:
+            _DEFERRAL.pending = exc
+        return
+    raise exc
+
+
+@contextlib.contextmanager
+def _deferred(discard: bool = False) -> Iterator[None]:
+    """A block where :func:`interrupt` waits: its exception is raised at the block's end.
+
+    ``discard``: the block is already stopping the pool (its cleanup): a second signal's
+    exception is dropped, not raised after it.
+    """
+    _DEFERRAL.depth += 1
+    try:
+        yield
+    except BaseException:
+        # The block's own exception goes on (a job's, or an interrupt raised in it): a signal
+        # recorded meanwhile is not kept for a later block.
+        _DEFERRAL.depth -= 1
+        if not _DEFERRAL.depth:
+            _DEFERRAL.pending = None
+        raise
+    _DEFERRAL.depth -= 1
+    if not _DEFERRAL.depth and _DEFERRAL.pending is not None:
+        exc, _DEFERRAL.pending = _DEFERRAL.pending, None
+        if not discard:
+            raise exc
+
+
+@contextlib.contextmanager
+def _sigint_deferred() -> Iterator[None]:
+    """Python's SIGINT handler replaced by one through :func:`interrupt`, in the main thread.
+
+    Only over Python's default handler (a caller's own is left alone).
+    """
+    ours = (
+        threading.current_thread() is threading.main_thread()
+        and signal.getsignal(signal.SIGINT) is signal.default_int_handler
+    )
+    if ours:
+        signal.signal(signal.SIGINT, _on_sigint)
+    try:
+        yield
+    finally:
+        if ours:
+            signal.signal(signal.SIGINT, signal.default_int_handler)
+
+
+def _on_sigint(signum: int, frame: FrameType | None) -> None:
+    """SIGINT as Python's handler takes it, a KeyboardInterrupt, through :func:`interrupt`."""
+    interrupt(KeyboardInterrupt())
 
 
 def can_fork() -> bool:
@@ -53,46 +148,52 @@ def in_parallel(
     before = set(multiprocessing.active_children())
     workers = worker_count(len(items)) if workers is None else max(1, int(workers))
     # A SIGINT that lands inside os.fork()'s hooks is swallowed by Python ("Exception
-    # ignored in ... _releaseLock"): hold it while the workers are forked, deliver it after.
-    held = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT})
+    # ignored in ... _releaseLock"): hold it (and SIGTERM, SIGHUP) while the workers are
+    # forked, deliver it after.
+    held = signal.pthread_sigmask(signal.SIG_BLOCK, _HELD)
     try:
         pool = ProcessPoolExecutor(
-            max_workers=workers, mp_context=context, initializer=_unblock_sigint
+            max_workers=workers, mp_context=context, initializer=_worker_signals
         )
     except BaseException:
         signal.pthread_sigmask(signal.SIG_SETMASK, held)
         raise
     futures: dict[Any, Any] = {}
     yielded: set[Any] = set()
-    try:
+    with _sigint_deferred():
         try:
-            futures = {pool.submit(job, item): item for item in items}
-        finally:
-            signal.pthread_sigmask(signal.SIG_SETMASK, held)  # a held SIGINT is raised here
-        pending = set(futures)
-        while pending:
-            # Wait in short slices, not in one blocking wait: a SIGINT the kernel hands to
-            # another thread of this process (any thread not blocking it may get it) only sets
-            # Python's flag, and the main thread acts on it when it next runs Python code. A
-            # lock wait without a timeout would hold it there until the jobs end.
-            done, pending = wait(pending, timeout=0.25, return_when=FIRST_COMPLETED)
-            for future in done:
-                result = future.result()
-                yielded.add(future)
-                yield futures[future], result
-    except BaseException:
-        # Interrupted (or a job failed, or the consumer stopped): stop the workers now. A
-        # SIGINT sent to this process alone never reaches them, and waiting would finish
-        # every job they have begun.
-        stop_workers(pool, set(multiprocessing.active_children()) - before)
-        if salvage is not None:  # what finished meanwhile is handed over, not lost
-            for future, item in futures.items():
-                if future in yielded or not future.done() or future.cancelled():
-                    continue
-                if future.exception() is None:
-                    salvage(item, future.result())
-        raise
-    pool.shutdown(wait=True)
+            try:
+                with _deferred():
+                    futures = {pool.submit(job, item): item for item in items}
+            finally:
+                signal.pthread_sigmask(signal.SIG_SETMASK, held)  # a held signal acts here
+            pending = set(futures)
+            while pending:
+                # Wait in short slices, not in one blocking wait: a SIGINT the kernel hands to
+                # another thread of this process (any thread not blocking it may get it) only
+                # sets Python's flag, and the main thread acts on it when it next runs Python
+                # code. A lock wait without a timeout would hold it there until the jobs end.
+                with _deferred():
+                    done, pending = wait(pending, timeout=0.25, return_when=FIRST_COMPLETED)
+                    results = [(futures[f], f.result()) for f in done]
+                for future, item_result in zip(done, results, strict=True):
+                    yielded.add(future)
+                    yield item_result
+        except BaseException:
+            # Interrupted (or a job failed, or the consumer stopped): stop the workers now. A
+            # SIGINT sent to this process alone never reaches them, and waiting would finish
+            # every job they have begun.
+            with _deferred(discard=True):
+                stop_workers(pool, set(multiprocessing.active_children()) - before)
+            if salvage is not None:  # what finished meanwhile is handed over, not lost
+                for future, item in futures.items():
+                    if future in yielded or not future.done() or future.cancelled():
+                        continue
+                    if future.exception() is None:
+                        salvage(item, future.result())
+            raise
+    with _deferred():
+        pool.shutdown(wait=True)
 
 
 def stop_workers(
@@ -118,6 +219,17 @@ def stop_workers(
     pool.shutdown(wait=True, cancel_futures=True)
 
 
-def _unblock_sigint() -> None:
-    """In a worker: take Ctrl-C again (the fork inherited the parent's blocked mask)."""
-    signal.pthread_sigmask(signal.SIG_UNBLOCK, {signal.SIGINT})
+def _worker_signals() -> None:
+    """In a worker: SIGTERM and SIGHUP at their default, then the held signals taken again.
+
+    The fork inherited the parent's handlers and its mask (the signals held while forking).
+    A Python handler of SIGTERM (the command's, one of a user's script) would run in the
+    worker's main thread, raise inside its job and leave the worker waiting for the next: it
+    must end when :func:`stop_workers` terminates it. An ignored signal stays ignored; SIGINT
+    keeps Python's handler (a Ctrl-C to the process group interrupts the job, and the parent
+    gets the KeyboardInterrupt as the job's result).
+    """
+    for signum in (signal.SIGTERM, signal.SIGHUP):
+        if callable(signal.getsignal(signum)):
+            signal.signal(signum, signal.SIG_DFL)
+    signal.pthread_sigmask(signal.SIG_UNBLOCK, _HELD)

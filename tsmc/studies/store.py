@@ -18,7 +18,7 @@ from typing import TYPE_CHECKING, Any
 
 from ..exceptions import StudyDirectoryError, StudyError, StudySpecError
 from .spec import _SPEC_VERSION
-from .table import _KEY, _normalize
+from .table import _KEY, _metric, _normalize
 
 if TYPE_CHECKING:
     import pandas as pd
@@ -40,6 +40,7 @@ class _Directory:
         self._last = time.monotonic()
         self._lock: int | None = None
         self._next = 0
+        self.units: dict[str, str] = {}  # of the measure columns, in every part file's attrs
         self._check(spec)  # (nothing written yet: open() does)
 
     def open(self) -> None:
@@ -132,6 +133,7 @@ class _Directory:
         import pandas as pd
 
         frame = _normalize(pd.DataFrame(self._rows))
+        frame.attrs["units"] = {c: u for c, u in self.units.items() if c in frame.columns}
         target = self.parts / f"part-{self._next:06d}.parquet"
         _atomic_parquet(frame, target)
         self._next += 1
@@ -228,5 +230,10 @@ def _read_rows(path: Path) -> pd.DataFrame | None:
     frames = [f for f in frames if len(f)]
     if not frames:
         return None
+    units = {}  # the measure columns' units, each file's (concat keeps attrs only if equal)
+    for frame in frames:
+        units.update({c: u for c, u in (frame.attrs.get("units") or {}).items() if _metric(c)})
     rows = pd.concat(frames, ignore_index=True)
-    return rows.drop_duplicates(subset=list(_KEY), keep="first")
+    rows = rows.drop_duplicates(subset=list(_KEY), keep="first")
+    rows.attrs = {"units": units}
+    return rows

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import re
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -34,6 +35,13 @@ _SETTING_UNITS = {
     "encoder_resolution": "rad",
     "tde_tau": "s",
 }
+
+
+# A number standing alone in a message (not inside a name: joint2 stays), for grouping runs
+# whose messages differ in their numbers only ("diverged at t = 0.12 s", "... 0.31 s").
+_NUMBER = re.compile(r"(?<![\w.])[-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?(?![\w.])")
+# The statuses of runs not ok, those tsmc could not make first.
+_NOT_OK = ("crashed", "error", "diverged")
 
 
 def _require(parquet: bool = False) -> None:
@@ -129,10 +137,13 @@ class Study:
             for c in self.runs.columns
             if c == name or c.startswith(f"{name}.")
         ]
+        # The measures' units come with the table (sweep sets them, runs.parquet keeps them).
+        measures = {c: u for c, u in self.runs.attrs.get("units", {}).items() if _metric(c)}
         self.runs.attrs.update(
             grid=self.grid_names,
             perturb=perturbed,
-            units={c: _SETTING_UNITS.get(c.partition(".")[0]) for c in perturbed}
+            units=measures
+            | {c: _SETTING_UNITS.get(c.partition(".")[0]) for c in perturbed}
             | {c: _SETTING_UNITS.get(c) for c in self.grid_names},
             scenario=(self.spec.get("scenario") or {}).get("name"),
         )
@@ -175,6 +186,51 @@ class Study:
             ["law", *self.grid_names] if by is None else ([by] if isinstance(by, str) else list(by))
         )
         return _summary(self.runs, metric, groups, self.laws)
+
+    def failures(self, examples: int = 3) -> pd.DataFrame:
+        """The runs not ok, grouped by status and message: what went wrong, and how often.
+
+        Runs whose messages differ in their numbers only (the time a run diverged at, a
+        velocity) are one group.
+
+        Args:
+            examples: how many runs each group names.
+
+        Returns:
+            A DataFrame, one row per group: ``status`` (``crashed`` and ``error`` first: runs
+            tsmc could not make, then ``diverged``: runs made, whose law diverged), ``message``
+            (the first run's), ``runs`` (how many), ``laws`` (theirs, in the study's order,
+            comma-joined), ``examples`` (``(law, point, sample)`` of the first run at each of
+            its first grid points); most runs first within a status. No row if every run is
+            ok.
+        """
+        import pandas as pd
+
+        columns = ["status", "message", "runs", "laws", "examples"]
+        runs = self.runs
+        if not len(runs):
+            return pd.DataFrame(columns=columns)
+        bad = runs[runs["status"] != "ok"]
+        rank = {law: i for i, law in enumerate(self.laws)}
+        groups = []
+        keys = bad["message"].map(lambda text: _NUMBER.sub("#", str(text)))
+        for (status, _), group in bad.groupby([bad["status"], keys], sort=False):
+            laws = sorted(set(group["law"]), key=lambda law: rank.get(law, len(rank)))
+            first = group.drop_duplicates(["law", "point"]).head(examples)  # points apart
+            groups.append(
+                {
+                    "status": status,
+                    "message": str(group["message"].iloc[0]),
+                    "runs": len(group),
+                    "laws": ",".join(laws),
+                    "examples": list(
+                        zip(first["law"], first["point"], first["sample"], strict=True)
+                    ),
+                }
+            )
+        order = {status: i for i, status in enumerate(_NOT_OK)}
+        groups.sort(key=lambda g: (order.get(g["status"], -1), -g["runs"]))
+        return pd.DataFrame(groups, columns=columns)
 
     @classmethod
     def load(cls, out: str | Path) -> Study:

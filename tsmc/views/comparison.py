@@ -7,29 +7,33 @@ and mark the tracking tolerance.
 from __future__ import annotations
 
 import math
+import textwrap
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING
 
-import numpy as np
 from matplotlib.figure import Figure
+from matplotlib.transforms import Bbox
 
 from ..simulation.loop import SimulationResult
-from ..simulation.metrics import finite_mean, worst
-from .labels import _place_labels
-from .style import HF_FLOOR, _law_styles, _mark_window, _output_units, _unit_of_all
+from ..simulation.metrics import HF_CUTOFF, worst
+from .labels import Box, _place_labels, has_leader
+from .style import (
+    _TOLERANCE_STYLE,
+    HF_FLOOR,
+    _law_styles,
+    _mark_window,
+    _output_units,
+    _plot_errors,
+    _unit_of_all,
+)
 
 if TYPE_CHECKING:
+    from matplotlib.artist import Artist
     from matplotlib.axes import Axes
 
 _Point = tuple[str, float, float, bool]
 """A law's point of the comparison: law, HF fraction, max |e|, whether it tracks."""
-
-
-def _log_fraction(value: float, limits: tuple[float, float]) -> float:
-    """Where ``value`` lies between ``limits`` on a log axis, from 0 to 1."""
-    low, high = (math.log10(v) for v in limits)
-    return (math.log10(value) - low) / (high - low)
 
 
 def _measures(
@@ -44,7 +48,7 @@ def _measures(
     for law, result in results.items():
         own = result.window_start if window_start is None else window_start
         error = worst(result.max_error(own))
-        hf = finite_mean(result.hf_fraction(window_start=own))
+        hf = result.hf_fraction_worst(window_start=own)
         units.extend(_output_units(result))
         if result.ok and math.isfinite(error) and math.isfinite(hf):
             drawn.append((law, max(hf, HF_FLOOR), max(error, 1e-12), result.tracking))
@@ -53,10 +57,10 @@ def _measures(
     return drawn, missing, _unit_of_all(units)
 
 
-def _draw_tolerance(ax: Axes, tolerance: float, unit: str) -> None:
-    """The tracking tolerance: a dashed grey line, named at its left end."""
-    ax.axhline(tolerance, color="grey", linestyle="--", linewidth=1.0)
-    ax.annotate(
+def _draw_tolerance(ax: Axes, tolerance: float, unit: str) -> list[Artist]:
+    """The tracking tolerance: a dashed grey line, named at its left end; return both."""
+    line = ax.axhline(tolerance, **_TOLERANCE_STYLE)
+    name = ax.annotate(
         f"tracking tolerance {tolerance:g} {unit}",
         (0.01, tolerance),
         xycoords=("axes fraction", "data"),
@@ -65,6 +69,18 @@ def _draw_tolerance(ax: Axes, tolerance: float, unit: str) -> None:
         fontsize="x-small",
         color="grey",
     )
+    return [line, name]
+
+
+def _in_points(fig: Figure, box: Bbox, origin: Bbox) -> Box:
+    """A box of the figure's display [px] in points [pt] from the lower left of ``origin``."""
+    scale = 72.0 / fig.dpi
+    return (
+        (box.x0 - origin.x0) * scale,
+        (box.y0 - origin.y0) * scale,
+        (box.x1 - origin.x0) * scale,
+        (box.y1 - origin.y0) * scale,
+    )
 
 
 def _label_points(
@@ -72,32 +88,42 @@ def _label_points(
     ax: Axes,
     drawn: Sequence[_Point],
     errors: Sequence[float],
-    tolerance: float | None,
+    avoid: Sequence[Artist],
     styles: Mapping[str, tuple[object, str]],
 ) -> None:
     """The axes' limits around the points, and each law's name beside its point.
 
-    No name covers another, a point or the tolerance's line; a name that had to move away
-    from its point has a leader line to it.
+    No name covers another, a point or an artist of ``avoid`` (the tolerance's line and its
+    name); a name that had to move away from its point has a leader line to it. The names
+    are placed on the figure as it is laid out: it is drawn once (without rendering) to
+    measure the axes and each name, rather than estimating them.
     """
     hfs = [d[1] for d in drawn]
-    xlim = (10 ** (math.floor(math.log10(min(hfs))) - 0.3), 1.5)  # HF fraction <= 1
-    ylim = (10 ** (math.log10(min(errors)) - 0.5), 10 ** (math.log10(max(errors)) + 0.5))
-    ax.set_xlim(*xlim)
-    ax.set_ylim(*ylim)
-    # the axes' size in points, about: the figure's less the labels' margins
-    size = (0.85 * 72 * fig.get_figwidth(), 0.8 * 72 * fig.get_figheight())
+    ax.set_xlim(10 ** (math.floor(math.log10(min(hfs))) - 0.3), 1.5)  # HF fraction <= 1
+    ax.set_ylim(10 ** (math.log10(min(errors)) - 0.5), 10 ** (math.log10(max(errors)) + 0.5))
+    if HF_FLOOR in hfs:
+        ax.axvline(HF_FLOOR, color="lightgrey", linewidth=0.8, zorder=0)
+    probes = [ax.text(hf, error, law, fontsize=8) for law, hf, error, _ in drawn]
+    fig.draw_without_rendering()  # the layout, as it will be saved
+    frame = ax.get_window_extent()
+    size = _in_points(fig, frame, frame)[2:]
+    sizes = []
+    for probe in probes:
+        box = _in_points(fig, probe.get_window_extent(), frame)
+        sizes.append((box[2] - box[0] + 2, box[3] - box[1] + 1))  # a point of margin
+        probe.remove()
     points = [
-        (_log_fraction(hf, xlim) * size[0], _log_fraction(error, ylim) * size[1])
-        for _, hf, error, _ in drawn
+        _in_points(fig, Bbox([xy, xy]), frame)[:2]
+        for xy in ax.transData.transform([(d[1], d[2]) for d in drawn])
     ]
-    lines = []
-    if tolerance is not None:
-        y = _log_fraction(tolerance, ylim) * size[1]
-        lines.append((-1.0, y - 1.5, size[0] + 1, y + 1.5))
-    offsets = _place_labels(points, [d[0] for d in drawn], size, avoid=lines)
-    for (law, hf, error, _), (dx, dy, ha, va) in zip(drawn, offsets, strict=True):
-        ax.annotate(
+    lines = [  # with two points and a half of margin: a line's box is 0 high
+        _in_points(fig, artist.get_window_extent().padded(2.5 * fig.dpi / 72), frame)
+        for artist in avoid
+    ]
+    offsets = _place_labels(points, [d[0] for d in drawn], size, avoid=lines, sizes=sizes)
+    for (law, hf, error, _), offset in zip(drawn, offsets, strict=True):
+        dx, dy, ha, va = offset
+        label = ax.annotate(
             law,
             (hf, error),
             xytext=(dx, dy),
@@ -107,12 +133,11 @@ def _label_points(
             fontsize=8,
             color=styles[law][0],
             # a leader line to a label that had to move away from its point
-            arrowprops=None
-            if max(abs(dx), abs(dy)) < 10
-            else {"arrowstyle": "-", "color": "grey", "linewidth": 0.5},
+            arrowprops={"arrowstyle": "-", "color": "grey", "linewidth": 0.5, "shrinkA": 0}
+            if has_leader(offset)
+            else None,
         )
-    if HF_FLOOR in hfs:
-        ax.axvline(HF_FLOOR, color="lightgrey", linewidth=0.8, zorder=0)
+        label.set_in_layout(False)  # the layout the names were placed on stays
 
 
 def plot_comparison(
@@ -150,15 +175,13 @@ def plot_comparison(
             linestyle="none",
         )
     errors = [d[2] for d in drawn]
+    avoid: list[Artist] = []
     if first is not None:
         errors.append(first.tracking_tol)
-        _draw_tolerance(ax, first.tracking_tol, unit)
-    if drawn:
-        tolerance = None if first is None else first.tracking_tol
-        _label_points(fig, ax, drawn, errors, tolerance, styles)
+        avoid.extend(_draw_tolerance(ax, first.tracking_tol, unit))
     window = f"t ≥ {start:g} s"
     ax.set_xlabel(
-        f"HF fraction of u: its energy above 50 Hz, joints' mean, over {window} "
+        f"HF fraction of u: its energy above {HF_CUTOFF:g} Hz, worst joint, over {window} "
         f"(≤ {HF_FLOOR:g} drawn at {HF_FLOOR:g})"
     )
     ax.set_ylabel(f"max |e|, worst joint, over {window} [{unit}]")
@@ -166,7 +189,9 @@ def plot_comparison(
     note = "filled: tracking; open: not tracking"
     if missing:
         note += "; no point (diverged or no measure): " + ", ".join(missing)
-    ax.set_title(note, fontsize="small", loc="left")
+    ax.set_title("\n".join(textwrap.wrap(note, 110)), fontsize="small", loc="left")
+    if drawn:  # last: the names are placed on the figure as laid out
+        _label_points(fig, ax, drawn, errors, avoid, styles)
     return fig
 
 
@@ -180,19 +205,9 @@ def _error_panels(
     units: list[str] = []
     floor = math.inf
     for ax, (law, result) in zip(axes, results.items(), strict=False):
-        magnitude = np.abs(result.e)
-        positive = magnitude[np.isfinite(magnitude) & (magnitude > 0)]
-        if positive.size:
-            floor = min(floor, float(np.percentile(positive, 1)))
-        for i, name in enumerate(result.output_names):
-            ax.semilogy(
-                result.t,
-                np.maximum(magnitude[:, i], 1e-15),
-                linewidth=0.7,
-                label=name,
-                color=f"C{i % 10}",
-            )
-        ax.axhline(result.tracking_tol, color="grey", linestyle="--", linewidth=0.9)
+        n = len(result.output_names)
+        colors = [f"C{i % 10}" for i in range(n)]
+        floor = min(floor, _plot_errors(ax, result, range(n), colors, result.output_names))
         _mark_window(ax, result)
         ax.set_title(f"{law}: {result.verdict}", fontsize="small", loc="left")
         units.extend(_output_units(result))

@@ -1,13 +1,15 @@
 """Figures of closed-loop runs, with matplotlib (object API: no pyplot, no display needed).
 
 The paper's figures of one run (:mod:`tsmc.views.run_plots`): joint tracking with the
-reference dashed (Figs. 3 and 8), sliding variables (Figs. 4 and 9, on a symmetric log scale,
-with the barrier's ±ε), control inputs (Figs. 5 and 10, with the rated effort limits) and
-adaptive gains (Figs. 6 and 11, for laws that adapt); two comparisons of several laws on one
-scenario (:mod:`tsmc.views.comparison`): accuracy against smoothness, one point per law, and
-every law's |e| over time; and the figures of a study: a scatter of its runs
-(:mod:`tsmc.views.scatter`), box plots (:mod:`tsmc.views.boxplot`), heatmaps
-(:mod:`tsmc.views.heatmap`), all at once (:mod:`tsmc.views.study_plots`).
+reference dashed (Figs. 3 and 8) and each joint's |e| on a log scale against the tracking
+tolerance, sliding variables (Figs. 4 and 9, on a symmetric log scale, with the barrier's ±ε),
+control inputs (Figs. 5 and 10, with the rated effort limits and the applied torque where the
+plant clipped it; beside them, u zoomed on the metric window and its spectrum with the 50 Hz
+cutoff of the HF fraction) and adaptive gains (Figs. 6 and 11, for laws that adapt); two
+comparisons of several laws on one scenario (:mod:`tsmc.views.comparison`): accuracy against
+smoothness, one point per law, and every law's |e| over time; and the figures of a study: a
+scatter of its runs (:mod:`tsmc.views.scatter`), box plots (:mod:`tsmc.views.boxplot`),
+heatmaps (:mod:`tsmc.views.heatmap`), all at once (:mod:`tsmc.views.study_plots`).
 
 Every axis carries its unit (an output in [rad] or, prismatic, [m]; an input in [N m], [N] or
 the scenario's unit), every time axis marks the start of the metric window, and every title

@@ -1,9 +1,11 @@
 """The figures of one run: tracking, sliding variables, control inputs, adaptive gains.
 
-The paper's figures of one run: joint tracking with the reference dashed (Figs. 3 and 8),
-sliding variables (Figs. 4 and 9, on a symmetric log scale, with the barrier's ±ε), control
-inputs (Figs. 5 and 10, with the rated effort limits) and adaptive gains (Figs. 6 and 11, for
-laws that adapt).
+The paper's figures of one run: joint tracking with the reference dashed (Figs. 3 and 8) and,
+below each joint, its |e| on a log scale against the tracking tolerance; sliding variables
+(Figs. 4 and 9, on a symmetric log scale, with the barrier's ±ε); control inputs (Figs. 5 and
+10, with the rated effort limits and the applied torque where the plant clipped it), each
+beside its zoom on the metric window and its spectrum with the HF fraction's 50 Hz cutoff;
+and adaptive gains (Figs. 6 and 11, for laws that adapt).
 """
 
 from __future__ import annotations
@@ -15,18 +17,26 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from ..exceptions import InvalidInputError
+from ..simulation import metrics
 from ..simulation.loop import SimulationResult
+from ..simulation.metrics import HF_CUTOFF
 from .style import (
     _ACTUAL_STYLE,
+    _APPLIED_STYLE,
     _BAND_STYLE,
+    _CUTOFF_STYLE,
     _LIMIT_STYLE,
     _REFERENCE_STYLE,
     _SWITCH_STYLE,
     _input_limits,
     _input_units,
     _legend,
+    _mark_window,
     _output_units,
+    _panels,
+    _plot_errors,
     _rows,
+    _unit_of_all,
     _value_label,
 )
 
@@ -36,25 +46,40 @@ if TYPE_CHECKING:
 
 
 def plot_tracking(result: SimulationResult) -> Figure:
-    """Output positions (black) and references (red dashed), as in Figs. 3 and 8.
+    """Output positions (black) and references (red dashed), as in Figs. 3 and 8, and |e|.
 
-    An output whose joint has no single coordinate (a continuous joint: cos and sin in q)
-    shows its error e instead.
+    Per output, its position over its reference at full scale, and below it the tracking
+    error |e| on a log scale with the tracking tolerance (``result.tracking_tol``) dashed:
+    an error of a few mrad, invisible at full scale, is read there against the tolerance
+    (drawn as ``comparison_errors.png`` draws it). An output whose joint has no single
+    coordinate (a continuous joint: cos and sin in q) shows its error e instead of q. The
+    panels carry the gids ``q:<output>`` and ``error:<output>``.
     """
     names = result.output_names
     units = _output_units(result)
-    fig, axes = _rows(result, names, "joint positions")
+    fig, blocks = _panels(result, names, "joint positions and tracking errors", (1.5, 1.1))
     q_index = result.output_q_indices or [None] * len(names)
-    for i, (ax, unit, j) in enumerate(zip(axes, units, q_index, strict=True)):
+    tolerance = f"tracking tolerance {result.tracking_tol:g} {_unit_of_all(units)}"
+    for i, ((ax, ax_e), name, unit, j) in enumerate(
+        zip(blocks, names, units, q_index, strict=True)
+    ):
+        ax.set_gid(f"q:{name}")
+        ax_e.set_gid(f"error:{name}")
+        _mark_window(ax, result)
+        _mark_window(ax_e, result)
         if j is None:
             ax.plot(result.t, result.e[:, i], label="error e", **_ACTUAL_STYLE)
             ax.set_ylabel(f"e [{unit}]")
-            continue
-        # the reference dashed over the actual: visible where they coincide
-        ax.plot(result.t, result.q[:, j], label="actual", **_ACTUAL_STYLE)
-        ax.plot(result.t, result.qd[:, j], label="reference", **_REFERENCE_STYLE)
-        ax.set_ylabel(f"q [{unit}]")
-    _legend(fig, axes)
+        else:
+            # the reference dashed over the actual: visible where they coincide
+            ax.plot(result.t, result.q[:, j], label="actual", **_ACTUAL_STYLE)
+            ax.plot(result.t, result.qd[:, j], label="reference", **_REFERENCE_STYLE)
+            ax.set_ylabel(f"q [{unit}]")
+        floor = _plot_errors(ax_e, result, [i], ["black"], tolerance_label=tolerance)
+        if math.isfinite(floor):  # below it, only the zero crossings' spikes
+            ax_e.set_ylim(bottom=max(floor / 3, 1e-12))
+        ax_e.set_ylabel(f"|e| [{unit}]")
+    _legend(fig, [ax for block in blocks for ax in block])
     return fig
 
 
@@ -124,24 +149,159 @@ def _mark_switch(ax: Axes, result: SimulationResult, i: int) -> None:
         ax.axvline(t_switch, label="barrier switch (first |s| ≤ ε)", **_SWITCH_STYLE)
 
 
-def plot_control(result: SimulationResult) -> Figure:
-    """The controller outputs u, as in Figs. 5 and 10, with each input's rated effort limit.
+def _applied(result: SimulationResult) -> list[np.ndarray | None]:
+    """Per input, the applied torque where it differs from u and is in u's units, else None.
 
-    The limits are drawn where the scenario rates them (``Scenario.rated_limits``) and the
-    URDF gives one; the axis always shows them, so that the margin to the limit is visible.
+    The applied torque is ``tau``, after the plant's clipping at the effort limits. ``tau`` is
+    per DoF [N m, or N]: its columns are the inputs' when every DoF is an input
+    (the result does not record which DoFs an underactuated robot's inputs drive), and it is
+    in u's units when u is a torque or a force (not the pendulum's volts).
     """
-    fig, axes = _rows(result, result.input_names, "control inputs")
-    limits = _input_limits(result)
-    for i, (ax, unit) in enumerate(zip(axes, _input_units(result), strict=True)):
-        ax.plot(result.t, result.u[:, i], **_ACTUAL_STYLE)
-        if math.isfinite(limits[i]):
-            low, high = ax.get_ylim()  # room for the limit's label above its line
-            ax.set_ylim(min(low, -1.3 * limits[i]), max(high, 1.3 * limits[i]))
-            ax.axhline(limits[i], label="rated effort limit", **_LIMIT_STYLE)
-            ax.axhline(-limits[i], **_LIMIT_STYLE)
-            _value_label(ax, limits[i], f"±{limits[i]:g} {unit}", _LIMIT_STYLE["color"])
-        ax.set_ylabel(f"u [{unit}]")
-    _legend(fig, axes)
+    n = len(result.input_names)
+    tau = np.asarray(result.tau)
+    if tau.ndim != 2 or tau.shape != np.shape(result.u) or tau.shape[1] != n:
+        return [None] * n
+    units = _input_units(result)
+    return [
+        tau[:, i]
+        if units[i] in ("N m", "N")
+        and not np.allclose(tau[:, i], result.u[:, i], rtol=1e-9, atol=1e-12, equal_nan=True)
+        else None
+        for i in range(n)
+    ]
+
+
+def _applied_label(result: SimulationResult) -> str:
+    """The legend's name of the applied torque."""
+    if result.torque_limit:
+        return "applied τ (the plant clips it at the effort limit)"
+    return "applied τ (κ u: the input gain)"
+
+
+def _draw_whole_run(
+    ax: Axes, result: SimulationResult, i: int, applied: np.ndarray | None, limit: float
+) -> None:
+    """Input i's commanded u over the whole run, the applied τ under it, the rated limit."""
+    _mark_window(ax, result)
+    if applied is not None:  # under u: it shows where it differs
+        ax.plot(result.t, applied, label=_applied_label(result), zorder=1.5, **_APPLIED_STYLE)
+    ax.plot(result.t, result.u[:, i], label="commanded u", zorder=2, **_ACTUAL_STYLE)
+    if math.isfinite(limit):
+        low, high = ax.get_ylim()  # room for the limit's label above its line
+        ax.set_ylim(min(low, -1.3 * limit), max(high, 1.3 * limit))
+        ax.axhline(limit, label="rated effort limit", **_LIMIT_STYLE)
+        ax.axhline(-limit, **_LIMIT_STYLE)
+        _value_label(ax, limit, f"±{limit:g} {_input_units(result)[i]}", _LIMIT_STYLE["color"])
+
+
+def _draw_window(
+    ax: Axes, result: SimulationResult, i: int, applied: np.ndarray | None, limit: float
+) -> None:
+    """Input i over the metric window, its y-range the window's.
+
+    The steady state's chattering sets the scale, not the transient's spike.
+    """
+    inside = result.t >= result.window_start
+    if not inside.any():
+        _no_window(ax, result)
+        return
+    t, u = result.t[inside], result.u[inside, i]
+    thin = {**_ACTUAL_STYLE, "linewidth": 0.6}  # the chattering's band keeps its texture
+    if applied is not None:
+        ax.plot(t, applied[inside], zorder=1.5, **{**_APPLIED_STYLE, "linewidth": 0.9})
+    ax.plot(t, u, zorder=2, **thin)
+    values = np.concatenate([u, [] if applied is None else applied[inside]])
+    values = values[np.isfinite(values)]
+    if values.size:
+        low, high = float(values.min()), float(values.max())
+        pad = 0.06 * (high - low) or 0.06 * max(abs(high), 1e-9)
+        if math.isfinite(limit):  # the limit's lines, where the window reaches them
+            ax.axhline(limit, **_LIMIT_STYLE)
+            ax.axhline(-limit, **_LIMIT_STYLE)
+        ax.set_ylim(low - pad, high + pad)
+    ax.set_xlim(result.window_start, max(float(t[-1]), result.window_start + 1e-9))
+
+
+def _no_window(ax: Axes, result: SimulationResult) -> None:
+    """An empty panel that says the run has no sample in the metric window."""
+    ax.text(
+        0.5,
+        0.5,
+        f"no sample at t ≥ {result.window_start:g} s ({result.verdict})",
+        transform=ax.transAxes,
+        ha="center",
+        va="center",
+        fontsize="small",
+        color="grey",
+    )
+
+
+def _draw_spectrum(ax: Axes, result: SimulationResult, i: int, hf: float) -> None:
+    """Input i's spectrum over the metric window (log-log), the HF fraction's cutoff marked.
+
+    The cutoff is a dotted vertical line; the panel's title gives the HF fraction, outside
+    the data (a chattering spectrum fills the panel's top right).
+    """
+    freqs, amplitude = metrics.spectrum(result.t, result.u[:, i], result.window_start)
+    freqs, amplitude = freqs[1:], amplitude[1:]  # (0 Hz: the mean, removed)
+    positive = amplitude[np.isfinite(amplitude) & (amplitude > 0)]
+    if not positive.size:  # no window, or a constant u: nothing to draw
+        if not freqs.size:
+            _no_window(ax, result)
+        ax.set_xscale("log")
+        ax.set_yscale("log")
+    else:
+        thin = {**_ACTUAL_STYLE, "linewidth": 0.6}
+        ax.loglog(freqs, np.maximum(amplitude, positive.min()), **thin)
+        # ten decades below the peak: the floor of float rounding is not a signal
+        ax.set_ylim(bottom=max(float(positive.min()), float(positive.max()) * 1e-10))
+    ax.axvline(HF_CUTOFF, label=f"{HF_CUTOFF:g} Hz: the HF fraction's cutoff", **_CUTOFF_STYLE)
+    if math.isfinite(hf):
+        share = f"HF fraction {hf:.2g}: energy above {HF_CUTOFF:g} Hz (dotted)"
+    else:
+        share = f"HF fraction: none ({'u constant' if freqs.size else 'no window'})"
+    ax.set_title(share, loc="left", fontsize="small", color=_CUTOFF_STYLE["color"])
+
+
+def plot_control(result: SimulationResult) -> Figure:
+    """The controller outputs u, as in Figs. 5 and 10: the run, its window, its spectrum.
+
+    Per input, three panels (gids ``whole:<input>``, ``window:<input>``,
+    ``spectrum:<input>``):
+
+    - the whole run, with each input's rated effort limit where the scenario rates them
+      (``Scenario.rated_limits``) and the URDF gives one (the axis always shows it, so that
+      the margin to the limit is visible), and the torque applied (``result.tau``, green,
+      under u) where it differs from the commanded u: the plant clipped it at the effort
+      limit (see :attr:`tsmc.SimulationResult.torque_limit`);
+    - the metric window (t ≥ ``result.window_start``), its y-range the window's, so that
+      the steady state's chattering is not flattened by the transient's spike;
+    - the one-sided amplitude spectrum of u over the window, log-log, with the 50 Hz cutoff
+      above which its energy counts in the HF fraction (:func:`tsmc.metrics.hf_fraction`).
+    """
+    names = result.input_names
+    fig, blocks = _panels(result, names, "control inputs", widths=(1.0, 1.0, 0.75), width=13.0)
+    limits, applied, units = _input_limits(result), _applied(result), _input_units(result)
+    hf = np.broadcast_to(result.hf_fraction(cutoff=HF_CUTOFF), (len(names),))
+    for i, ((whole, window, spectrum), name, unit) in enumerate(
+        zip(blocks, names, units, strict=True)
+    ):
+        whole.set_gid(f"whole:{name}")
+        window.set_gid(f"window:{name}")
+        spectrum.set_gid(f"spectrum:{name}")
+        _draw_whole_run(whole, result, i, applied[i], limits[i])
+        _draw_window(window, result, i, applied[i], limits[i])
+        _draw_spectrum(spectrum, result, i, float(hf[i]))
+        whole.set_ylabel(f"u [{unit}]")
+        spectrum.set_ylabel(f"|U(f)| [{unit}]")
+    window = f"t ≥ {result.window_start:g} s"
+    blocks[0][0].set_title("whole run", loc="right", fontsize="small")
+    blocks[0][1].set_title(
+        f"metric window, {window}: its own y-range", loc="left", fontsize="small"
+    )
+    blocks[-1][1].set_xlabel(f"time [s], metric window ({window})")
+    blocks[-1][2].set_xlabel(f"frequency [Hz] (u over {window})")
+    _legend(fig, [ax for block in blocks for ax in block])
     return fig
 
 

@@ -32,11 +32,13 @@ effort. Open ``snapshot.html#t=2.5`` to show the pose at t = 2.5 s, paused (used
 from __future__ import annotations
 
 import os
+import re
+from collections.abc import Sequence
 from pathlib import Path
 
 import pinocchio as pin
 
-from ..exceptions import SnapshotError, TsmcError
+from ..exceptions import SnapshotError, TsmcError, TsmcWarning, warn
 from ..robots.robot import Robot, load_robot
 from ..simulation.loop import SimulationResult
 from .replay_page import _atomic_write, _caption, _html
@@ -57,18 +59,49 @@ GHOST_LIMIT = 4_000_000
 
 
 def _geometry_models(robot: Robot, kind: str) -> pin.GeometryModel | None:
-    """The robot's URDF geometry of a kind (``visual`` or ``collision``); None without URDF."""
+    """The robot's URDF geometry of a kind (``visual`` or ``collision``); None without URDF.
+
+    Raises:
+        SnapshotError: a mesh cannot be found in ``robot.package_dirs`` or cannot be read.
+    """
     if robot.urdf is None:
         return None
     geometry_type = pin.GeometryType.VISUAL if kind == "visual" else pin.GeometryType.COLLISION
-    with _quiet():
-        return pin.buildGeomFromUrdfString(
-            robot.model, robot.urdf, geometry_type, package_dirs=list(robot.package_dirs)
+    try:
+        with _quiet():
+            return pin.buildGeomFromUrdfString(
+                robot.model, robot.urdf, geometry_type, package_dirs=list(robot.package_dirs)
+            )
+    except (ValueError, RuntimeError) as exc:  # Pinocchio's and coal's mesh loaders
+        raise SnapshotError(f"{robot.name}'s {kind} {_mesh_failure(exc)}") from None
+
+
+def _mesh_failure(exc: Exception) -> str:
+    """Pinocchio's (or coal's, several lines long) reason for a mesh it cannot load, one line.
+
+    Worded to follow "<robot>'s visual ": "mesh ... was not found: ...".
+    """
+    text = str(exc)
+    missing = re.search(r"Mesh (\S+) could not be found", text)
+    if missing:
+        uri = missing.group(1)
+        relative = uri.split("://", 1)[-1]
+        return (
+            f"mesh {uri} was not found: no package folder holds {relative} (searched: those "
+            "given, the URDF's ancestors, ROS_PACKAGE_PATH, example-robot-data's)"
         )
+    unreadable = re.search(r"Could not load resource (.+)", text)
+    if unreadable:
+        return f"mesh {unreadable.group(1).strip()} cannot be read"
+    return "geometry: " + "; ".join(line.strip() for line in text.splitlines() if line.strip())
 
 
 def geometry_size(robot: Robot, kind: str) -> int:
-    """Total size of the mesh files a geometry kind would embed [bytes] (0 for primitives)."""
+    """Total size of the mesh files a geometry kind would embed [bytes] (0 for primitives).
+
+    Raises:
+        SnapshotError: a mesh cannot be found or read.
+    """
     model = _geometry_models(robot, kind)
     if model is None:
         return 0
@@ -80,11 +113,21 @@ def _drawn_geometry(robot: Robot, geometry: str) -> tuple[str, pin.GeometryModel
     """What is actually drawn for a choice of :data:`GEOMETRY_CHOICES`, and its geometry.
 
     ``auto`` is ``visual`` or ``collision`` by the size of the visual meshes; a robot without
-    URDF geometry (None) is drawn as a ``skeleton``.
+    URDF geometry (None) is drawn as a ``skeleton``, and so is one whose meshes cannot be
+    loaded, with a :class:`TsmcWarning` naming the mesh (the replay is still worth having).
     """
-    if geometry == "auto":
-        geometry = "visual" if geometry_size(robot, "visual") <= AUTO_VISUAL_LIMIT else "collision"
-    geom_model = None if geometry == "skeleton" else _geometry_models(robot, geometry)
+    try:
+        if geometry == "auto":
+            small = geometry_size(robot, "visual") <= AUTO_VISUAL_LIMIT
+            geometry = "visual" if small else "collision"
+        geom_model = None if geometry == "skeleton" else _geometry_models(robot, geometry)
+    except SnapshotError as exc:
+        warn(
+            f"replay drawn as a skeleton: {exc}; add the folder holding it with --package-dir "
+            "DIR (or load_robot(..., package_dirs=[DIR]))",
+            TsmcWarning,
+        )
+        geom_model = None
     if geom_model is not None and geom_model.ngeoms == 0:
         geom_model = None
     if geom_model is None:
@@ -100,6 +143,7 @@ def write_snapshot(
     geometry: str = "auto",
     fps: float = 30.0,
     ghost: bool | None = None,
+    package_dirs: Sequence[str | os.PathLike] = (),
 ) -> Path:
     """Write an animated, self-contained HTML replay of ``result``.
 
@@ -112,19 +156,29 @@ def write_snapshot(
         geometry: one of :data:`GEOMETRY_CHOICES`.
         fps: frames per second of the animation (the trajectory is resampled).
         ghost: draw the reference as a translucent robot; default: if the geometry is small.
+        package_dirs: with ``robot=None``, folders where the reloaded robot's ``package://``
+            meshes resolve first (see :func:`tsmc.load_robot`); a robot given was loaded with
+            its own.
 
     Returns:
-        The path written.
+        The path written. A geometry whose meshes cannot be found or read is drawn as a
+        ``skeleton`` instead, with a :class:`~tsmc.exceptions.TsmcWarning` naming the mesh.
 
     Raises:
-        SnapshotError: unknown ``geometry``, no robot, or the file cannot be written.
+        SnapshotError: unknown ``geometry``, no robot, ``package_dirs`` with a robot, or the
+            file cannot be written.
     """
     if geometry not in GEOMETRY_CHOICES:
         raise SnapshotError(
             f"geometry: expected one of {', '.join(GEOMETRY_CHOICES)}, got {geometry!r}"
         )
+    if robot is not None and package_dirs:
+        raise SnapshotError(
+            "package_dirs: expected none with robot= (give them to "
+            "load_robot(..., package_dirs=...) when loading the robot)"
+        )
     if robot is None:
-        robot = _robot_of(result)
+        robot = _robot_of(result, package_dirs)
     geometry, geom_model = _drawn_geometry(robot, geometry)
     if ghost is None:
         ghost = geom_model is None or geometry_size(robot, geometry) <= GHOST_LIMIT
@@ -133,8 +187,10 @@ def write_snapshot(
     return _atomic_write(Path(path), page)
 
 
-def _robot_of(result: SimulationResult) -> Robot:
+def _robot_of(result: SimulationResult, package_dirs: Sequence[str | os.PathLike]) -> Robot:
     """The robot of a result, reloaded from the URDF or the name it records.
+
+    ``package_dirs`` go before the defaults where its meshes resolve.
 
     Raises:
         SnapshotError: it cannot be reloaded (its file has moved, say).
@@ -144,7 +200,7 @@ def _robot_of(result: SimulationResult) -> Robot:
         if isinstance(source, str) and source.startswith(prefix):
             source = source.removeprefix(prefix)
     try:
-        return load_robot(source)
+        return load_robot(source, package_dirs=package_dirs)
     except TsmcError as exc:
         raise SnapshotError(
             f"cannot reload the robot of this result ({source!r}): {exc}; pass robot= "

@@ -7,6 +7,8 @@ the run's verdict (:attr:`tsmc.SimulationResult.verdict`).
 
 from __future__ import annotations
 
+import math
+import textwrap
 from collections.abc import Iterable, Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING
@@ -24,12 +26,16 @@ HF_FLOOR = 1e-6
 """The smallest HF fraction the comparison draws (a smooth law's is 0 or nearly): below it,
 a law is drawn at it (a log axis has no 0)."""
 
+
 _REFERENCE_STYLE = {"color": "tab:red", "linestyle": "--", "linewidth": 1.2}
 _ACTUAL_STYLE = {"color": "black", "linewidth": 1.0}
 _WINDOW_STYLE = {"facecolor": "0.88", "edgecolor": "none", "zorder": 0}
 _LIMIT_STYLE = {"color": "tab:orange", "linestyle": "--", "linewidth": 1.0}
 _BAND_STYLE = {"color": "tab:blue", "linestyle": "--", "linewidth": 0.9}
 _SWITCH_STYLE = {"color": "tab:purple", "linestyle": "-.", "linewidth": 1.0}
+_TOLERANCE_STYLE = {"color": "grey", "linestyle": "--", "linewidth": 0.9}
+_APPLIED_STYLE = {"color": "tab:green", "linewidth": 1.4}
+_CUTOFF_STYLE = {"color": "tab:red", "linestyle": ":", "linewidth": 1.2}
 _MARKERS = "osD^v<>phX*P"
 _FAILED_COLOUR = "tab:red"  # a study's runs that failed
 
@@ -67,12 +73,66 @@ def _unit_of_all(units: Iterable[str]) -> str:
     return " or ".join(distinct) if distinct else "rad"
 
 
-def _title(result: SimulationResult, what: str) -> str:
-    """A figure's title: the scenario, the law and what it shows, then the run's verdict."""
+def _title(result: SimulationResult, what: str, width: float = 7.5) -> str:
+    """A figure's title: the scenario, the law and what it shows, then the run's verdict.
+
+    The verdict is wrapped to lines that fit a figure ``width`` inches wide (at the suptitle's
+    10 pt, about 6 pt a character): a verdict grows with each finding (tracking, chattering,
+    effort limits, guard events) and a diverged run's message is long.
+    """
     verdict = result.verdict_text()
     if not result.ok and result.message:
         verdict += f": {result.message}"
-    return f"{result.scenario}, {result.law}: {what}\n{verdict}"
+    columns = max(40, int(0.9 * 72 * width / 6.0))
+    return "\n".join(
+        textwrap.wrap(f"{result.scenario}, {result.law}: {what}", columns)
+        + textwrap.wrap(verdict, columns)
+    )
+
+
+def _panels(
+    result: SimulationResult,
+    names: Sequence[str],
+    what: str,
+    heights: Sequence[float] = (1.9,),
+    widths: Sequence[float] = (1.0,),
+    width: float = 7.5,
+) -> tuple[Figure, list[list[Axes]]]:
+    """A figure of a block of panels per joint: ``len(heights)`` rows of ``len(widths)``.
+
+    Each column shares its x axis; the joint's name titles the block's first panel (left),
+    not part of a y label: long names (the panda's ``panda_finger_joint1``) would run into
+    the next row's label. The first column's last panel is labelled ``time [s]``.
+
+    Args:
+        result: the run, for the title.
+        names: the joints, one block each.
+        what: what the figure shows, for the title.
+        heights: the height of each row of a block [in].
+        widths: the relative width of each column.
+        width: the figure's width [in].
+
+    Returns:
+        The figure and, per joint, its block's panels row by row.
+    """
+    n, rows = len(names), len(heights)
+    title = _title(result, what, width)
+    extra = 0.17 * max(title.count("\n") - 1, 0)  # [in] a title of more than two lines
+    fig = Figure(figsize=(width, 0.9 + extra + sum(heights) * n), layout="constrained")
+    grid = fig.subplots(
+        n * rows,
+        len(widths),
+        sharex="col",
+        squeeze=False,
+        height_ratios=list(heights) * n,
+        width_ratios=list(widths),
+    )
+    fig.suptitle(title, fontsize="medium")
+    blocks = [list(grid[j * rows : (j + 1) * rows].ravel()) for j in range(n)]
+    for block, name in zip(blocks, names, strict=True):
+        block[0].set_title(name, loc="left", fontsize="small")
+    grid[-1, 0].set_xlabel("time [s]")
+    return fig, blocks
 
 
 def _rows(
@@ -80,16 +140,10 @@ def _rows(
 ) -> tuple[Figure, list[Axes]]:
     """A figure of one row per joint, sharing the time axis, each row titled by its joint.
 
-    The joint's name is the row's title (left), not part of the y label: long names (the
-    panda's ``panda_finger_joint1``) would run into the next row's label.
+    Every row marks the metric window (:func:`_mark_window`); see :func:`_panels`.
     """
-    n = len(names)
-    fig = Figure(figsize=(7.5, 0.9 + height * n), layout="constrained")
-    axes = list(fig.subplots(n, 1, sharex=True, squeeze=False)[:, 0])
-    fig.suptitle(_title(result, what), fontsize="medium")
-    for ax, name in zip(axes, names, strict=True):
-        ax.set_title(name, loc="left", fontsize="small")
-    axes[-1].set_xlabel("time [s]")
+    fig, blocks = _panels(result, names, what, heights=(height,))
+    axes = [ax for (ax,) in blocks]
     for ax in axes:
         _mark_window(ax, result)
     return fig, axes
@@ -137,6 +191,49 @@ def _value_label(ax: Axes, y: float, text: str, color: str) -> None:
         fontsize="x-small",
         color=color,
     )
+
+
+def _plot_errors(
+    ax: Axes,
+    result: SimulationResult,
+    outputs: Sequence[int],
+    colors: Sequence[object],
+    labels: Sequence[str] | None = None,
+    tolerance_label: str | None = None,
+) -> float:
+    """The tracking error |e| of ``outputs`` on a log scale, and the tracking tolerance.
+
+    One line per output (|e| of 0 drawn at 1e-15: a log axis has no 0); the tolerance
+    (``result.tracking_tol``) is a dashed grey line across the axes.
+
+    Args:
+        ax: where to draw.
+        result: the run.
+        outputs: the output indices to draw.
+        colors: each output's colour.
+        labels: each output's legend label; None: none.
+        tolerance_label: the tolerance line's legend label; None: none.
+
+    Returns:
+        The 1st percentile of the positive |e| drawn (inf if none): a y-limit below which
+        there are only the zero crossings' spikes.
+    """
+    magnitude = np.abs(result.e[:, list(outputs)])
+    positive = magnitude[np.isfinite(magnitude) & (magnitude > 0)]
+    for k, color in enumerate(colors):
+        ax.semilogy(
+            result.t,
+            np.maximum(magnitude[:, k], 1e-15),
+            linewidth=0.7,
+            color=color,
+            **({} if labels is None else {"label": labels[k]}),
+        )
+    ax.axhline(
+        result.tracking_tol,
+        **_TOLERANCE_STYLE,
+        **({} if tolerance_label is None else {"label": tolerance_label}),
+    )
+    return float(np.percentile(positive, 1)) if positive.size else math.inf
 
 
 def _law_styles(laws: Sequence[str]) -> dict[str, tuple[object, str]]:
