@@ -358,7 +358,7 @@ A controller runs at a rate. The paper's laws are continuous-time laws, and tsmc
 default applies them as a real controller would, sampled: the command of period k is the law at
 the measured $s_k$, held for T (the *explicit*, forward-Euler reading). At a real controller's
 rate that reading has two costs, both visible in [reproduction.md](reproduction.md): the sign
-and power terms chatter (`theorem2` at 1 kHz: HF fraction 0.1, total variation 1e5 N m/s,
+and power terms chatter (`theorem2` at 1 kHz: HF fraction 0.14, total variation 1e5 N m/s,
 because $k\,\mathrm{sig}(s)^{1/3}$ has an infinite slope at s = 0), and the barrier law's
 error has a floor near ε/λ. Smaller η buys accuracy with more chattering.
 
@@ -406,8 +406,8 @@ explicit: the paper as written.
 
 GRID_NOTES = r"""
 **What the grid shows.** Implicit removes the sampled chattering of every sliding law at every
-rate: the HF fraction of the chattering laws (0.02–0.5 for the power-rate laws, 0.9–0.97 for
-the sign laws) becomes 5e-6 or less (clean sensors). The sign laws
+rate: the HF fraction of the chattering laws (0.04–0.6 for the power-rate laws, 0.9–0.98 for
+the sign laws) becomes 1.3e-5 or less (clean sensors). The sign laws
 (`theorem1`, `smc`) keep their accuracy (0.0024 rad at 1 kHz either way): their accuracy comes
 from the gain K, not from the chattering. The power-rate laws lose some (`theorem2`: 0.008 →
 0.010 rad at 1 kHz, 0.0092 → 0.019 at 250 Hz; the boundary layer 0.004 → 0.0063): the
@@ -426,8 +426,8 @@ The barrier's guard counts tell their own story; the next section puts the expli
 and its guard beside the implicit barrier.
 
 With 17-bit encoders and 1e-3 rad/s velocity noise, the explicit laws track as before, and the
-implicit ones stay smooth at low rates but less so at high rates (`theorem2`: HF 8e-4 at
-250 Hz, 1e-2 at 2 kHz; the sign laws up to 0.1): the noise on s, amplified by the law's gain
+implicit ones stay smooth at low rates but less so at high rates (`theorem2`: HF 1e-3 at
+250 Hz, 1.8e-2 at 2 kHz; the sign laws up to 0.12): the noise on s, amplified by the law's gain
 near s = 0 (1/T for the implicit sign law inside its layer), is what is left. TDE costs more:
 it differentiates s (next section).
 

@@ -60,7 +60,7 @@ def law_row(law: str, r: tsmc.SimulationResult) -> str:
     return (
         f"| `{law}` | {verdict(r)} | {fmt(r.rms_error())} | {fmt(r.max_error())} | "
         f"{fmt(r.settle_time())} | {fmt(r.hf_fraction_worst(), 2)} | "
-        f"{fmt(np.mean(r.tv_per_s()))} | {fmt(r.peak_abs_u())} | {fmt(r.final_dhat())} |"
+        f"{fmt(np.max(r.tv_per_s()))} | {fmt(r.peak_abs_u())} | {fmt(r.final_dhat())} |"
     )
 
 
@@ -168,7 +168,7 @@ window t ≥ {sc.window_start:g} s unless stated; "settle" is the time after whi
 scenario's tolerance (0.01 rad for Example 1, 0.02 rad for Example 2) on every joint;
 "HF fraction" is the fraction of the energy of u above 50 Hz (worst joint; above 0.1 the
 command chatters, `tsmc.metrics.CHATTERING_HF`); "TV" the total variation of u per second
-(mean over joints); "peak abs u" covers the whole run,
+(worst joint, as `tsmc run`'s table gives both); "peak abs u" covers the whole run,
 transient included.
 
 ## Example 1: the 3-DOF arm (`paper-3dof`)

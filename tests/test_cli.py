@@ -503,6 +503,7 @@ def test_exception_while_writing_propagates_and_leaves_nothing(tmp_path, monkeyp
 
 
 def test_snapshot_error_while_writing_exits_one_and_leaves_nothing(tmp_path, monkeypatch, capsys):
+    """All or nothing, but for a replay's meshes; the table is printed before any writing."""
     import tsmc.snapshot
 
     def no_html(*args):
@@ -510,9 +511,10 @@ def test_snapshot_error_while_writing_exits_one_and_leaves_nothing(tmp_path, mon
 
     monkeypatch.setattr(tsmc.snapshot, "_html", no_html)
     argv = ["run", "--law", "smc", "--duration", "0.01", "--no-figures"]
-    code, _, err = cli([*argv, "--out", str(tmp_path / "out")], capsys)
+    code, stdout, err = cli([*argv, "--out", str(tmp_path / "out")], capsys)
     assert code == 1
     assert "tsmc: error: no room for the replay" in err.splitlines()
+    assert any(line.startswith("smc ") for line in stdout.splitlines())  # the results shown
     assert list(tmp_path.iterdir()) == []
 
 
@@ -1284,22 +1286,6 @@ def test_robot_given_a_folder_says_it_is_one_and_lists_its_urdf_files(tmp_path, 
     code, _, err = cli(["run", "--robot", str(tmp_path / "empty")], capsys)
     assert code == 2
     assert "is a folder, not a URDF file, and holds no .urdf file" in assert_one_line_error(err)
-
-
-def test_the_table_is_printed_before_the_outputs_are_written(tmp_path, monkeypatch, capsys):
-    """A run whose writing fails still shows its results (the replay is the last thing made)."""
-    import tsmc.snapshot
-
-    def no_html(*args):
-        raise tsmc.snapshot.SnapshotError("no room for the replay")
-
-    monkeypatch.setattr(tsmc.snapshot, "_html", no_html)
-    argv = ["run", "--law", "smc", "--duration", "0.01", "--no-figures"]
-    code, stdout, err = cli([*argv, "--out", str(tmp_path / "out")], capsys)
-    assert code == 1  # all or nothing, but for a replay's meshes
-    assert any(line.startswith("smc ") for line in stdout.splitlines())
-    assert "no room for the replay" in err
-    assert list(tmp_path.iterdir()) == []
 
 
 # --- --set: gains on the command line --------------------------------------------------------

@@ -59,7 +59,7 @@ EXTRA_MODULES = {
     "mujoco": {"mujoco"},
     "sweep": {"dask", "distributed", "pandas", "pyarrow"},
 }
-TEST_TOOLS = {"pytest", "hypothesis", "sympy", "ruff"}
+TEST_TOOLS = {"pytest", "pytest-xdist", "hypothesis", "sympy", "ruff"}
 
 
 def _extras() -> dict[str, list[Requirement]]:
@@ -243,3 +243,14 @@ def test_type_hints_cover_at_least_90_percent_of_the_parameters():
     if hinted < MIN_HINTED_PARAMETERS * total:
         share = f"{hinted} of {total} parameters hinted ({hinted / total:.1%})"
         pytest.fail(f"{share}, under {MIN_HINTED_PARAMETERS:.0%}; least hinted:\n{report}")
+
+
+def test_the_suite_runs_on_every_core_by_default():
+    """Issue 22: the suite took 16 min on 2 busy cores, over the 15-minute budget.
+
+    Measured side by side on 2 cores: 8 min 7 s in one process, 4 min 53 s with one test
+    process per core (pytest-xdist). The README's command gets it with no option.
+    """
+    options = tomllib.loads((ROOT / "pyproject.toml").read_text())["tool"]["pytest"]
+    assert "-n auto" in options["ini_options"]["addopts"]
+    assert "pytest-xdist" in {r.name for r in _extras()["test"]}

@@ -467,6 +467,15 @@ def test_noise_with_a_seed_is_reproducible_and_another_seed_differs():
     assert a.info["noise"] == [1e-3, 1e-2]
 
 
+@pytest.mark.parametrize("name", ["noise_q", "noise_dq"])
+@pytest.mark.parametrize("value", [-1e-3, math.nan, "loud"])
+def test_a_noise_that_is_no_standard_deviation_is_refused_naming_it(name, value):
+    """Regression: a negative noise_q reached numpy as "ValueError: scale < 0" (a study's row)."""
+    sc = tsmc.scenario("paper-3dof").with_options(**{name: value})
+    with pytest.raises(tsmc.InvalidInputError, match=rf"^{name}: expected a standard deviation"):
+        simulate(sc, "smc", duration=0.01)
+
+
 def test_position_noise_reaches_the_controller_not_the_plant():
     sigma = 1e-3
     sc = tsmc.scenario("paper-3dof").with_options(noise_q=sigma, seed=1)

@@ -1200,9 +1200,7 @@ def _slow_square(x):
 
 
 @pytest.mark.parametrize("signum", [signal.SIGINT, signal.SIGTERM], ids=["SIGINT", "SIGTERM"])
-def test_an_interrupt_during_the_pools_wait_is_raised_once_the_wait_has_let_go(
-    monkeypatch, signum
-):
+def test_an_interrupt_during_the_pools_wait_is_raised_once_the_wait_has_let_go(monkeypatch, signum):
     """Regression (issue 22): a SIGTERM to ``tsmc sweep`` hung it, once in a few dozen.
 
     The signal's exception was raised inside ``concurrent.futures.wait`` while it held its

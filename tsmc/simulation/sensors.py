@@ -129,8 +129,19 @@ class Sensors:
         """The scenario's sensors; None if they are ideal (the state as it is).
 
         Raises:
-            InvalidInputError: (``encoder_resolution``) see :class:`Encoders`.
+            InvalidInputError: (``encoder_resolution``) see :class:`Encoders`; (``noise_q``,
+                ``noise_dq``) not a finite standard deviation >= 0.
         """
+        for name in ("noise_q", "noise_dq"):
+            value = getattr(scenario, name)
+            try:
+                valid = math.isfinite(float(value)) and float(value) >= 0.0
+            except (TypeError, ValueError):
+                valid = False
+            if not valid:
+                raise InvalidInputError(
+                    name, f"expected a standard deviation, a finite number >= 0, got {value!r}"
+                )
         resolution = scenario.encoder_resolution
         encoders = None if resolution is None else Encoders(model, resolution)
         if encoders is None and not scenario.noise_q and not scenario.noise_dq:
