@@ -1229,3 +1229,21 @@ def test_an_interrupt_during_the_pools_wait_is_raised_once_the_wait_has_let_go(m
     assert signal.getsignal(signal.SIGINT) is signal.default_int_handler
     assert not pool._DEFERRAL.depth and pool._DEFERRAL.pending is None
     assert multiprocessing.active_children() == []
+
+
+def test_an_option_value_in_another_case_is_the_controllers_in_the_grid_and_the_draws():
+    """Issue 22: ``estimator = ["TDE"]`` was refused, though TSMCController takes it."""
+    study = sweep(
+        "paper-3dof",
+        "smc",
+        grid={"estimator": ["TDE", None]},
+        perturb={"discretization": ("choice", ["Implicit"])},
+        samples=1,
+        duration=0.01,
+        executor="serial",
+    )
+    assert study.runs["estimator"].iloc[0] == "tde" and pd.isna(study.runs["estimator"].iloc[1])
+    assert set(study.runs["discretization"]) == {"implicit"}
+    assert set(study.runs["status"]) == {"ok"}
+    with pytest.raises(StudySpecError, match=r"^grid.estimator: unknown estimator 'kalman'"):
+        sweep("paper-3dof", "smc", grid={"estimator": ["kalman"]}, samples=1, duration=0.01)

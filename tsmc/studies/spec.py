@@ -16,9 +16,9 @@ from typing import Any
 
 import numpy as np
 
-from ..control.controller import BACKENDS, DISCRETIZATIONS, ESTIMATORS
+from ..control.controller import BACKENDS, DISCRETIZATIONS, ESTIMATORS, choice
 from ..control.laws import REGISTRY, Law
-from ..exceptions import MissingExtraError, StudySpecError, UnknownLawError
+from ..exceptions import InvalidInputError, MissingExtraError, StudySpecError, UnknownLawError
 from ..simulation.loop import Payload, Scenario, controller_option_names
 from .fingerprints import _canonical, _qualname, fingerprint
 from .sampling import _Distribution, _distribution
@@ -120,17 +120,21 @@ def _grid(
         if len(values) == 0:
             raise StudySpecError(where, "an empty list of values: the grid would have no point")
         values = tuple(v.item() if isinstance(v, np.generic) else v for v in values)
-        for value in values:
-            _check_value(name, value, where)
-        result[name] = values
+        result[name] = tuple(_check_value(name, value, where) for value in values)
     return result
 
 
-def _check_value(name: str, value: Any, where: str) -> None:
-    """A grid value or a choice's value that cannot run, refused before anything runs."""
-    if name in _OPTION_CHOICES and value not in _OPTION_CHOICES[name]:
-        shown = ", ".join("none" if v is None else repr(v) for v in _OPTION_CHOICES[name])
-        raise StudySpecError(where, f"unknown {name} {value!r}; choose from {shown}")
+def _check_value(name: str, value: Any, where: str) -> Any:
+    """A grid value or a choice's value, as the controller takes it; refused if it cannot run.
+
+    An option's value in any case (``"TDE"`` is ``"tde"``, as ``TSMCController`` takes it).
+    """
+    if name in _OPTION_CHOICES:
+        try:
+            value = choice(name, value, _OPTION_CHOICES[name])
+        except InvalidInputError:
+            shown = ", ".join("none" if v is None else repr(v) for v in _OPTION_CHOICES[name])
+            raise StudySpecError(where, f"unknown {name} {value!r}; choose from {shown}") from None
     if name == "tde_tau" and not (
         isinstance(value, int | float) and not isinstance(value, bool) and 0 <= value < math.inf
     ):
@@ -143,6 +147,7 @@ def _check_value(name: str, value: Any, where: str) -> None:
             ok = False
         if not ok:
             raise StudySpecError(where, f"expected a position [x, y, z] in metres, got {value!r}")
+    return value
 
 
 def _perturb(
@@ -159,8 +164,8 @@ def _perturb(
         _kind_of(name, laws, where)
         dist = _distribution(name, spec)
         if dist.kind == "choice":
-            for value in dist.params[0]:
-                _check_value(name, value, where)
+            values = tuple(_check_value(name, value, where) for value in dist.params[0])
+            dist = _Distribution(dist.kind, (values, *dist.params[1:]))
         elif name in _OPTION_CHOICES or name == "payload.position":
             takes = "a position [x, y, z]" if name == "payload.position" else "one of a list"
             raise StudySpecError(
