@@ -1320,6 +1320,7 @@ def test_set_gives_a_gain_to_every_law_that_has_it_and_one_law_its_own(tmp_path,
         ("eta", "expected NAME=VALUE or LAW.NAME=VALUE"),
         ("eta=fast", "expected a number or numbers separated by commas after 'eta='"),
         ("Theorem2.eta=1", "unknown law 'Theorem2' (did you mean 'theorem2'?)"),
+        ("m=1" + "0" * 400, "expected finite numbers after 'm='"),  # (beyond any float)
     ],
 )
 def test_a_bad_set_is_a_one_line_error_before_anything_runs(tmp_path, capsys, setting, message):
@@ -1448,3 +1449,17 @@ def test_an_interrupt_python_drops_in_a_finalizer_still_stops_the_run(
     assert code == 128 + signum, err
     assert "Exception ignored" not in err
     assert list(tmp_path.iterdir()) == []
+
+
+def test_a_symlinked_urdf_keeps_its_own_folders_for_its_packages(tmp_path):
+    """Review of issue 22: --robot resolved a symlink, losing the folders that hold its packages."""
+    from robots import UNIT
+    from tsmc.cli import arguments
+
+    (tmp_path / "gen").mkdir()
+    (tmp_path / "gen" / "arm.urdf").write_text(UNIT)
+    link = tmp_path / "src" / "pkg" / "urdf" / "arm.urdf"
+    link.parent.mkdir(parents=True)
+    link.symlink_to(tmp_path / "gen" / "arm.urdf")
+    assert arguments.robot(str(link)) == str(link)
+    assert str(tmp_path / "src") in tsmc.load_robot(arguments.robot(str(link))).package_dirs

@@ -353,3 +353,13 @@ def test_spectrum_peaks_at_each_tone_with_its_amplitude_and_is_what_hf_fraction_
     # The share of the energy above 50 Hz: that of the 0.5 tone, 0.25 / (9 + 0.25), tapered.
     assert metrics.hf_fraction(t, u[:, None])[0] == pytest.approx(0.25 / 9.25, rel=1e-3)
     assert metrics.spectrum(t[:3], u[:3, None])[0].size == 0
+
+
+def test_hf_fraction_is_not_measured_at_100_hz_or_below():
+    """Review of issue 22: at 80 Hz no frequency is above 50 Hz, and HF read 0 ("smooth")."""
+    t = np.arange(0.0, 2.0, 1 / 80)
+    banging = np.where(np.arange(t.size) % 2 == 0, 30.0, -30.0)[:, None]
+    assert np.isnan(metrics.hf_fraction(t, banging)[0])
+    t = np.arange(0.0, 2.0, 1 / 120)  # 60 Hz Nyquist: the same signal is all above 50 Hz
+    banging = np.where(np.arange(t.size) % 2 == 0, 30.0, -30.0)[:, None]
+    assert metrics.hf_fraction(t, banging)[0] > 0.99

@@ -547,3 +547,12 @@ def test_comparison_labels_cover_no_label_point_or_line_as_drawn(smc_run, layout
         for other, box in texts.items():
             if other != text.get_text():
                 assert not leader.intersects_bbox(box, filled=False), (text.get_text(), other)
+
+
+def test_the_error_panels_show_the_tolerance_of_a_run_that_never_comes_near_it(smc_run):
+    """Review of issue 22: the log axis started at a third of the smallest |e|, above it."""
+    far = dataclasses.replace(smc_run, tracking_tol=1e-6)
+    fig = plots.plot_tracking(far)
+    FigureCanvasAgg(fig).draw()
+    for ax in panels(fig, "error"):
+        assert ax.get_ylim()[0] <= 1e-6 <= ax.get_ylim()[1]

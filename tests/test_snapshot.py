@@ -803,3 +803,30 @@ def test_package_dirs_reload_the_robot_of_a_result_with_its_meshes(lost_mesh, tm
     with pytest.raises(SnapshotError, match="package_dirs"):
         write_snapshot(result, tmp_path / "t.html", robot=robot, package_dirs=[folder])
     assert sorted(p.name for p in tmp_path.iterdir()) == ["s.html"]
+
+
+def test_auto_draws_the_collision_geometry_when_the_visual_meshes_are_missing(lost_mesh, tmp_path):
+    """Review of issue 22: ``auto`` went to a skeleton though the collision geometry loads."""
+    from robots import mesh_arm
+
+    box = '<collision><geometry><box size="0.1 0.1 0.1"/></geometry></collision>\n  </link>'
+    urdf = mesh_arm("package://nowhere/mesh.stl").replace(
+        "</visual>\n  </link>", f"</visual>\n    {box}", 1
+    )
+    robot = load_robot(urdf)
+    with pytest.warns(
+        tsmc.TsmcWarning, match=r"drawn with the collision geometry: .*was not found"
+    ):
+        path = write_snapshot(lost_mesh[2], tmp_path / "s.html", robot=robot)
+    assert _caption_geometry(path.read_text()) == "collision"
+
+
+def test_an_unreadable_mesh_is_not_told_to_add_a_package_folder(lost_mesh, tmp_path):
+    from robots import mesh_arm
+
+    (tmp_path / "broken").mkdir()
+    (tmp_path / "broken" / "mesh.stl").write_text("not an STL file")
+    robot = load_robot(mesh_arm("package://broken/mesh.stl"), package_dirs=[tmp_path])
+    with pytest.warns(tsmc.TsmcWarning) as caught:
+        write_snapshot(lost_mesh[2], tmp_path / "s.html", robot=robot, geometry="visual")
+    assert not any("--package-dir" in str(w.message) for w in caught)  # (it was found)

@@ -1247,3 +1247,52 @@ def test_an_option_value_in_another_case_is_the_controllers_in_the_grid_and_the_
     assert set(study.runs["status"]) == {"ok"}
     with pytest.raises(StudySpecError, match=r"^grid.estimator: unknown estimator 'kalman'"):
         sweep("paper-3dof", "smc", grid={"estimator": ["kalman"]}, samples=1, duration=0.01)
+
+
+def _die(_):
+    os._exit(3)
+
+
+def test_a_signal_that_comes_as_the_workers_die_is_not_lost(monkeypatch):
+    """Review of issue 22: a SIGTERM to the process group kills the workers too.
+
+    The wait then saw a broken pool, the interrupt recorded meanwhile was dropped with it, and
+    ``tsmc sweep`` made new workers and finished the study (exit 0). The interrupt must come
+    out, caused by the broken pool.
+    """
+    from concurrent.futures.process import BrokenProcessPool
+
+    from tsmc.studies import pool
+
+    real_wait, sent = pool.wait, []
+
+    def wait_then_a_signal(fs, *args, **kwargs):
+        done, pending = real_wait(fs, *args, **kwargs)
+        if done and not sent:  # the workers are dead; the signal comes with it
+            sent.append(True)
+            signal.raise_signal(signal.SIGINT)
+        return done, pending
+
+    monkeypatch.setattr(pool, "wait", wait_then_a_signal)
+    with pytest.raises(KeyboardInterrupt) as info:
+        for _ in pool.in_parallel(_die, [0, 1], workers=2):
+            pass
+    assert sent and isinstance(info.value.__cause__, BrokenProcessPool)
+    assert not pool._DEFERRAL.depth and pool._DEFERRAL.pending is None
+    assert multiprocessing.active_children() == []
+
+
+def test_a_pool_waiting_in_another_thread_defers_none_of_the_main_threads_interrupts():
+    """Review of issue 22: the deferral was one global; a Ctrl-C went to another thread's pool."""
+    from tsmc.studies import pool
+
+    seen = []
+
+    def other():
+        with pool._Deferred():
+            seen.append(pool._DEFERRAL.depth)
+
+    thread = threading.Thread(target=other)
+    thread.start()
+    thread.join()
+    assert seen == [0]

@@ -56,7 +56,10 @@ def main(argv: Sequence[str] | None = None) -> int:
         with stop.installed(), warnings.catch_warnings():
             warnings.simplefilter("always")  # show_once prints each message once
             warnings.showwarning = notices.show_once
-            return _command(args, parser)
+            status = _command(args, parser)
+        if stop.received is not None:  # a stop that nothing raised (it came as the work ended)
+            return stopped(stop.received)
+        return status
     except KeyboardInterrupt as exc:
         signum = exc.signum if isinstance(exc, Terminated) else stop.received
         return stopped(signum)

@@ -50,7 +50,7 @@ def robot(value: str) -> str:
         return value
     path = Path(value).expanduser()
     if path.is_file():
-        return str(path.resolve())
+        return os.path.abspath(path)  # (not resolved: a symlink's folders hold its packages)
     if path.is_dir():
         found = sorted({*path.glob("*.urdf"), *path.glob("*/*.urdf")})
         if not found:
@@ -169,6 +169,10 @@ def gain_setting(value: str) -> tuple[str | None, str, int | float | list[int | 
         raise argparse.ArgumentTypeError(
             f"expected a number or numbers separated by commas after '{key}=', got {text!r}"
         ) from None
-    if not all(math.isfinite(x) for x in numbers):
+    try:
+        finite = all(math.isfinite(x) for x in numbers)
+    except OverflowError:  # an integer beyond any float
+        finite = False
+    if not finite:
         raise argparse.ArgumentTypeError(f"expected finite numbers after '{key}=', got {text!r}")
     return (law_name or None), name, numbers[0] if len(numbers) == 1 else numbers

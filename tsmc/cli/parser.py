@@ -165,14 +165,16 @@ def _add_controller_options(run: argparse.ArgumentParser) -> None:
         type=arguments.discretization,
         default=argparse.SUPPRESS,
         metavar="{explicit,implicit}",
-        help="how the controller discretizes its law (default: the controller's, explicit)",
+        help="how the controller discretizes its law (default: the scenario's, else explicit; "
+        "panda-tracking: implicit)",
     )
     run.add_argument(
         "--estimator",
         type=arguments.estimator,
         default=argparse.SUPPRESS,
         metavar="{none,tde}",
-        help="disturbance estimator: tde (time-delay estimation) or none (default: none)",
+        help="disturbance estimator: tde (time-delay estimation) or none (default: the "
+        "scenario's, else none; panda-tracking: tde)",
     )
     run.add_argument(
         "--tde-tau",

@@ -109,7 +109,7 @@ def sweep_command(args: argparse.Namespace, parser: argparse.ArgumentParser) -> 
     if not len(failed):
         return 0
     count = int(failed["runs"].sum())
-    first = failed.iloc[0]
+    first = failed.sort_values("runs", ascending=False, kind="stable").iloc[0]
     print(
         f"tsmc: error: {count} of {len(result.runs)} runs raised or crashed (kept in "
         f"runs.parquet, status and message); the most frequent, {int(first['runs'])} runs: "

@@ -31,6 +31,7 @@ import pinocchio as pin
 
 from ..exceptions import (
     FloatingBaseError,
+    InvalidInputError,
     InvalidModelError,
     RobotNotFoundError,
     SingularInertiaError,
@@ -427,9 +428,14 @@ def _load(
     package_dirs: str | os.PathLike | Iterable[str | os.PathLike] | None,
     mimic: bool,
 ) -> Robot:
-    if isinstance(package_dirs, (str, os.PathLike)):
+    if isinstance(package_dirs, (str, bytes, os.PathLike)):
         package_dirs = [package_dirs]  # one folder, not a sequence of characters
-    dirs = tuple(os.path.abspath(d) for d in package_dirs or ())  # whatever the cwd later
+    try:
+        dirs = tuple(os.fsdecode(os.path.abspath(d)) for d in package_dirs or ())  # (any cwd)
+    except TypeError:
+        raise InvalidInputError(
+            "package_dirs", f"expected folders (paths), got {package_dirs!r}"
+        ) from None
     if isinstance(source, Robot):
         return source
     if isinstance(source, pin.Model):

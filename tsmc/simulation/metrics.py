@@ -148,7 +148,9 @@ def hf_fraction(
 
     On :func:`spectrum` (the window's mean removed, a Hann taper), the one-sided
     :math:`\sum_{f > f_c} |U(f)|^2 / \sum_{f > 0} |U(f)|^2`. 0 for a smooth control, close
-    to 1 for sampling-rate chattering; NaN for a constant signal (no energy at all).
+    to 1 for sampling-rate chattering; NaN for a constant signal (no energy at all), and for a
+    signal sampled at twice the cutoff or less (no frequency above it: at 100 Hz and below, the
+    50 Hz measure cannot tell chattering, and a verdict does not judge it).
 
     Args:
         t: equally spaced sample times (N,) [s].
@@ -157,7 +159,7 @@ def hf_fraction(
         window_start: start of the window [s].
     """
     freqs, amplitude = spectrum(t, u, window_start)
-    if not freqs.size:
+    if not freqs.size or freqs[-1] <= cutoff:  # (sampled at 2 cutoff or less: not measurable)
         return np.full(u.shape[1:], np.nan)
     power = amplitude**2
     total = power[freqs > 0].sum(axis=0)

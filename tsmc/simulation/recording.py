@@ -8,6 +8,7 @@ was: the law's gains, the controller's options, the plant, the sensors, the limi
 from __future__ import annotations
 
 import math
+import os
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
@@ -207,7 +208,7 @@ def _scenario_metadata(
         "torque_limit": scenario.torque_limit,
         "input_unit": scenario.input_unit,
         # a URDF file by its absolute path: the result replays from any directory
-        "robot_source": str(Path(robot.source).resolve())
+        "robot_source": os.path.abspath(robot.source)  # (a symlink kept: its package folders)
         if Path(robot.source).is_file()
         else robot.source,
         "urdf": robot.urdf if robot.source == "<URDF string>" else None,

@@ -43,7 +43,7 @@ class _Deferral:
     """The exception of a signal that came while the pool held its locks, raised after.
 
     Attributes:
-        depth: how many :func:`_deferred` blocks the main thread is in (0: raise at once).
+        depth: how many :class:`_Deferred` blocks the main thread is in (0: raise at once).
         pending: the first exception a handler gave meanwhile, or None.
     """
 
@@ -68,28 +68,45 @@ def interrupt(exc: BaseException) -> None:
     raise exc
 
 
-@contextlib.contextmanager
-def _deferred(discard: bool = False) -> Iterator[None]:
-    """A block where :func:`interrupt` waits: its exception is raised at the block's end.
+class _Deferred:
+    """A block of the main thread where :func:`interrupt` waits, its exception raised at the end.
 
-    ``discard``: the block is already stopping the pool (its cleanup): a second signal's
-    exception is dropped, not raised after it.
+    Only the main thread defers (Python runs signal handlers there alone): a pool waiting in
+    another thread leaves the main thread's interrupts as they are.
+
+    Args:
+        keep: keep the exception in :attr:`caught` instead of raising it (the pool's cleanup,
+            which hands over what finished before anything is raised).
     """
-    _DEFERRAL.depth += 1
-    try:
-        yield
-    except BaseException:
-        # The block's own exception goes on (a job's, or an interrupt raised in it): a signal
-        # recorded meanwhile is not kept for a later block.
+
+    def __init__(self, keep: bool = False) -> None:
+        self.keep = keep
+        self.caught: BaseException | None = None
+        self._counted = False
+
+    def __enter__(self) -> _Deferred:
+        self._counted = threading.current_thread() is threading.main_thread()
+        if self._counted:
+            _DEFERRAL.depth += 1
+        return self
+
+    def __exit__(self, kind: type | None, error: BaseException | None, tb: object) -> bool:
+        if not self._counted:
+            return False
         _DEFERRAL.depth -= 1
-        if not _DEFERRAL.depth:
-            _DEFERRAL.pending = None
-        raise
-    _DEFERRAL.depth -= 1
-    if not _DEFERRAL.depth and _DEFERRAL.pending is not None:
-        exc, _DEFERRAL.pending = _DEFERRAL.pending, None
-        if not discard:
-            raise exc
+        if _DEFERRAL.depth or _DEFERRAL.pending is None:
+            return False
+        caught, _DEFERRAL.pending = _DEFERRAL.pending, None
+        if self.keep:
+            self.caught = caught
+            return False
+        if error is None:
+            raise caught
+        if isinstance(error, KeyboardInterrupt):
+            return False  # (already interrupted: one is enough)
+        # The block failed as the signal came (a group signal ends the workers too, and the
+        # wait sees a broken pool): the signal is what the caller must see.
+        raise caught from error
 
 
 @contextlib.contextmanager
@@ -163,7 +180,7 @@ def in_parallel(
     with _sigint_deferred():
         try:
             try:
-                with _deferred():
+                with _Deferred():
                     futures = {pool.submit(job, item): item for item in items}
             finally:
                 signal.pthread_sigmask(signal.SIG_SETMASK, held)  # a held signal acts here
@@ -173,17 +190,20 @@ def in_parallel(
                 # another thread of this process (any thread not blocking it may get it) only
                 # sets Python's flag, and the main thread acts on it when it next runs Python
                 # code. A lock wait without a timeout would hold it there until the jobs end.
-                with _deferred():
+                with _Deferred():
                     done, pending = wait(pending, timeout=0.25, return_when=FIRST_COMPLETED)
                     results = [(futures[f], f.result()) for f in done]
                 for future, item_result in zip(done, results, strict=True):
                     yielded.add(future)
                     yield item_result
-        except BaseException:
+            with _Deferred():
+                pool.shutdown(wait=True)
+        except BaseException as exc:
             # Interrupted (or a job failed, or the consumer stopped): stop the workers now. A
             # SIGINT sent to this process alone never reaches them, and waiting would finish
             # every job they have begun.
-            with _deferred(discard=True):
+            cleanup = _Deferred(keep=True)
+            with cleanup:
                 stop_workers(pool, set(multiprocessing.active_children()) - before)
             if salvage is not None:  # what finished meanwhile is handed over, not lost
                 for future, item in futures.items():
@@ -191,9 +211,9 @@ def in_parallel(
                         continue
                     if future.exception() is None:
                         salvage(item, future.result())
+            if cleanup.caught is not None and not isinstance(exc, KeyboardInterrupt):
+                raise cleanup.caught from exc  # a signal during the cleanup of a failure
             raise
-    with _deferred():
-        pool.shutdown(wait=True)
 
 
 def stop_workers(

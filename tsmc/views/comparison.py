@@ -104,6 +104,8 @@ def _label_points(
     if HF_FLOOR in hfs:
         ax.axvline(HF_FLOOR, color="lightgrey", linewidth=0.8, zorder=0)
     probes = [ax.text(hf, error, law, fontsize=8) for law, hf, error, _ in drawn]
+    for probe in probes:  # measured on the layout of the saved figure, which they are not in
+        probe.set_in_layout(False)
     fig.draw_without_rendering()  # the layout, as it will be saved
     frame = ax.get_window_extent()
     size = _in_points(fig, frame, frame)[2:]
@@ -233,8 +235,9 @@ def plot_errors(results: Mapping[str, SimulationResult]) -> Figure:
     units, floor = _error_panels(results, axes)
     for ax in axes[len(laws) :]:
         ax.set_visible(False)
-    if math.isfinite(floor):
-        axes[0].set_ylim(bottom=max(floor / 3, 1e-12))
+    if math.isfinite(floor):  # (the tolerance line shown, however far above it every law is)
+        tol = min((r.tracking_tol for r in results.values()), default=floor)
+        axes[0].set_ylim(bottom=max(min(floor, tol) / 3, 1e-12))
     unit = _unit_of_all(units)
     for ax in axes[::cols]:
         ax.set_ylabel(f"|e| [{unit}]")

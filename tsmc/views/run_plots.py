@@ -76,8 +76,8 @@ def plot_tracking(result: SimulationResult) -> Figure:
             ax.plot(result.t, result.qd[:, j], label="reference", **_REFERENCE_STYLE)
             ax.set_ylabel(f"q [{unit}]")
         floor = _plot_errors(ax_e, result, [i], ["black"], tolerance_label=tolerance)
-        if math.isfinite(floor):  # below it, only the zero crossings' spikes
-            ax_e.set_ylim(bottom=max(floor / 3, 1e-12))
+        if math.isfinite(floor):  # below it, only the zero crossings' spikes; the tolerance shown
+            ax_e.set_ylim(bottom=max(min(floor, result.tracking_tol) / 3, 1e-12))
         ax_e.set_ylabel(f"|e| [{unit}]")
     _legend(fig, [ax for block in blocks for ax in block])
     return fig

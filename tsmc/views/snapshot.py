@@ -112,26 +112,35 @@ def geometry_size(robot: Robot, kind: str) -> int:
 def _drawn_geometry(robot: Robot, geometry: str) -> tuple[str, pin.GeometryModel | None]:
     """What is actually drawn for a choice of :data:`GEOMETRY_CHOICES`, and its geometry.
 
-    ``auto`` is ``visual`` or ``collision`` by the size of the visual meshes; a robot without
-    URDF geometry (None) is drawn as a ``skeleton``, and so is one whose meshes cannot be
-    loaded, with a :class:`TsmcWarning` naming the mesh (the replay is still worth having).
+    ``auto`` is ``visual`` or ``collision`` by the size of the visual meshes (``collision``
+    if the visual ones cannot be loaded); a robot without URDF geometry (None) is drawn as a
+    ``skeleton``, and so is one whose meshes cannot be loaded, with a :class:`TsmcWarning`
+    naming the mesh (the replay is still worth having).
     """
+    failure: SnapshotError | None = None  # why the geometry asked for is not drawn
     try:
         if geometry == "auto":
-            small = geometry_size(robot, "visual") <= AUTO_VISUAL_LIMIT
+            try:
+                small = geometry_size(robot, "visual") <= AUTO_VISUAL_LIMIT
+            except SnapshotError as exc:  # the visual meshes cannot be loaded: the collision ones
+                failure, small = exc, False
             geometry = "visual" if small else "collision"
         geom_model = None if geometry == "skeleton" else _geometry_models(robot, geometry)
     except SnapshotError as exc:
-        warn(
-            f"replay drawn as a skeleton: {exc}; add the folder holding it with --package-dir "
-            "DIR (or load_robot(..., package_dirs=[DIR]))",
-            TsmcWarning,
-        )
-        geom_model = None
+        failure, geom_model = failure or exc, None
     if geom_model is not None and geom_model.ngeoms == 0:
         geom_model = None
     if geom_model is None:
         geometry = "skeleton"  # no URDF geometry: say what is actually drawn
+    if failure is not None:
+        hint = (
+            "; add the folder holding it with --package-dir DIR (or load_robot(..., "
+            "package_dirs=[DIR]))"
+            if "was not found" in str(failure)
+            else ""
+        )
+        drawn = "as a skeleton" if geom_model is None else f"with the {geometry} geometry"
+        warn(f"replay drawn {drawn}: {failure}{hint}", TsmcWarning)
     return geometry, geom_model
 
 
