@@ -570,8 +570,8 @@ def choice(argument: str, value: Any, choices: tuple[str | None, ...]) -> str | 
     and study specs write it. A value that is none of them is an :class:`InvalidInputError`
     naming ``argument``, the choices and the nearest one.
     """
-    if value in choices:
-        return value
+    if (value is None or isinstance(value, str)) and value in choices:
+        return value  # (an array is no choice: `in` would ask numpy for its truth)
     if isinstance(value, str):
         folded = value.strip().casefold()
         for option in choices:

@@ -90,7 +90,9 @@ def _sized(name: str, array: np.ndarray, size: int | None) -> np.ndarray:
         return np.full(size, float(array))
     if array.shape != (size,):
         raise InvalidGainError(
-            name, f"has {array.shape[0]} values, expected 1 or {size} (one per output coordinate)"
+            name,
+            f"has {array.shape[0]} values, expected "
+            + (f"1 or {size} (one per output coordinate)" if size > 1 else "1 (one output)"),
         )
     return array.copy()
 
