@@ -339,7 +339,7 @@ def test_actuation_map_must_be_square_and_well_formed(actuated, outputs, fragmen
 
 
 def test_underactuated_gains_have_one_value_per_output():
-    with pytest.raises(tsmc.InvalidGainError, match="has 2 values, expected 1 or 1"):
+    with pytest.raises(tsmc.InvalidGainError, match=r"has 2 values, expected 1 \(one output\)$"):
         TSMCController(PENDULUM, "smc", lam=[1.0, 2.0], **UNDER)
 
 

@@ -629,8 +629,3 @@ def test_an_option_value_that_is_an_array_is_refused_naming_the_option():
     """Review of issue 22: ``value in choices`` asked numpy for an array's truth (ValueError)."""
     with pytest.raises(InvalidInputError, match=r"^estimator: expected one of \[None, 'tde'\]"):
         TSMCController(robot("unit"), "theorem2", estimator=np.array(["tde"]))
-
-
-def test_a_gain_of_the_wrong_length_on_one_output_says_one_value():
-    with pytest.raises(InvalidGainError, match=r"has 2 values, expected 1 \(one output\)$"):
-        TSMCController(robot("unit"), "theorem2", lam=[8.0, 8.0])
