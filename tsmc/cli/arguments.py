@@ -11,8 +11,9 @@ import math
 import os
 from pathlib import Path
 
+from ..control import controller
 from ..control.laws import LAWS, REGISTRY
-from ..exceptions import did_you_mean
+from ..exceptions import InvalidInputError, did_you_mean
 from ..robots.robot import available_robots
 from ..simulation.scenarios import SCENARIOS
 
@@ -115,23 +116,25 @@ def non_negative(value: str) -> float:
 
 
 def discretization(value: str) -> str:
-    """One of :data:`DISCRETIZATIONS`, whatever its case."""
-    folded = value.strip().casefold()
-    if folded not in DISCRETIZATIONS:
-        raise argparse.ArgumentTypeError(
-            f"unknown discretization {value!r}; choose from {', '.join(DISCRETIZATIONS)}"
-        )
-    return folded
+    """One of :data:`DISCRETIZATIONS`, whatever its case (the controller's :func:`choice`)."""
+    return _controller_choice("discretization", value, DISCRETIZATIONS, controller.DISCRETIZATIONS)
 
 
 def estimator(value: str) -> str | None:
     """One of :data:`ESTIMATORS`, whatever its case; ``none`` as None (no estimator)."""
-    folded = value.strip().casefold()
-    if folded not in ESTIMATORS:
+    return _controller_choice("estimator", value, ESTIMATORS, controller.ESTIMATORS)
+
+
+def _controller_choice(
+    option: str, value: str, shown: tuple[str, ...], choices: tuple[str | None, ...]
+) -> str | None:
+    """``value`` as the controller takes its ``option`` (``shown``: its choices on the line)."""
+    try:
+        return controller.choice(option, value, choices)
+    except InvalidInputError:
         raise argparse.ArgumentTypeError(
-            f"unknown estimator {value!r}; choose from {', '.join(ESTIMATORS)}"
-        )
-    return None if folded == "none" else folded
+            f"unknown {option} {value!r}; choose from {', '.join(shown)}"
+        ) from None
 
 
 def _number(text: str) -> int | float:

@@ -12,11 +12,10 @@ import os
 import shutil
 import sys
 import tempfile
-from dataclasses import fields
 from pathlib import Path
 from typing import TYPE_CHECKING
 
-from ..control.laws import LAWS, REGISTRY, make_gains
+from ..control.laws import LAWS, gain_names, make_gains, make_law
 from ..exceptions import InvalidGainError, TsmcError
 from ..robots.robot import load_robot
 from ..simulation.loop import controller_option_names
@@ -206,13 +205,13 @@ def _with_gains(
             parser.error(
                 f"argument --set: {given}: {law!r} is not among the laws run; add it to --law"
             )
-        applies = [law] if law is not None else [x for x in laws if name in _gain_names(x)]
-        if not applies or name not in _gain_names(applies[0]):
-            owners = sorted({x for x in laws for g in _gain_names(x) if g == name})
+        applies = [law] if law is not None else [x for x in laws if name in gain_names(x)]
+        if not applies or name not in gain_names(applies[0]):
+            owners = sorted({x for x in laws for g in gain_names(x) if g == name})
             if law is None:
                 whose = f"no law run has a gain {name!r} (see: tsmc laws)"
             else:
-                whose = f"{law} has no gain {name!r} (its gains: {', '.join(_gain_names(law))})"
+                whose = f"{law} has no gain {name!r} (its gains: {', '.join(gain_names(law))})"
             parser.error(
                 f"argument --set: {given}: {whose}"
                 + (f"; {', '.join(owners)} has it" if owners else "")
@@ -223,12 +222,7 @@ def _with_gains(
     size = len(sc.outputs) if sc.outputs else load_robot(sc.robot).nv  # output coordinates
     for law in laws:
         try:
-            REGISTRY[law].build(make_gains(law, **sc.gains_for(law)), size)
+            make_law(law, make_gains(law, **sc.gains_for(law)), size)
         except InvalidGainError as exc:
             parser.error(f"argument --set: {law}: {exc}")
     return sc
-
-
-def _gain_names(law: str) -> tuple[str, ...]:
-    """The names of a registered law's gains."""
-    return tuple(f.name for f in fields(REGISTRY[law].gains))

@@ -16,7 +16,6 @@ One control step, as data (see the README's architecture):
 
 from __future__ import annotations
 
-import difflib
 import math
 from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass, replace
@@ -33,6 +32,7 @@ from ..exceptions import (
     TsmcError,
     TsmcWarning,
     UnknownJointError,
+    did_you_mean,
     warn,
 )
 from ..robots.robot import Robot, load_robot
@@ -577,8 +577,7 @@ def choice(argument: str, value: Any, choices: tuple[str | None, ...]) -> str | 
         for option in choices:
             if (option if option is not None else "none").casefold() == folded:
                 return option
-    nearest = difflib.get_close_matches(str(value).casefold(), [str(c) for c in choices], n=1)
-    hint = f" (did you mean {nearest[0]!r}?)" if nearest else ""
+    hint = did_you_mean(value, [str(c) for c in choices])
     raise InvalidInputError(argument, f"expected one of {list(choices)}, got {value!r}{hint}")
 
 

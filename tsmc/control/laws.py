@@ -674,6 +674,16 @@ BASELINES: tuple[str, ...] = tuple(name for name, spec in REGISTRY.items() if no
 """The classical baselines, for comparison."""
 
 
+def gain_names(law: str | Law) -> tuple[str, ...]:
+    """The names of a law's gains, in its gains dataclass's order.
+
+    What ``tsmc run --set``, a study's grid and ``simulate``'s keywords may set; none for a law
+    object (it carries its own) or a name that is not in :data:`LAWS`.
+    """
+    spec = REGISTRY.get(law) if isinstance(law, str) else None
+    return () if spec is None else tuple(f.name for f in fields(spec.gains))
+
+
 def make_gains(law: str, **gains: Any) -> Gains:
     """The gains dataclass of the named ``law`` with the given values (the rest default).
 
@@ -684,7 +694,7 @@ def make_gains(law: str, **gains: Any) -> Gains:
     spec = REGISTRY.get(law) if isinstance(law, str) else None
     if spec is None:
         raise UnknownLawError(str(law), LAWS)
-    names = [f.name for f in fields(spec.gains)]
+    names = gain_names(law)
     for name in gains:
         if name not in names:
             raise InvalidGainError(

@@ -10,11 +10,10 @@ from __future__ import annotations
 
 import inspect
 from collections.abc import Mapping
-from dataclasses import fields
 from typing import TYPE_CHECKING, Any
 
 from ..control.controller import TSMCController
-from ..control.laws import REGISTRY, Law
+from ..control.laws import REGISTRY, Law, gain_names
 from ..exceptions import InvalidGainError, InvalidInputError
 from ..robots.robot import load_robot
 
@@ -67,13 +66,13 @@ def _split_options(
         (options if name in names else gains)[name] = value
     spec = REGISTRY.get(law) if isinstance(law, str) else None
     if isinstance(law, Law) or spec is not None:  # (an unknown law name: the controller says)
-        gain_names = () if spec is None else tuple(f.name for f in fields(spec.gains))
+        names_of_law = gain_names(law)
         for name in gains:
-            if name not in gain_names:
+            if name not in names_of_law:
                 whose = (
                     "a law object carries its own gains (set them on the object)"
                     if spec is None
-                    else f"law {law!r} has no such gain (its gains: {', '.join(gain_names)})"
+                    else f"law {law!r} has no such gain (its gains: {', '.join(names_of_law)})"
                 )
                 raise InvalidGainError(
                     name,

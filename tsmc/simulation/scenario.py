@@ -9,13 +9,13 @@ is a point mass the plant carries and the controller does not know of.
 from __future__ import annotations
 
 from collections.abc import Callable, Mapping
-from dataclasses import dataclass, field, fields, replace
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from ..control.laws import REGISTRY, Law
+from ..control.laws import Law, gain_names
 from ..robots.robot import Robot
 
 __all__ = ["Disturbance", "Payload", "Reference", "Scenario"]
@@ -164,8 +164,7 @@ class Scenario:
         """
         if isinstance(law, Law):
             return {}
-        spec = REGISTRY.get(law)
-        names = {f.name for f in fields(spec.gains)} if spec else set()
+        names = gain_names(law)
         common = {k: v for k, v in self.gains.get("*", {}).items() if k in names}
         return {**common, **self.gains.get(law, {})}
 

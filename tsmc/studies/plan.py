@@ -19,14 +19,14 @@ from typing import Any
 
 import numpy as np
 
-from ..control.laws import Law
+from ..control.laws import Law, gain_names
 from ..exceptions import StudySpecError, TsmcError
 from ..robots.robot import load_robot
 from ..simulation.loop import Payload, Scenario
 from ..simulation.options import run_controller
 from ..simulation.plants.rk4 import moving_bodies
 from .sampling import _Distribution, draws, sample_seed
-from .spec import _gain_names, _jsonable, _kind_of, _law_name
+from .spec import _jsonable, _kind_of, _law_name
 
 
 @dataclass(frozen=True)
@@ -67,7 +67,7 @@ def _plan(
     as_json = _json_columns(grid, perturb)
     runs = []
     for li, law in enumerate(laws):
-        has = set(_gain_names(law))
+        has = set(gain_names(law))
         for p, values in enumerate(points):
             point = dict(zip(grid, values, strict=True))
             for i in range(samples):

@@ -17,7 +17,7 @@ from typing import Any
 import numpy as np
 
 from ..control.controller import BACKENDS, DISCRETIZATIONS, ESTIMATORS, choice
-from ..control.laws import REGISTRY, Law
+from ..control.laws import REGISTRY, Law, gain_names
 from ..exceptions import InvalidInputError, MissingExtraError, StudySpecError, UnknownLawError
 from ..simulation.loop import Payload, Scenario, controller_option_names
 from .fingerprints import _canonical, _qualname, fingerprint
@@ -49,13 +49,6 @@ def _law_name(law: str | Law) -> str:
     return law if isinstance(law, str) else law.name
 
 
-def _gain_names(law: str | Law) -> tuple[str, ...]:
-    """The gains a grid or perturb may set on ``law``: none for a law object."""
-    if isinstance(law, Law):
-        return ()  # a law object carries its own gains
-    return tuple(f.name for f in fields(REGISTRY[law].gains))
-
-
 def _scenario_fields() -> tuple[str, ...]:
     """The scenario fields a study may vary."""
     return tuple(f.name for f in fields(Scenario) if f.name not in _NOT_GRIDDED)
@@ -65,7 +58,7 @@ def _kind_of(name: str, laws: Sequence[str | Law], where: str) -> str:
     """``"gain"``, ``"option"`` or ``"scenario"``: how a grid or perturb name is applied."""
     if name in _NOT_GRIDDED:
         raise StudySpecError(where, f"{name!r} cannot be varied: {_NOT_GRIDDED[name]}")
-    gains = {g for law in laws for g in _gain_names(law)}
+    gains = {g for law in laws for g in gain_names(law)}
     every_gain = sorted({f.name for spec in REGISTRY.values() for f in fields(spec.gains)})
     if name in gains:
         return "gain"
