@@ -131,9 +131,13 @@ def spectrum(
         The frequencies (F,) [Hz], 0 Hz included, and the amplitudes (F, k) (or (F,)) in u's
         units; both empty if the window has fewer than 4 samples.
     """
-    tw, uw = _window(t, u, window_start)
+    return _spectrum_of(*_window(t, u, window_start))
+
+
+def _spectrum_of(tw: np.ndarray, uw: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`spectrum` of the window's samples (``tw``, ``uw``)."""
     if len(tw) < 4:
-        return np.empty(0), np.empty((0, *u.shape[1:]))
+        return np.empty(0), np.empty((0, *uw.shape[1:]))
     dt = (tw[-1] - tw[0]) / (len(tw) - 1)
     taper = np.hanning(len(tw))
     shaped = taper if uw.ndim == 1 else taper[:, None]
@@ -158,14 +162,15 @@ def hf_fraction(
         cutoff: the frequency above which energy counts as chattering [Hz].
         window_start: start of the window [s].
     """
-    freqs, amplitude = spectrum(t, u, window_start)
+    tw, uw = _window(t, u, window_start)
+    freqs, amplitude = _spectrum_of(tw, uw)
     if not freqs.size or freqs[-1] <= cutoff:  # (sampled at 2 cutoff or less: not measurable)
         return np.full(u.shape[1:], np.nan)
     power = amplitude**2
     total = power[freqs > 0].sum(axis=0)
     high = power[freqs > cutoff].sum(axis=0)
     # A constant has no energy; its mean-removed float residue (one ulp) must not count.
-    moving = np.ptp(_window(t, u, window_start)[1], axis=0) > 0
+    moving = np.ptp(uw, axis=0) > 0
     with np.errstate(invalid="ignore", divide="ignore"):
         return np.where(moving & (total > 0), high / np.where(total > 0, total, 1.0), np.nan)
 

@@ -231,11 +231,11 @@ def _place_labels(
     for _ in range(_ROUNDS):
         moved = False
         for j in order:
-            box, leader = placed.labels[j]
-            if placed.cost(j, box, leader) == 0:
+            now = placed.cost(j, *placed.labels[j])
+            if now == 0:
                 continue
             cost, offset = placed.best(j, points[j], sizes[j], size)
-            if offset != offsets[j] and cost < placed.cost(j, box, leader):
+            if offset != offsets[j] and cost < now:
                 offsets[j], moved = offset, True
                 placed.put(j, points[j], sizes[j], offset)
         if not moved:
