@@ -629,14 +629,24 @@ def logged_calls(log: Path, preflight: bool = False) -> list[dict]:
     return sorted((c for c in calls if (c["duration"] == 1e-3) == preflight), key=str)
 
 
-DEFAULTS = {"discretization": "explicit", "estimator": None, "tde_tau": 0.0}
+DEFAULTS = {
+    "discretization": "explicit",
+    "estimator": None,
+    "tde_tau": 0.0,
+    "delay": 0,
+    "rate_limit": None,  # (no input limited: None, not one None per input)
+}
+needs_controller_drives = pytest.mark.skipif(
+    not {"delay", "rate_limit"} <= set(tsmc.simulation.controller_option_names()),
+    reason="waits on TSMCController(delay=, rate_limit=) (issue 24, the controller's part)",
+)
 CONTROLLER_CASES = {
     "none given": ([], {}, "", DEFAULTS),
     "all": (
         ALL_NEW,
         {"discretization": "implicit", "estimator": "tde", "tde_tau": 0.005},
         ", implicit + TDE (tau 5 ms)",
-        {"discretization": "implicit", "estimator": "tde", "tde_tau": 0.005},
+        {**DEFAULTS, "discretization": "implicit", "estimator": "tde", "tde_tau": 0.005},
     ),
     "estimator none": (
         ["--estimator", "none"],
@@ -656,7 +666,15 @@ CONTROLLER_CASES = {
         ", TDE (tau 1.5 ms)",
         {**DEFAULTS, "estimator": "tde", "tde_tau": 0.0015},
     ),
+    "delay": (["--delay", "2"], {"delay": 2}, ", delay 2", {**DEFAULTS, "delay": 2}),
+    "rate limit": (
+        ["--rate-limit", "500"],
+        {"rate_limit": 500.0},
+        ", rate limit 500/s",
+        {**DEFAULTS, "rate_limit": [500.0] * 3},
+    ),
 }
+DRIVE_CASES = ("delay", "rate limit")  # (options of the controller of issue 24)
 
 
 def test_a_tde_tau_without_the_estimator_is_an_error_naming_it(tmp_path, capsys):
@@ -667,7 +685,13 @@ def test_a_tde_tau_without_the_estimator_is_an_error_naming_it(tmp_path, capsys)
     assert not out.exists()
 
 
-@pytest.mark.parametrize("case", CONTROLLER_CASES)
+@pytest.mark.parametrize(
+    "case",
+    [
+        pytest.param(case, marks=needs_controller_drives if case in DRIVE_CASES else ())
+        for case in CONTROLLER_CASES
+    ],
+)
 def test_controller_options_reach_simulate_only_when_given_and_are_reported(
     tmp_path, monkeypatch, capsys, case
 ):
@@ -757,7 +781,8 @@ def test_controller_options_reach_a_controller_that_takes_them_and_its_results(
     options = {"discretization": "implicit", "estimator": "tde", "tde_tau": 0.005}
     result = SimulationResult.from_npz(out / "results" / "smc.npz")
     assert {k: result.controller_options[k] for k in NEW_OPTIONS} == options
-    assert json.loads((out / "metrics.json").read_text())["controller"] == options
+    metrics = json.loads((out / "metrics.json").read_text())
+    assert metrics["controller"] == {**DEFAULTS, **options}
 
 
 class _ControllerWithoutOptions(tsmc.TSMCController):
@@ -773,7 +798,13 @@ class _ControllerWithoutOptions(tsmc.TSMCController):
 
 @pytest.mark.parametrize(
     ("flag", "value"),
-    [("--discretization", "implicit"), ("--estimator", "tde"), ("--tde-tau", "0.005")],
+    [
+        ("--discretization", "implicit"),
+        ("--estimator", "tde"),
+        ("--tde-tau", "0.005"),
+        ("--delay", "1"),
+        ("--rate-limit", "1000"),
+    ],
 )
 def test_a_controller_option_the_controller_lacks_is_a_one_line_error(
     tmp_path, monkeypatch, capsys, flag, value
@@ -801,6 +832,70 @@ def test_discretization_runs_or_is_a_one_line_error_with_the_controller_as_it_is
         assert code == 2
         assert "has no 'discretization' option" in assert_one_line_error(err)
         assert not out.exists()
+
+
+# --- the drives: --delay, --rate-limit, the du/limit column (issue 24) -----------------------
+
+
+def table_cell(stdout: str, law: str, column: str) -> str:
+    """The cell of ``law``'s row under ``column`` (as wide as the column's name, the limits')."""
+    lines = stdout.splitlines()
+    header = next(line for line in lines if line.startswith("law "))
+    start = header.index(f" {column} ") + 1
+    row = next(line for line in lines if line.split() and line.split()[0] == law)
+    return row[start : start + len(column)].strip()
+
+
+def test_the_table_has_a_du_limit_column_beside_u_limit_dashed_without_rate_limits(paper_run):
+    _, out, stdout, _ = paper_run
+    header = next(line for line in stdout.splitlines() if line.startswith("law "))
+    assert header.split()[-4:] == ["u/limit", "du/limit", "final", "D^"]
+    for law in RUN_LAWS:
+        assert table_cell(stdout, law, "du/limit") == "-"  # paper-3dof: no rate limit
+        assert table_cell(stdout, law, "u/limit") == "-"
+    metrics = json.loads((out / "metrics.json").read_text())
+    assert metrics["delay_periods"] == 0 and metrics["rate_limits"] == {}
+    assert all(entry["rate_ratio"] == [None] * 3 for entry in metrics["laws"].values())
+    assert metrics["units"]["rate_ratio"].startswith("1 (")
+    assert metrics["units"]["rate_limit"] == "N m/s"
+
+
+@needs_controller_drives
+def test_delay_delays_the_plants_torque_and_reaches_the_controller_and_metrics_json(
+    tmp_path, capsys
+):
+    out = tmp_path / "out"
+    argv = ["run", "--law", "computed_torque", "--duration", "0.02", "--no-figures"]
+    code, stdout, err = cli([*argv, "--no-snapshot", "--delay", "2", "--out", str(out)], capsys)
+    assert code == 0, err
+    metrics = json.loads((out / "metrics.json").read_text())
+    assert metrics["delay_periods"] == 2  # the plant's drives
+    assert metrics["controller"]["delay"] == 2  # the controller's compensation
+    result = SimulationResult.from_npz(out / "results" / "computed_torque.npz")
+    assert result.delay == 2 and result.controller_options["delay"] == 2
+    np.testing.assert_array_equal(result.tau[2:], result.u[:-2])  # u_k applied from t_{k+2}
+    assert "paper-3dof at 1000 Hz, delay 2;" in stdout
+    assert "the drives delay u by 2 period(s)" in stdout
+
+
+@needs_controller_drives
+def test_rate_limit_limits_the_plants_drives_and_the_verdict_judges_the_command(tmp_path, capsys):
+    """A sign law's jumps on drives of 500 N m/s: the drives hold the band, the verdict judges."""
+    out = tmp_path / "out"
+    argv = ["run", "--law", "smc", "--duration", "0.02", "--no-figures", "--no-snapshot"]
+    code, stdout, err = cli([*argv, "--rate-limit", "500", "--out", str(out)], capsys)
+    assert code == 0, err
+    metrics = json.loads((out / "metrics.json").read_text())
+    assert metrics["rate_limits"] == dict.fromkeys(("joint1", "joint2", "joint3"), 500.0)
+    assert metrics["controller"]["rate_limit"] == [500.0] * 3
+    result = SimulationResult.from_npz(out / "results" / "smc.npz")
+    assert result.rate_limit == (500.0,) * 3
+    entry = metrics["laws"]["smc"]
+    assert entry["rate_ratio"] == clean(result.rate_ratio())
+    assert entry["within_limits"] == result.within_limits
+    assert np.abs(np.diff(result.tau, axis=0)).max() <= 0.5 * (1 + 1e-12)  # 0.5 N m per period
+    worst = np.nanmax(result.rate_ratio())
+    assert table_cell(stdout, "smc", "du/limit") == f"{worst:.2g}"
 
 
 def test_a_library_error_in_a_worker_process_is_a_one_line_error(tmp_path, monkeypatch, capsys):
@@ -848,6 +943,12 @@ BAD_ARGUMENTS = {
     "negative tde tau": (["run", "--tde-tau", "-0.001"], ["--tde-tau", ">= 0"]),
     "NaN tde tau": (["run", "--tde-tau", "nan"], ["--tde-tau", ">= 0"]),
     "word tde tau": (["run", "--tde-tau", "short"], ["--tde-tau", "expected a number"]),
+    "negative delay": (["run", "--delay", "-1"], ["--delay", "whole number >= 0", "'-1'"]),
+    "fractional delay": (["run", "--delay", "1.5"], ["--delay", "whole number >= 0", "'1.5'"]),
+    "word delay": (["run", "--delay", "one"], ["--delay", "whole number >= 0"]),
+    "zero rate limit": (["run", "--rate-limit", "0"], ["--rate-limit", "> 0"]),
+    "NaN rate limit": (["run", "--rate-limit", "nan"], ["--rate-limit", "> 0"]),
+    "word rate limit": (["run", "--rate-limit", "fast"], ["--rate-limit", "expected a number"]),
 }
 
 

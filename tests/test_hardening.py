@@ -949,7 +949,8 @@ def rejected_step_setup(setup: str, law: str):
         rng = np.random.default_rng(4)
         q = ARM.random_configuration(rng)
         history = [
-            (q, np.full(3, 30.0), q + 0.5, np.full(3, -30.0), Z3),  # big s: D̂ grows, saturates
+            (q, np.full(3, 1.0), q + 0.05, Z3, Z3),  # D̂ grows where the command is not held
+            (q, np.full(3, 30.0), q + 0.5, np.full(3, -30.0), Z3),  # big s: saturates
             (q, Z3, q, Z3, Z3),  # s = 0: the barrier switches
             (q, np.full(3, 0.5), q, Z3, Z3),  # |s| > ε: guard events
             (q + 0.01, np.full(3, 0.01), q, Z3, Z3),
@@ -1007,7 +1008,9 @@ def test_step_with_a_nan_input_raises_and_leaves_the_state_as_it_was(law, setup)
         np.testing.assert_array_equal(ctrl.compute(*state), twin.compute(*state))
     before, dhat_a = ctrl.state, adaptive_estimate(ctrl)
     if law in ADAPTIVE:
-        assert np.all(dhat_a > 0.5)  # it has adapted
+        # it has adapted (not where its command was held at the effort limit: conditional
+        # integration)
+        assert np.any(dhat_a > 0.5)
     if law in BARRIERS:
         assert before.switched.any() and before.guard_events.any()
     if law == "super_twisting":

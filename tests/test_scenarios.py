@@ -26,6 +26,7 @@ NAMES = (
     "paper-pendulum-hanging",
     "paper-pendulum-upright",
     "panda-tracking",
+    "panda-hardware",
 )
 LAM, EPS = 8.0, 0.2  # Example 1: λ as printed, ε ours (tsmc.scenarios.PAPER_3DOF_GAINS)
 PAPER_DHAT = np.array([0.4338, 0.9665, 0.4142])  # Example 1's reported final D̂ (t = 20 s)
@@ -483,18 +484,19 @@ def test_saturation_lets_the_barrier_pass_eps_in_the_transient_of_example_1():
     """docs/guarantees.md, saturation: clipped, the barrier's gains are not delivered.
 
     Clipped at 2000 N m from the standing start, the barrier's large gains near |s| = ε are
-    not delivered and |s| passes ε (guard events on every joint, measured 265, 248, 335, all
-    before 0.75 s); without saturation it has none. The error over [2, 3] s is the same to
-    3e-6 rad: saturation is reported, not compensated.
+    not delivered and |s| passes ε on the coupled joints (guard events measured 0, 40, 65, all
+    before 0.75 s; 265, 248, 335 before the controller clipped its own command and held its
+    latch while clipped); without saturation it has none. The error over [2, 3] s is the same
+    to 3e-6 rad: saturation is reported, not compensated.
     """
     sc = scenario("paper-3dof")
     with pytest.warns(tsmc.TsmcWarning, match=r"clipping at the effort limits \(saturate=True\)"):
         clipped = simulate(sc, "barrier", saturate=True, duration=3.0)
     free = simulate(sc, "barrier", duration=3.0)
-    assert np.all(clipped.guard_events > 100) and np.all(free.guard_events == 0)
+    assert clipped.guard_events.sum() > 50 and np.all(free.guard_events == 0)
     assert np.abs(clipped.u).max() == pytest.approx(2000.0)
     for j in range(3):
         after = np.argmax(clipped.switched[:, j]) + 1
         outside = clipped.t[after:][np.abs(clipped.s[after:, j]) >= EPS]
-        assert outside.max() < 1.0
+        assert outside.size == 0 or outside.max() < 0.75
     np.testing.assert_allclose(clipped.max_error(2.0), free.max_error(2.0), atol=1e-5)

@@ -782,6 +782,19 @@ def test_a_controller_error_keeps_the_steps_simulated_before_it():
 # --- controller options ---------------------------------------------------------------------
 
 
+def unset_drive_options(n_inputs: int) -> dict:
+    """What a result records of a controller's delay and rate limit left unset, if it has them.
+
+    ``delay`` 0 and ``rate_limit`` inf per input, recorded as None (JSON has no inf); a
+    controller without these options (before issue 24) records neither.
+    """
+    names = tsmc.simulation.controller_option_names()
+    recorded = {"delay": 0} if "delay" in names else {}
+    if "rate_limit" in names:
+        recorded["rate_limit"] = [None] * n_inputs
+    return recorded
+
+
 def test_controller_option_names_are_the_keyword_options_simulate_does_not_set():
     names = tsmc.simulation.controller_option_names()
     assert {"saturate", "printed_lambda", "singular_tol", "coulomb_from", "backend"} <= set(names)
@@ -806,6 +819,7 @@ def test_controller_options_reach_the_controller_and_are_recorded():
         "estimator": None,
         "tde_tau": 0.0,
         "known_forces": None,
+        **unset_drive_options(3),
     }
     assert result.controller_options == recorded
     assert result.info["controller_options"] == recorded
@@ -940,6 +954,7 @@ def test_npz_round_trip_keeps_the_controller_options_and_encoder_resolution(tmp_
         "estimator": None,
         "tde_tau": 0.0,
         "known_forces": None,
+        **unset_drive_options(3),
     }
     assert loaded.info == result.info
 

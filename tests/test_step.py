@@ -38,7 +38,7 @@ def assert_same_state(a: TSMCController, b: TSMCController) -> None:
         assert (x is None) == (y is None), name
         if x is not None:
             np.testing.assert_allclose(y, x, rtol=1e-12, atol=1e-12, err_msg=name)
-    for name in ("switched", "guard_events", "saturated"):
+    for name in ("switched", "guard_events", "saturated", "rate_limited"):
         x, y = getattr(sa, name), getattr(sb, name)
         assert (x is None) == (y is None), name
         if x is not None:
@@ -56,6 +56,7 @@ def replay(a: TSMCController, b: TSMCController, rows, dt: float) -> int:
         ub = b.compute(q, dq, qd, dqd, ddqd, dt=dt)
         np.testing.assert_allclose(ub, ua, rtol=RTOL, atol=ATOL)
         np.testing.assert_array_equal(b.state.saturated, a.state.saturated)
+        np.testing.assert_array_equal(b.state.rate_limited, a.state.rate_limited)
         saturated += bool(a.state.saturated.any())
     assert_same_state(a, b)
     return saturated
@@ -136,8 +137,26 @@ def test_backends_agree_on_example_robot_data_arms_including_continuous_joints(r
         {"known": {"coriolis"}},
         {"known": {"gravity", "friction"}},
         {"coulomb_from": "reference"},
+        {"delay": 2, "discretization": "implicit", "estimator": "tde"},
+        {"delay": 1, "saturate": True, "effort_limit": 50.0, "rate_limit": 2e4},
+        {
+            "delay": 1,
+            "saturate": True,
+            "effort_limit": 50.0,
+            "rate_limit": 2e4,
+            "discretization": "implicit",
+            "estimator": "tde",
+        },
     ],
-    ids=["printed_lambda", "coriolis-only", "no-coriolis", "coulomb-from-reference"],
+    ids=[
+        "printed_lambda",
+        "coriolis-only",
+        "no-coriolis",
+        "coulomb-from-reference",
+        "delay-2-implicit-tde",
+        "delay-1-limits",
+        "delay-1-limits-implicit-tde",
+    ],
 )
 @pytest.mark.parametrize("law", ["theorem2", "theorem2_printed", "barrier", "smc"])
 def test_backends_agree_under_every_controller_option(law, options):

@@ -729,6 +729,25 @@ def test_runs_parquet_gives_the_unit_of_every_measure_column_each_joint_its_own(
     assert columns["final_Dhat.x"] == "m/s^2"
 
 
+def test_a_studys_rows_have_the_rate_ratio_beside_the_limit_ratio_with_its_unit():
+    """Issue 24: a run's rate ratio per input and its worst, in the table as in the result."""
+    import math
+
+    sc = tsmc.scenario("paper-3dof").with_options(rate_limit=(500.0, 500.0, math.inf))
+    runs = sweep(sc, "smc", duration=0.05, executor="serial").runs
+    result = tsmc.simulate(sc, "smc", duration=0.05)
+    ratio = result.rate_ratio()
+    assert ratio[0] > 1 and math.isnan(ratio[2])  # a sign law's jumps beyond 0.5 N m a period
+    row = runs.iloc[0]
+    assert row["rate_ratio.joint1"] == ratio[0] and row["rate_ratio.joint2"] == ratio[1]
+    assert math.isnan(row["rate_ratio.joint3"]) and row["rate_ratio"] == np.nanmax(ratio)
+    assert bool(row["within_limits"]) is False and result.within_limits is False
+    columns = list(runs.columns)
+    assert columns.index("rate_ratio") == columns.index("limit_ratio.joint3") + 1
+    units = runs.attrs["units"]
+    assert units["rate_ratio"] == units["rate_ratio.joint2"] == "1"
+
+
 def test_forked_workers_end_on_sigterm_and_sighup_whatever_handler_the_parent_set():
     """Issue 22: workers inherited the parent's SIGTERM handler and lived on when stopped.
 

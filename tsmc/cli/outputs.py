@@ -25,7 +25,13 @@ if TYPE_CHECKING:
 
 # The values of the controller options when not given (the controller's defaults), as
 # metrics.json records them.
-CONTROLLER_DEFAULTS = {"discretization": "explicit", "estimator": None, "tde_tau": 0.0}
+CONTROLLER_DEFAULTS = {
+    "discretization": "explicit",
+    "estimator": None,
+    "tde_tau": 0.0,
+    "delay": 0,
+    "rate_limit": None,
+}
 
 
 def replayed(args: argparse.Namespace, laws: Sequence[str]) -> str:
@@ -120,27 +126,36 @@ def _metrics(sc: Scenario, results: Mapping[str, SimulationResult], options: dic
             "outputs": dict(zip(first.output_names, first.output_units, strict=False)),
             "inputs": dict(zip(first.input_names, first.input_units, strict=False)),
         },
-        "effort_limits": dict(
-            zip(
-                first.input_names,
-                [x if math.isfinite(x) else None for x in first.input_limit],
-                strict=False,
-            )
-        ),
+        "effort_limits": _per_input(first, first.input_limit),
+        # The plant's drives: the delay of every command, the rate limit the commanded rate
+        # is judged against (in the inputs' units per second; {} for none).
+        "delay_periods": first.delay,
+        "rate_limits": _per_input(first, first.rate_limit),
         "laws": {law: _law_metrics(result) for law, result in results.items()},
     }
 
 
+def _per_input(result: SimulationResult, values: Sequence[float]) -> dict:
+    """``{input: value}`` of one value per input, None where it is not finite (none)."""
+    return dict(
+        zip(result.input_names, [x if math.isfinite(x) else None for x in values], strict=False)
+    )
+
+
 def _controller_metrics(result: SimulationResult, options: dict) -> dict:
-    """``discretization``, ``estimator``, ``tde_tau`` for metrics.json.
+    """``discretization``, ``estimator``, ``tde_tau``, ``delay``, ``rate_limit`` for metrics.json.
 
     As the controller used them where the result records them, else as given, else the
-    controller's defaults.
+    controller's defaults. A rate limit of no input (every one None: inf) is None.
     """
-    return {
+    recorded = {
         name: result.controller_options.get(name, options.get(name, default))
         for name, default in CONTROLLER_DEFAULTS.items()
     }
+    rate = recorded["rate_limit"]
+    if isinstance(rate, list) and all(x is None for x in rate):
+        recorded["rate_limit"] = None
+    return recorded
 
 
 def _law_metrics(result: SimulationResult) -> dict:
@@ -154,6 +169,7 @@ def _law_metrics(result: SimulationResult) -> dict:
         "chattering": summary["chattering"],
         "within_limits": summary["within_limits"],
         "limit_ratio": summary["limit_ratio"],
+        "rate_ratio": summary["rate_ratio"],
         "rms_error": summary["rms_error"],
         "max_error": summary["max_error"],
         "tv_per_s": summary["tv_per_s"],

@@ -19,7 +19,13 @@ CONTROLLER_FLAGS = {
     "--discretization": "discretization",
     "--estimator": "estimator",
     "--tde-tau": "tde_tau",
+    "--delay": "delay",
+    "--rate-limit": "rate_limit",
 }
+
+# The controller options that are also the scenario's drives (``Scenario.delay``,
+# ``Scenario.rate_limit``): the flag sets both, the plant's and the controller's.
+DRIVE_OPTIONS = ("delay", "rate_limit")
 
 _GEOMETRIES = ("auto", "visual", "collision", "skeleton")
 
@@ -182,6 +188,25 @@ def _add_controller_options(run: argparse.ArgumentParser) -> None:
         default=argparse.SUPPRESS,
         metavar="S",
         help="time constant of the TDE estimate's low-pass filter [s] (default: 0, none)",
+    )
+    run.add_argument(
+        "--delay",
+        type=arguments.non_negative_int,
+        default=argparse.SUPPRESS,
+        metavar="N",
+        help="computation delay, whole control periods: the plant's drives apply each command "
+        "N periods after the sample it was computed from (the first command before), and the "
+        "controller compensates them (default: the scenario's, else 0; panda-hardware: 1)",
+    )
+    run.add_argument(
+        "--rate-limit",
+        type=arguments.positive,
+        default=argparse.SUPPRESS,
+        metavar="R",
+        help="torque-rate limit of every actuated input [N m/s]: the plant's drives limit "
+        "the applied torque's rate, the controller keeps its commands within it, and the "
+        "verdict judges the commanded rate against it (du/limit) (default: the scenario's, "
+        "else none; panda-hardware: 1000 on the arm's joints)",
     )
     run.add_argument(
         "--set",

@@ -21,7 +21,13 @@ from ..robots.robot import load_robot
 from ..simulation.loop import controller_option_names
 from ..simulation.scenarios import robot_tracking, scenario
 from . import outputs, simulating
-from .parser import CONTROLLER_FLAGS, DEFAULT_OUT, DEFAULT_SCENARIO, controller_options
+from .parser import (
+    CONTROLLER_FLAGS,
+    DEFAULT_OUT,
+    DEFAULT_SCENARIO,
+    DRIVE_OPTIONS,
+    controller_options,
+)
 from .table import print_table
 
 if TYPE_CHECKING:
@@ -78,7 +84,9 @@ def run_command(args: argparse.Namespace, parser: argparse.ArgumentParser) -> in
 def _task(args: argparse.Namespace, parser: argparse.ArgumentParser) -> Scenario:
     """The scenario to run: the one named (default ``paper-3dof``) or a robot's default task.
 
-    With ``--plant`` and ``--substeps`` applied.
+    With ``--plant``, ``--substeps`` and the drives of ``--delay`` and ``--rate-limit``
+    applied (the scenario's ``delay`` and ``rate_limit``; they reach the controller as its
+    options too, :func:`_options`).
     """
     if args.robot and args.scenario:
         parser.error("give a SCENARIO or --robot, not both")
@@ -95,6 +103,9 @@ def _task(args: argparse.Namespace, parser: argparse.ArgumentParser) -> Scenario
         sc = sc.with_options(plant=args.plant)
     if args.substeps is not None:
         sc = sc.with_options(substeps=args.substeps)
+    drives = {name: getattr(args, name) for name in DRIVE_OPTIONS if hasattr(args, name)}
+    if drives:
+        sc = sc.with_options(**drives)
     return sc
 
 

@@ -6,6 +6,8 @@ import contextlib
 import math
 from collections.abc import Mapping
 
+import numpy as np
+
 from ..simulation.loop import SimulationResult
 from ..simulation.metrics import CHATTERING_HF, HF_CUTOFF, worst
 
@@ -17,13 +19,29 @@ def _controller_label(options: Mapping[str, object]) -> str:
         parts.append(options["discretization"])
     if "estimator" in options:
         parts.append("no estimator" if options["estimator"] is None else "TDE")
-    if "tde_tau" in options:
+    if options.get("tde_tau") is not None:  # (None: the controller's choice per delay)
         tau = f"tau {options['tde_tau'] * 1e3:g} ms"
         if parts and parts[-1] == "TDE":
             parts[-1] = f"TDE ({tau})"
         else:
             parts.append(tau)
+    if options.get("delay"):
+        parts.append(f"delay {options['delay']}")
+    if options.get("rate_limit") is not None:
+        parts.append(_rate_label(options["rate_limit"]))
+    if options.get("saturate"):
+        parts.append("saturated")
     return " + ".join(parts)
+
+
+def _rate_label(rate: object) -> str:
+    """The controller's rate limit for the title: ``rate limit 1000/s`` (u's units per second)."""
+    with contextlib.suppress(TypeError, ValueError):
+        values = {float(x) for x in np.ravel(np.asarray(rate, dtype=float))}
+        finite = sorted(x for x in values if math.isfinite(x))
+        if len(finite) == 1:
+            return f"rate limit {finite[0]:g}/s"
+    return "rate limited"
 
 
 def _cell(value: object, width: int, spec: str = ".3g") -> str:
@@ -42,7 +60,7 @@ def _row(law: str, r: SimulationResult, width: int) -> str:
         f"{_cell(worst(r.rms_error()), 9)} {_cell(r.settle_time(), 7)} "
         f"{_cell(r.hf_fraction_worst(), 7, '.2g')} "
         f"{_cell(worst(r.tv_per_s()), 9)} {_cell(worst(r.max_abs_u()), 9)} "
-        f"{_cell(worst(r.limit_ratio()), 7, '.2g')} "
+        f"{_cell(worst(r.limit_ratio()), 7, '.2g')} {_cell(worst(r.rate_ratio()), 8, '.2g')} "
         f"{_cell(None if dhat is None else worst(dhat), 9)}"
     )
 
@@ -72,7 +90,8 @@ def print_table(
     width = max([12, *(len(r.verdict_label()) for r in results.values())])
     header = (
         f"{'law':18s} {'verdict':{width}s} {'max|e|':>9s} {'RMS e':>9s} {'settle':>7s} "
-        f"{'HF':>7s} {'TV [u/s]':>9s} {'max|u|':>9s} {'u/limit':>7s} {'final D^':>9s}"
+        f"{'HF':>7s} {'TV [u/s]':>9s} {'max|u|':>9s} {'u/limit':>7s} {'du/limit':>8s} "
+        f"{'final D^':>9s}"
     )
     print(header)
     print("-" * len(header))
@@ -84,7 +103,9 @@ def print_table(
             f"verdict: tracking if max|e| <= {first.tracking_tol:g} over the window; "
             f"chattering if HF > {CHATTERING_HF:g} (HF: the share of u's energy above "
             f"{HF_CUTOFF:g} Hz); over limit if the peak commanded |u| exceeds the rated effort "
-            "limit (u/limit; -: none rated)"
+            "limit (u/limit; -: none rated); over rate limit if the largest commanded "
+            "|u_k - u_k-1|/T exceeds the drives' rate limit (du/limit; -: none)"
+            + (f"; the drives delay u by {first.delay} period(s)" if first.delay else "")
         )
     for law, r in results.items():
         if not r.ok:  # where and why, not only in metrics.json

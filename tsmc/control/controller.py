@@ -36,7 +36,7 @@ from ..exceptions import (
     warn,
 )
 from ..robots.robot import Robot, load_robot
-from . import step
+from . import limits, step
 from .actuation import FullyActuated, PartialFeedbackLinearization, known_terms
 from .gains import show
 from .laws import ComputedTorqueLaw, Gains, Law, StepSpec, make_gains, make_law
@@ -85,7 +85,11 @@ class ControllerState:
         disturbance: per output, the time-delay estimate :math:`\hat d_f` of the lumped
             disturbance that the last command fed forward (``estimator="tde"``), or None
             [rad/s²].
-        saturated: per actuated input, whether the last output was clipped at its limit.
+        saturated: per actuated input, whether the last command computed was beyond its
+            effort limit (and was clipped, with ``saturate=True``).
+        rate_limited: per actuated input, whether the last command was held at the rate
+            limit (the law asked for more than ``rate_limit · dt`` of change, and the band, not
+            the effort limit, is what held it).
         singular: whether the last underactuated step was near-singular (always False for a
             fully actuated robot); ``singular_events`` counts such steps.
         singular_events: see ``singular``.
@@ -104,6 +108,7 @@ class ControllerState:
     z: np.ndarray | None
     disturbance: np.ndarray | None
     saturated: np.ndarray
+    rate_limited: np.ndarray
     singular: bool
     singular_events: int
 
@@ -124,8 +129,25 @@ class TSMCController:
         actuated: names of the actuated joints, for an underactuated robot (with ``outputs``).
             Default: every joint, fully actuated.
         outputs: names of the joints whose motion is controlled, as many DoFs as ``actuated``.
-        saturate: clip the output at the URDF effort limits (joints with a limit <= 0 or
-            infinite are not clipped); clipped inputs are reported in ``state.saturated``.
+        saturate: clip the output at the effort limits (``effort_limit``; inputs with a limit
+            <= 0 or infinite are not clipped); clipped inputs are reported in
+            ``state.saturated``, and the rest of the step knows what was applied (see
+            :mod:`tsmc.control.limits`: TDE, conditional integration of D̂ and z).
+        effort_limit: the effort limits ``saturate`` clips at, one value or one per actuated
+            input, > 0 (inf: none) [N m, or N]; None: the URDF's.
+        rate_limit: None, or the largest rate of change of each input, one value or one per
+            actuated input, > 0 (inf: none) [N m/s]: the command returned never moves more
+            than ``rate_limit · dt`` from the last one (a real drive's torque-rate limit, e.g.
+            Franka's 1000 N m/s); held inputs are reported in ``state.rate_limited``. The first
+            command after construction or :meth:`reset` counts from the holding torque
+            (:meth:`holding_torque`: what held the arm before the controller started).
+        delay: the control periods between a sample and the torque it produces that the
+            controller compensates (an int >= 0; 0: none). With ``delay=d`` the command of a
+            step is solved at the s it will meet, predicted on the nominal model over the d
+            commands still in flight, and TDE compares the last period's motion with the
+            command that was applied over it (see :mod:`tsmc.control.step`). Until the first
+            command has arrived the drives are taken to apply the holding torque at the first
+            sample (:meth:`holding_torque`), as ``Scenario.delay``'s drives do.
         dt: default control period, used to integrate the adaptation laws [s].
         printed_lambda: use :math:`-\lambda\dot q` as printed in eqs. (7), (17), (24), (34)
             instead of :math:`-\lambda\dot e` (an erratum; for literal reproduction only).
@@ -159,6 +181,8 @@ class TSMCController:
             residual, of order :math:`T\dot d`. The first step has :math:`\hat d = 0`.
         tde_tau: time constant τ of the estimate's low-pass filter, >= 0 [s] (0: none); it
             trades measurement noise, which reaches the estimate as 1/T, against accuracy.
+            None (default): 0 without a delay, ``delay · dt`` with one
+            (:func:`tsmc.control.limits.default_tau` says why).
         backend: how the control step (:mod:`tsmc.control.step`, the one implementation of every
             law) runs: ``"numba"`` compiled (needs ``pin-tsmc[fast]``), ``"python"`` as plain
             Python on floats (``"numpy"``, its former name, is accepted), or ``"auto"``
@@ -176,7 +200,8 @@ class TSMCController:
         UnknownJointError: a name in ``actuated`` or ``outputs`` is not a joint of the robot.
         ActuationError: ``actuated`` and ``outputs`` do not have the same number of DoFs.
         InvalidInputError: ``known``, ``dt``, ``coulomb_from``, ``discretization``,
-            ``estimator``, ``tde_tau`` or ``backend`` is invalid, or ``known_forces`` is not
+            ``estimator``, ``tde_tau``, ``effort_limit``, ``rate_limit``, ``delay`` or
+            ``backend`` is invalid, or ``known_forces`` is not
             a callable returning a finite vector of shape (nv,) (or raised when called).
         SingularInertiaError: an underactuated robot whose M is singular at the neutral
             configuration (the map H needs M⁻¹).
@@ -191,6 +216,9 @@ class TSMCController:
         actuated: Sequence[str] | None = None,
         outputs: Sequence[str] | None = None,
         saturate: bool = False,
+        effort_limit: float | Sequence[float] | np.ndarray | None = None,
+        rate_limit: float | Sequence[float] | np.ndarray | None = None,
+        delay: int = 0,
         dt: float = 1e-3,
         printed_lambda: bool = False,
         singular_tol: float | None = None,
@@ -198,7 +226,7 @@ class TSMCController:
         known_forces: Callable[[np.ndarray, np.ndarray], np.ndarray] | None = None,
         discretization: str = "explicit",
         estimator: str | None = None,
-        tde_tau: float = 0.0,
+        tde_tau: float | None = None,
         backend: str = "auto",
         **gains: Any,
     ) -> None:
@@ -217,6 +245,9 @@ class TSMCController:
         self.known_forces = _check_known_forces(known_forces, model)
         self.discretization = choice("discretization", discretization, DISCRETIZATIONS)
         self.estimator = choice("estimator", estimator, ESTIMATORS)
+        self.delay = limits.check_delay(delay)
+        if tde_tau is None:
+            tde_tau = limits.default_tau(self.delay, self.dt) if self.estimator else 0.0
         self.tde_tau = _check_tau(tde_tau, self.estimator)
         if (actuated is None) != (outputs is None):
             raise ActuationError(
@@ -250,21 +281,75 @@ class TSMCController:
                 "printed_lambda", "computed_torque has no λ term (it is a PD law on e)"
             )
         self.saturate = bool(saturate)
-        limits = self.robot.effort_limit[self.actuated]
-        limited = np.isfinite(limits) & (limits > 0)
-        self.effort_limit = np.where(limited, limits, np.inf)
+        if effort_limit is None:
+            urdf = self.robot.effort_limit[self.actuated]
+            effort_limit = np.where(np.isfinite(urdf) & (urdf > 0), urdf, np.inf)
+        self._effort_limit = limits.check_limit("effort_limit", effort_limit, self.n_inputs, "N m")
+        self._rate_limit = limits.check_limit("rate_limit", rate_limit, self.n_inputs, "N m/s")
         self._euclidean = self.robot.is_euclidean
         self._model = model
         self._nq, self._nv = model.nq, model.nv
         self._shape_q, self._shape_v = (model.nq,), (model.nv,)
         self._zeros = np.zeros(model.nv)
-        self._saturated = np.zeros(self.n_inputs, dtype=bool)
         self._t = 0.0
         self._steps = 0
         spec = self._step_spec()
         self.backend = _resolve_backend(backend, spec)
         self._step = (step.CompiledStep if self.backend == "numba" else step.PythonStep)(spec)
         self._friction = self.fully_actuated and self.actuation.friction
+        self._limits: Any = None
+        self._fresh = True  # no command yet (the first is rate-limited from the holding torque)
+        self._reset_limits()
+        # what a held command changes in the step: the r of TDE and of the commands in flight
+        self._tracks_applied = self.estimator is not None or self.delay > 0
+
+    def _reset_limits(self) -> None:
+        """A fresh limits block (no command before the next), for the limits set now."""
+        clipped = self._effort_limit if self.saturate else np.full(self.n_inputs, np.inf)
+        block = limits.limit_block(clipped, self._rate_limit)
+        self._limits = block if self.backend == "numba" else block.tolist()
+        self._limit_rows()
+
+    def _limit_rows(self) -> None:
+        """Write the limits into the block (keeping its last command) and finish()'s mode."""
+        clipped = self._effort_limit if self.saturate else np.full(self.n_inputs, np.inf)
+        for row, values in ((limits.EFFORT, clipped), (limits.RATE, self._rate_limit)):
+            self._limits[row][:] = values if self.backend == "numba" else values.tolist()
+        self._rate_limited_any = bool(np.any(np.isfinite(self._rate_limit)))
+        limited = self.saturate or self._rate_limited_any
+        # finish()'s mode: the friction it adds (unless known forces come after it), the limits
+        self._finish_mode = (limits.LIMITED if limited else 0) | (
+            limits.PER_OUTPUT if self.fully_actuated else 0
+        )
+        self._finish_friction = self._finish_mode | (
+            limits.ADD_FRICTION if self._friction and self.known_forces is None else 0
+        )
+
+    @property
+    def effort_limit(self) -> np.ndarray:
+        """Per actuated input, the effort limit ``saturate`` clips at (inf: none) [N m, or N].
+
+        Setting it (one value or one per input, > 0) applies from the next step on.
+        """
+        return self._effort_limit
+
+    @effort_limit.setter
+    def effort_limit(self, value: Any) -> None:
+        self._effort_limit = limits.check_limit("effort_limit", value, self.n_inputs, "N m")
+        self._limit_rows()
+
+    @property
+    def rate_limit(self) -> np.ndarray:
+        """Per actuated input, the largest rate of the command (inf: none) [N m/s].
+
+        Setting it (None, one value or one per input, > 0) applies from the next step on.
+        """
+        return self._rate_limit
+
+    @rate_limit.setter
+    def rate_limit(self, value: Any) -> None:
+        self._rate_limit = limits.check_limit("rate_limit", value, self.n_inputs, "N m/s")
+        self._limit_rows()
 
     def _step_spec(self) -> StepSpec:
         """The law's step with this controller's options (λ, discretization, TDE, friction)."""
@@ -277,6 +362,9 @@ class TSMCController:
         if self.estimator == "tde":
             mode |= step.TDE
             P[step.TAU] = self.tde_tau
+        if self.delay:  # a row per command in flight
+            extra = np.zeros((self.delay, spec.initial.shape[1]))
+            spec = replace(spec, initial=np.vstack([spec.initial, extra]))
         actuation = self.actuation
         if not (self.fully_actuated and actuation.friction):
             return replace(spec, mode=mode, parameters=P)  # the PFL map adds friction itself
@@ -321,10 +409,8 @@ class TSMCController:
                 ``known_forces`` returned one (named ``known_forces``).
             SingularInertiaError: an underactuated robot whose M is singular at ``q``.
         """
-        # Inputs: the common case (float64 arrays of the right shape) costs one type check
-        # each; anything else goes through _vector, which converts or raises. (A float64
-        # array's dtype is numpy's one float64 descriptor: `is`, the cheapest test, holds;
-        # an equal descriptor that is not it only takes the slower path.)
+        # Inputs: float64 arrays of the right shape cost one type check each (`is` numpy's
+        # float64 descriptor; an equal one that is not it takes _vector, which converts or raises).
         shape_q, shape_v = self._shape_q, self._shape_v
         if type(q) is not _NDARRAY or q.dtype is not _F64 or q.shape != shape_q:
             q = _vector("q", q, self._nq)
@@ -352,15 +438,22 @@ class TSMCController:
             x, xd = pin.difference(self._model, qd, q), self._zeros
         law_step = self._step
         forces = None
+        held = 0
+        if self._fresh and self._rate_limited_any:
+            self._first_command(q, dq)
         if self.fully_actuated:
             status, v = law_step.run(x, dq, xd, dqd, ddqd, dt)
             if not status & step.NON_FINITE:
                 u = self.actuation.rnea(q, dq, v)
-                if self._friction:
-                    u += law_step.friction()
-                if self.known_forces is not None:
+                if self.known_forces is None:
+                    # + the known friction, the finiteness check and the limits: one call
+                    held = law_step.finish(u, self._limits, self._finish_friction, dt)
+                else:
+                    if self._friction:
+                        u += law_step.friction()
                     forces = self._known_forces(q, dq)
                     u -= forces
+                    held = law_step.finish(u, self._limits, self._finish_mode, dt)
         else:
             out = self.outputs
             status, v = law_step.run(x[out], dq[out], xd[out], dqd[out], ddqd[out], dt)
@@ -369,28 +462,88 @@ class TSMCController:
                     forces = self._known_forces(q, dq)
                 direction = dq if self.coulomb_from == "measured" else dqd
                 u = self.actuation(q, dq, v, direction, forces)
-        # A NaN or inf in any input reaches s, v or u (every term is a sum, product or sign of
-        # them): one check on the outputs replaces five on the inputs, and comes before any
-        # state is advanced. s is checked by the step: a law whose terms are bounded in s
-        # (sgn, sat, the capped barrier) can turn an infinite error into a finite torque.
-        if status & step.NON_FINITE or (
-            # A Python sum neither warns nor raises; if it overflows, u is huge, not infinite.
-            not math.isfinite(sum(u.tolist())) and not np.isfinite(u).all()
-        ):
+                held = law_step.finish(u, self._limits, self._finish_mode, dt)
+        # A NaN or inf in any input reaches s, v or u: finish's check of u (-1) replaces five
+        # on the inputs, before any state advances; the step checks s (sgn, sat and the capped
+        # barrier can turn an infinite error into a finite torque).
+        if status & step.NON_FINITE or held < 0:
             _raise_non_finite(forces, q=q, dq=dq, qd=qd, dqd=dqd, ddqd=ddqd)
+        if held:
+            self._held(q)
         law_step.commit(status, dt, self._t)
         if not self.fully_actuated:
             self.actuation.commit()
-        if self.saturate:
-            # min(|u|, limit) with u's sign: np.clip's result, to the bit, in half its time
-            # (np.clip's Python wrapper and -limit cost 1.5 µs).
-            limit, magnitude = self.effort_limit, np.abs(u)
-            np.greater(magnitude, limit, out=self._saturated)
-            np.minimum(magnitude, limit, out=magnitude)
-            np.copysign(magnitude, u, out=u)
+        self._fresh = False
         self._t += dt
         self._steps += 1
         return u
+
+    def holding_torque(self, q: Any, dq: Any) -> np.ndarray:
+        r"""The command of v = 0 at (q, q̇) on the nominal model: what holds the outputs' motion.
+
+        :math:`n_k(q, \dot q)` + the known friction (Coulomb's sign from q̇) − the known forces
+        for a fully actuated robot, :math:`H^{-1}(0 - g)` for an underactuated one; clipped at
+        the effort limits with ``saturate=True``. It is what the drives are taken to apply
+        before the first command arrives: the first command's rate limit counts from it, and
+        so do ``Scenario.delay``'s first periods (the arm was held before the controller
+        started).
+
+        Raises:
+            InvalidInputError: ``q`` or ``dq`` of the wrong shape or not finite.
+        """
+        q, dq = _vector("q", q, self._nq), _vector("dq", dq, self._nv)
+        for name, array in (("q", q), ("dq", dq)):
+            if not np.isfinite(array).all():
+                raise InvalidInputError(name, "contains NaN or inf")
+        forces = None if self.known_forces is None else self._known_forces(q, dq)
+        if self.fully_actuated:
+            actuation = self.actuation
+            u = actuation.rnea(q, dq, self._zeros)
+            if self._friction:
+                u = u + (
+                    (actuation.damping * dq if actuation.viscous else 0.0)
+                    + (actuation.coulomb * np.sign(dq) if actuation.dry else 0.0)
+                )
+            if forces is not None:
+                u = u - forces
+        else:
+            u = self.actuation(q, dq, np.zeros(self.n_outputs), dq, forces)
+        if self.saturate:
+            u = np.clip(u, -self._effort_limit, self._effort_limit)
+        return np.asarray(u, dtype=float)
+
+    def _first_command(self, q: np.ndarray, dq: np.ndarray) -> None:
+        """Rate-limit the first command from the holding torque (a finite state only)."""
+        try:
+            hold = self.holding_torque(q, dq)
+        except TsmcError:
+            return  # the step names the bad input
+        if not np.isfinite(hold).all():
+            return
+        L = self._limits
+        L[limits.PREV][:] = hold if self.backend == "numba" else hold.tolist()
+        L[limits.LAST][:] = np.ones(self.n_inputs) if self.backend == "numba" else [1.0] * len(hold)
+
+    def _held(self, q: np.ndarray) -> None:
+        r"""A command held at a limit: tell the step what was applied (see :mod:`.limits`).
+
+        The robust command r that TDE and the commands in flight remember becomes the applied
+        one, :math:`r - \Delta v` with :math:`\Delta v = M^{-1}\Delta u` (fully actuated) or
+        :math:`H\Delta u` (underactuated, whose outputs are then all held: H couples them).
+        """
+        delta = np.array(self._limits[limits.DELTA])
+        if not self.fully_actuated:
+            self._step.hold_all()
+        if not self._tracks_applied:
+            return
+        actuation = self.actuation
+        if self.fully_actuated:
+            M = pin.crba(actuation.model, actuation.data, q)
+            M = np.triu(M) + np.triu(M, 1).T  # (some Pinocchio versions fill one triangle)
+            dv = np.linalg.solve(M, delta)
+        else:
+            dv = actuation._H(q) @ delta
+        self._step.applied(dv)
 
     def _known_forces(self, q: np.ndarray, dq: np.ndarray) -> np.ndarray:
         """``known_forces(q, dq)`` as a float vector (nv,), or an error naming it.
@@ -442,6 +595,16 @@ class TSMCController:
         return None if self.estimator is None else self._step.row(step.DIST)
 
     @property
+    def saturated(self) -> np.ndarray:
+        """Per input, whether the last command was beyond its effort limit (a new array)."""
+        return np.array(self._limits[limits.SATURATED]) != 0.0
+
+    @property
+    def rate_limited(self) -> np.ndarray:
+        """Per input, whether the last command was held at its rate limit (a new array)."""
+        return np.array(self._limits[limits.RATE_LIMITED]) != 0.0
+
+    @property
     def state(self) -> ControllerState:
         """A snapshot (copies) of the internal state after the last step."""
         law, row = self.law, self._step.row
@@ -459,7 +622,8 @@ class TSMCController:
             guard_events=self.guard_events,
             z=row(step.Z) if self._step.spec.kernels.stateful else None,
             disturbance=self.disturbance,
-            saturated=self._saturated.copy(),
+            saturated=self.saturated,
+            rate_limited=self.rate_limited,
             singular=self.actuation.singular,
             singular_events=self.actuation.singular_events,
         )
@@ -468,7 +632,8 @@ class TSMCController:
         """Return to the state of a freshly constructed controller (same gains)."""
         self._step.reset()
         self.actuation.reset()
-        self._saturated[:] = False
+        self._reset_limits()
+        self._fresh = True
         self._t = 0.0
         self._steps = 0
 

@@ -104,13 +104,18 @@ N_PARAMETERS = 7
     SWITCH_TIME,  # t̄ (NaN until the switch)
     GUARDS,  # samples with |s| >= ε after the switch (counts, exact as floats)
     PENDING_DIST,  # the disturbance estimate d̂_f of this step (TDE)
-    PENDING_R,  # the whole robust command d̂_f + w of this step (TDE)
+    PENDING_R,  # the whole robust command r = d̂_f + w of this step (TDE, delay)
     DIST,  # d̂_f of the last accepted step (TDE)
     S_PREV,  # s of the last accepted step (TDE)
-    R_PREV,  # d̂_f + w of the last accepted step (TDE)
-    PRIMED,  # 1.0 once a step has been accepted (TDE: the first step has d̂ = 0)
-) = range(19)
-N_ROWS = 19
+    PRIMED,  # 1.0 once a step has been accepted (TDE: the first step has d̂ = 0; delay)
+    HELD,  # 1.0 where this step's command is held at a limit (set by the controller's limits)
+    PENDING_HOLD,  # the r of v = 0 (the holding torque) at the first step (delay)
+    R_PREV,  # r applied over the last period (TDE); then the d commands in flight (delay)
+) = range(21)
+N_ROWS = 21
+"""The rows of ``B`` without a delay; with ``delay = d`` the block has ``N_ROWS + d`` rows: the
+r of the last d + 1 accepted steps, oldest first, from ``R_PREV`` on (the oldest is the one
+the drives applied over the last period, the others are in flight)."""
 
 
 def friction_torque(
@@ -180,36 +185,45 @@ def _step(
     # TDE's low-pass filter d̂_f ← a d̂_f + (1 − a) d̂_k, a = exp(−T/τ) (τ = 0: none)
     tau = P[TAU][0] if tde and len(x) > 0 else 0.0
     a_f = math.exp(-dt / tau) if tau > 0.0 else 0.0
+    depth = len(B) - N_ROWS  # the commands in flight (the controller's delay)
     status = 0
     n = len(x)
     for i in range(n):
         e, de, lam = x[i] - xd[i], dq[i] - dqd[i], lam_[i]
         si = lam * e + de
         e_[i], s_[i] = e, si
-        sg = 1.0 if si > 0.0 else (-1.0 if si < 0.0 else si * 0.0)  # sgn(0) = 0, sgn(NaN) NaN
+        d_f = 0.0
+        if tde and primed_[i] != 0.0:
+            # d̂_k = (s_k − s_{k−1})/T + r_{k−1}: the lumped disturbance that explains the last
+            # period (r_{k−1} the robust command applied over it), filtered; 0 at first.
+            d_f = a_f * dist_[i] + (1.0 - a_f) * ((si - s_prev[i]) / dt + r_prev[i])
+        st = si  # the s the law is solved at: s_k, or with a delay the s its command meets
+        if depth > 0:
+            st = _predicted(si, d_f, de, lam, ddqd[i], dq[i], dqd[i], i, mode, dt, B)
+        sg = 1.0 if st > 0.0 else (-1.0 if st < 0.0 else st * 0.0)  # sgn(0) = 0, sgn(NaN) NaN
         on_barrier = barrier and switched_[i] != 0.0
         g = G[i]
         # w: the robust part of the law, v = q̈_d − λė − w − d̂_f.
         if pd:
             v, w = ddqd[i], 0.0
             if not STATEFUL:  # (a constant: numba types only the branch taken)
-                w = reaching_rho(si, g)  # k_d ė + k_p e = k_d s with λ = k_p / k_d
+                w = reaching_rho(st, g)  # k_d ė + k_p e = k_d s with λ = k_p / k_d
         else:
             v = ddqd[i] - lam * (dq[i] if (mode & PRINTED_LAMBDA) != 0 else de)
             if implicit:
-                w = _implicit_w(mode, on_barrier, si, dt, i, g, P, B)
+                w = _implicit_w(mode, on_barrier, st, dt, i, g, P, B)
             elif on_barrier and not keep_reaching:
                 w = 0.0  # eq. 34 drops the reaching term after the switch
                 if STATEFUL:
                     z_next[i] = z_[i]
             elif STATEFUL:
-                w, z_next[i] = reaching_rho(si, dt, g, z_[i])
+                w, z_next[i] = reaching_rho(st, dt, g, z_[i])
             else:
-                w = reaching_rho(si, g)
+                w = reaching_rho(st, g)
         if adaptive and on_barrier:
             # (D̂_a is frozen after t̄: _commit skips a switched coordinate's increment.)
             if not implicit:  # the barrier gain of eq. 33, guarded (implicit: in its root)
-                gain = barrier_gain(abs(si), dt, eps_[i], knee_[i], floor_[i])
+                gain = barrier_gain(abs(st), dt, eps_[i], knee_[i], floor_[i])
                 psd_[i] = gain
                 w += gain * sg
             if abs(si) >= eps_[i]:
@@ -217,18 +231,15 @@ def _step(
         elif adaptive:
             if not implicit:  # D̂ sgn(s), or D̂ (eq. 24 printed)
                 w += dhat_[i] * sg if sign_robust else dhat_[i]
-            pending_dhat[i] = adaptation_increment(si, dt, G[n + i])  # T ψ|s|^p, eqs. 16, 23
+            pending_dhat[i] = adaptation_increment(st, dt, G[n + i])  # T ψ|s|^p, eqs. 16, 23
             if barrier and abs(si) <= eps_[i]:
                 status |= LATCH
         v -= w
         if tde:
-            # d̂_k = (s_k − s_{k−1})/T + r_{k−1}: the lumped disturbance that explains the last
-            # period (r_{k−1} its whole robust command), filtered, fed forward; 0 at first.
-            d_f = 0.0
-            if primed_[i] != 0.0:
-                d_f = a_f * dist_[i] + (1.0 - a_f) * ((si - s_prev[i]) / dt + r_prev[i])
-            v -= d_f
-            B[PENDING_DIST][i], B[PENDING_R][i] = d_f, d_f + w
+            v -= d_f  # the estimate fed forward
+            B[PENDING_DIST][i] = d_f
+        if tde or depth > 0:
+            B[PENDING_R][i] = d_f + w
         v_[i] = v
         if viscous or dry:
             direction = dq[i] if (mode & COULOMB_MEASURED) != 0 else dqd[i]
@@ -241,6 +252,40 @@ def _step(
         if not finite:
             status |= NON_FINITE
     return status
+
+
+def _predicted(
+    si: float, d_f: float, de: float, lam: float, ddqd: float, dq: float, dqd: float,
+    i: int, mode: int, dt: float, B: Any,
+) -> float:  # fmt: skip
+    r"""The s that this step's command will meet: :math:`s_{k+d}`, d = the commands in flight.
+
+    :math:`\tilde s = s_k + T\sum_j(\hat d - r_j)` over the d commands in flight (rows
+    ``R_PREV + 1`` on) on the nominal model, where :math:`\dot s = -r + \hat d`; computed
+    torque and the printed λ add what their v leaves of ṡ (:math:`\lambda\dot e`,
+    :math:`-\lambda\dot q_d`). At the first step the drives apply the holding torque (v = 0,
+    :math:`r = \ddot q_d - \lambda\dot e`) until this step's command arrives: its r is
+    written to ``PENDING_HOLD`` for the commit.
+    """
+    depth = len(B) - N_ROWS
+    pd = (mode & PD) != 0
+    printed = (mode & PRINTED_LAMBDA) != 0
+    if B[PRIMED][i] != 0.0:
+        inflight = 0.0
+        for j in range(1, depth + 1):
+            inflight += B[R_PREV + j][i]
+    else:
+        hold = ddqd
+        if not pd:
+            hold -= lam * (dq if printed else de)
+        B[PENDING_HOLD][i] = hold
+        inflight = depth * hold
+    drift = d_f
+    if pd:
+        drift += lam * de
+    elif printed:
+        drift -= lam * dqd
+    return si + dt * (depth * drift - inflight)
 
 
 def _implicit_w(
@@ -298,10 +343,18 @@ def _commit(P: Any, B: Any, mode: int, status: int, t: float) -> None:
     guard events are counted, and every coordinate with :math:`|s_i| \le \varepsilon_i` for
     the first time switches, at t (eq. 31: that sample's command was still phase 1, so the
     gain reported for it is its :math:`\hat D_a`; the barrier gain from the next sample on).
+    Where the command is held at a limit (row ``HELD``, set by the controller's limits),
+    neither :math:`\hat D_a` nor z integrates and the barrier does not switch (conditional
+    integration: the command applied was not the law's). The robust command r joins the
+    commands in flight (before the first arrives the drives apply the holding torque, whose r
+    the first step wrote).
     """
     adaptive = (mode & ADAPTIVE) != 0
     barrier = (mode & BARRIER) != 0
     tde = (mode & TDE) != 0
+    depth = len(B) - N_ROWS
+    history = tde or depth > 0
+    held_ = B[HELD]
     eps_ = P[EPS]
     s_, psd_, pending_dhat = B[S], B[PSD], B[PENDING_DHAT]
     dhat_, used_, z_, z_next = B[DHAT], B[DHAT_USED], B[Z], B[Z_NEXT]
@@ -309,24 +362,35 @@ def _commit(P: Any, B: Any, mode: int, status: int, t: float) -> None:
     guard = (status & GUARD) != 0
     latch = (status & LATCH) != 0
     for i in range(len(s_)):
+        held = held_[i] != 0.0
         if barrier and switched_[i] != 0.0:
             used_[i] = psd_[i]
             if guard and abs(s_[i]) >= eps_[i]:
                 guards_[i] += 1.0
         else:
             if adaptive:
-                dhat_[i] += pending_dhat[i]
+                if not held:
+                    dhat_[i] += pending_dhat[i]
                 used_[i] = dhat_[i]
-            if latch and abs(s_[i]) <= eps_[i]:
+            if latch and abs(s_[i]) <= eps_[i] and not held:
                 switched_[i] = 1.0
                 time_[i] = t
-        if STATEFUL:
+        if STATEFUL and not held:
             z_[i] = z_next[i]
         if tde:
             B[DIST][i] = B[PENDING_DIST][i]
             B[S_PREV][i] = s_[i]
-            B[R_PREV][i] = B[PENDING_R][i]
+        if history:
+            r = B[PENDING_R][i]
+            if B[PRIMED][i] != 0.0:
+                for j in range(depth):
+                    B[R_PREV + j][i] = B[R_PREV + j + 1][i]
+            else:  # before the first command arrives, the holding torque
+                for j in range(depth):
+                    B[R_PREV + j][i] = B[PENDING_HOLD][i]
+            B[R_PREV + depth][i] = r
             B[PRIMED][i] = 1.0
+        held_[i] = 0.0
 
 
 # --- specialisation --------------------------------------------------------------------------
@@ -395,13 +459,13 @@ class Kernels:
         Computed once per law's kernels (0.26 ms on the panda's ``theorem2``, asked for by the
         backend's choice and again by the compiled step).
         """
-        parts = [code_digest(_step), code_digest(_implicit_w), code_digest(_commit)]
+        parts = [code_digest(f) for f in (_step, _implicit_w, _predicted, _commit)]
         for name, value in sorted(self.bindings().items()):
             parts.append(f"{name}={code_digest(value) if callable(value) else value!r}")
         return hashlib.sha256("|".join(parts).encode()).hexdigest()[:16]
 
 
-_SOURCE = ("_step", "_commit", "_implicit_w")
+_SOURCE = ("_step", "_commit", "_implicit_w", "_predicted")
 
 
 def _python(kernels: Kernels) -> tuple[Callable[..., int], Callable[..., None]]:
@@ -486,15 +550,23 @@ class PythonStep:
         self.P = spec.parameters.tolist()
         self.G = spec.gains.tolist()
         self.B = spec.initial.tolist()
-        self.stateful = bool(spec.mode & (ADAPTIVE | BARRIER | TDE)) or spec.kernels.stateful
+        self.stateful = (
+            bool(spec.mode & (ADAPTIVE | BARRIER | TDE))
+            or spec.kernels.stateful
+            or len(spec.initial) > N_ROWS  # commands in flight (a delay)
+        )
         self._specialise()
 
     def _specialise(self) -> None:
+        from .limits import finish
+
         self._kernel, self._commit = _python(self.spec.kernels)
+        self._finish = finish
 
     def __getstate__(self) -> dict[str, Any]:
         state = self.__dict__.copy()
-        del state["_kernel"], state["_commit"]  # functions of this process's specialisation
+        # functions of this process's specialisation
+        del state["_kernel"], state["_commit"], state["_finish"]
         return state
 
     def __setstate__(self, state: dict[str, Any]) -> None:
@@ -517,6 +589,24 @@ class PythonStep:
     def friction(self) -> np.ndarray:
         """The known friction torque of the last step (fully actuated)."""
         return np.array(self.B[FRICTION])
+
+    def finish(self, u: np.ndarray, L: Any, mode: int, dt: float) -> int:
+        """:func:`tsmc.control.limits.finish` on ``u`` (in place) and this step's block."""
+        values = u.tolist()
+        held = self._finish(values, self.B, L, mode, dt)
+        if held or mode & 1:  # (ADD_FRICTION)
+            u[:] = values
+        return held
+
+    def applied(self, dv: np.ndarray) -> None:
+        """The command was held: its robust part r is what Δv (applied − commanded) leaves."""
+        r = self.B[PENDING_R]
+        for i, change in enumerate(dv.tolist()):
+            r[i] -= change
+
+    def hold_all(self) -> None:
+        """Mark every output held at a limit (an underactuated map couples them all)."""
+        self.B[HELD] = [1.0] * len(self.B[HELD])
 
     def commit(self, status: int, dt: float, t: float) -> None:
         """Advance the state by the last (finite) step, which started at time ``t``."""
@@ -559,7 +649,10 @@ class CompiledStep(PythonStep):
         self._views()
 
     def _specialise(self) -> None:
+        from .limits import compiled
+
         self._kernel, self._commit = _numba(self.spec.kernels)  # compiles, or raises
+        self._finish = compiled()
 
     def _views(self) -> None:
         # The rows run() and friction() return, made once: a view costs ~0.1 µs a call.
@@ -596,6 +689,18 @@ class CompiledStep(PythonStep):
     def friction(self) -> np.ndarray:
         """The known friction torque of the last step (a view of the block)."""
         return self._friction
+
+    def finish(self, u: np.ndarray, L: Any, mode: int, dt: float) -> int:
+        """:func:`tsmc.control.limits.finish`, compiled, on ``u`` (in place) and the block."""
+        return self._finish(u, self.B, L, mode, dt)
+
+    def applied(self, dv: np.ndarray) -> None:
+        """The command was held: its robust part r is what Δv (applied − commanded) leaves."""
+        self.B[PENDING_R] -= dv
+
+    def hold_all(self) -> None:
+        """Mark every output held at a limit (an underactuated map couples them all)."""
+        self.B[HELD] = 1.0
 
     def commit(self, status: int, dt: float, t: float) -> None:
         """Advance the state by the last (finite) step, which started at time ``t`` (held)."""

@@ -17,12 +17,16 @@ Sampled data, as on a real robot: the controller runs at ``control_rate`` and it
 held (zero-order hold) over the period, during which the plant is integrated by fixed-step
 RK4 with ``substeps`` steps; friction and the disturbance are evaluated at every RK4 stage.
 Sensor noise, if any, is added to what the controller sees, never to the plant's state;
-position encoders, if any, then round the measured configuration to whole counts.
+position encoders, if any, then round the measured configuration to whole counts. Between the
+controller and the plant, the drives (:mod:`.drives`) delay the command by whole periods
+(``Scenario.delay``) and limit its rate (``Scenario.rate_limit``) before the plant clips it at
+the effort limits (``Scenario.torque_limit``).
 
 :func:`simulate` is a pipeline of named stages: the arguments checked (:func:`_timing`), the
-controller built (:mod:`.options`), the initial state, the plant built by its engine
-(:mod:`.plants`), the sensors (:mod:`.sensors`), the loop run (:class:`_Loop`, the only code
-run per control period), and the result recorded (:mod:`.recording`).
+controller built (:mod:`.options`), the drives checked (:mod:`.drives`), the initial state, the
+plant built by its engine (:mod:`.plants`), the sensors (:mod:`.sensors`), the loop run
+(:class:`_Loop`, the only code run per control period), and the result recorded
+(:mod:`.recording`).
 """
 
 from __future__ import annotations
@@ -37,6 +41,7 @@ import pinocchio as pin
 
 from ..exceptions import InvalidInputError, TsmcError
 from .dofs import dof_name
+from .drives import Drives
 from .guard_events import warn_guard_events
 from .options import controller_option_names, run_controller
 from .plants import PLANTS, Plant, plant_class
@@ -102,10 +107,10 @@ def simulate(
         ``status == "diverged"`` and a message naming the joint and the time.
 
     Raises:
-        InvalidInputError: a bad duration, rate, substeps, initial state, plant or encoder
-            setting, a keyword argument simulate sets itself (``known``, ``actuated``,
-            ``outputs``, ``dt``), or a controller option beside ``controller=`` (it is
-            already built).
+        InvalidInputError: a bad duration, rate, substeps, initial state, plant, drive
+            (``delay``, ``rate_limit``) or encoder setting, a keyword argument simulate sets
+            itself (``known``, ``actuated``, ``outputs``, ``dt``), or a controller option
+            beside ``controller=`` (it is already built).
         InvalidGainError: a keyword argument that is neither an option of the controller
             nor a gain of the law, a gain beside ``controller=``, or a gain out of range (the
             controller checks the values).
@@ -114,10 +119,13 @@ def simulate(
     """
     timing = _timing(scenario, duration, control_rate, substeps, plant)
     controller = run_controller(scenario, law, controller, timing.dt, options)
+    drives = Drives.of(
+        scenario, timing.dt, controller.actuated, _input_gain(scenario, controller.n_inputs)
+    )
     q0, dq0 = _initial_state(scenario, controller.robot.model)
     physics, timing = _plant(scenario, controller, q0, timing)
     sensors = Sensors.of(scenario, controller.robot.model, physics.integrate)
-    loop = _Loop(scenario, controller, physics, sensors, timing, q0)
+    loop = _Loop(scenario, controller, physics, sensors, drives, timing, q0)
     status, message = loop.run(q0, dq0, progress)
     result = loop.result(status, message)
     warn_guard_events(controller, result, timing.dt)
@@ -249,6 +257,7 @@ class _Loop:
         controller: the run's controller.
         plant: the run's plant.
         sensors: the run's sensors, or None (ideal).
+        drives: the run's drives (delay and rate limit) between the controller and the plant.
         timing: the run's timing, with the plant's substeps.
         q0: the initial configuration (the reference of a scenario without one holds it).
     """
@@ -259,12 +268,14 @@ class _Loop:
         controller: TSMCController,
         plant: Plant,
         sensors: Sensors | None,
+        drives: Drives,
         timing: _Timing,
         q0: np.ndarray,
     ) -> None:
         model = controller.robot.model
         self.scenario, self.controller, self.plant = scenario, controller, plant
         self.sensors, self.timing, self.max_speed = sensors, timing, scenario.max_speed
+        self.drives = drives
         self.kappa = _input_gain(scenario, controller.n_inputs)
         self.reference = scenario.reference or _Hold(q0.copy(), model.nv)
         n_out, n_in = controller.n_outputs, controller.n_inputs
@@ -279,8 +290,10 @@ class _Loop:
         """Run the loop from ``(q, dq)``: per control period, measure, control, hold, step.
 
         Each period reads the reference and the sensors (if not ideal), computes the control,
-        holds the actuators' torque κ u and advances the plant over the period; the recorder
-        takes the sample (its ``n`` is set to the periods run). This is the only code run per
+        passes it through the drives (if not ideal: the command due this period, rate
+        limited), holds the actuators' torque κ u and advances the plant over the period; the
+        recorder takes the sample, the command u and the torque held (its ``n`` is set to the
+        periods run). This is the only code run per
         period: what it calls is bound to local names before the loop.
 
         Returns:
@@ -302,8 +315,12 @@ class _Loop:
         measure = None if self.sensors is None else self.sensors.read
         compute, record, actuated = controller.compute, recorder.record, controller.actuated
         hold, advance = plant.hold, plant.advance
+        drives = self.drives
+        drive = None if drives.ideal else drives.command
+        settle = drives.applied if drives.rate_limited else None
+        drives.start(None if drives.ideal else controller.holding_torque(q, dq))
         plant.start(q, dq)
-        for k in range(n_steps):
+        for k in range(n_steps):  # (u: the command, recorded; applied: what the drives pass on)
             t = k * dt
             if samples is None:
                 qd, dqd, ddqd = reference(t)
@@ -319,17 +336,21 @@ class _Loop:
                 recorder.n = k
                 return "diverged", f"controller refused the state at t = {t:.4g} s: {exc}"
             if unit_gain:
-                u = applied = torque
+                u = torque
+                applied = torque if drive is None else drive(torque)
             else:
                 u = torque / kappa
-                applied = kappa * u
+                applied = kappa * (u if drive is None else drive(u))
             if every_joint:
                 tau_full = applied
             else:
                 tau_full[:] = 0.0
                 tau_full[actuated] = applied
             # The torque held over the period, clipped at the limits if the plant has them.
-            record(k, q, dq, qd, dqd, ddqd, u, hold(tau_full), controller)
+            held = hold(tau_full)
+            if settle is not None:
+                settle(held)
+            record(k, q, dq, qd, dqd, ddqd, u, held, controller)
             q, dq, suspect = advance(t, dt, substeps)
             if suspect and (why := _divergence(q, dq, max_speed, plant, model)) is not None:
                 recorder.n = k + 1
@@ -351,6 +372,8 @@ class _Loop:
             substeps=self.timing.substeps,
             kappa=self.kappa,
             encoder_resolution=None if encoders is None else encoders.recorded,
+            delay=self.drives.delay,
+            rate_limit=self.drives.rate_limit,
             plant=self.plant.name,
             status=status,
             message=message,

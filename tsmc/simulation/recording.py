@@ -31,8 +31,15 @@ RECORDED_OPTIONS = (
     "known_forces",
     "saturate",
     "backend",
+    "delay",
+    "rate_limit",
 )
-"""The controller's options recorded in ``SimulationResult.controller_options`` (those it has)."""
+"""The controller's options recorded in ``SimulationResult.controller_options`` (those it has).
+
+Each read from the controller's attribute of that name, if it has one (a controller of an
+earlier tsmc lacks some). A float that is not finite (``rate_limit``'s inf: none) is recorded
+as None, so that the options go to JSON as JSON (metrics.json, a result's file).
+"""
 
 Samples = tuple[np.ndarray, np.ndarray, np.ndarray]
 
@@ -138,6 +145,8 @@ def result_of(
     plant: str,
     status: str,
     message: str,
+    delay: int = 0,
+    rate_limit: np.ndarray | None = None,
 ) -> SimulationResult:
     """The run's result: the recorder's samples, what the run was, and how it ended.
 
@@ -153,6 +162,10 @@ def result_of(
         plant: the plant as the result names it (``Plant.name``).
         status: ``"ok"`` or ``"diverged"``.
         message: what happened, for a person.
+        delay: the drives' delay, whole control periods (``Scenario.delay``, checked).
+        rate_limit: the drives' rate limit per actuated input (inf where none), or None
+            (``Scenario.rate_limit``, checked): what the run's commanded rate is judged
+            against.
     """
     model = controller.robot.model
     return recorder.result(
@@ -170,6 +183,8 @@ def result_of(
         duration=duration,
         encoder_resolution=encoder_resolution,
         plant=plant,
+        delay=int(delay),
+        rate_limit=() if rate_limit is None else tuple(float(x) for x in rate_limit),
         **_controller_metadata(controller),
         **_scenario_metadata(scenario, controller, kappa),
     )
@@ -188,9 +203,20 @@ def _controller_metadata(controller: TSMCController) -> dict[str, Any]:
         "printed_lambda": controller.printed_lambda,
         "singular_events": int(controller.state.singular_events),
         "output_q_indices": tuple(q_index(model, i) for i in controller.outputs),
-        "controller_options": jsonable(options),
+        "controller_options": _finite_or_none(jsonable(options)),
         "output_units": tuple(dof_unit(model, i) for i in controller.outputs),
     }
+
+
+def _finite_or_none(value: Any) -> Any:
+    """``value`` (JSON-ready) with every float that is not finite as None (JSON has no inf)."""
+    if isinstance(value, dict):
+        return {k: _finite_or_none(v) for k, v in value.items()}
+    if isinstance(value, list):
+        return [_finite_or_none(v) for v in value]
+    if isinstance(value, float) and not math.isfinite(value):
+        return None
+    return value
 
 
 def _scenario_metadata(

@@ -75,7 +75,7 @@ class SimulationResult:
             as attributes among ``discretization``, ``estimator``, ``tde_tau``,
             ``coulomb_from``, ``known_forces`` (by name: a function's ``module.qualname``,
             another callable's repr; None if none), ``saturate``, ``backend`` (the backend
-            actually running).
+            actually running), ``delay`` and ``rate_limit`` (per input, None where none).
         encoder_resolution: the encoders' count size (a float, or one per joint), or None.
         plant: the plant's engine, ``"pinocchio"`` or ``"mujoco"`` (``"mujoco:PATH"`` for a
             user's MJCF).
@@ -88,6 +88,13 @@ class SimulationResult:
             is in it per second, ``v`` and ``dhat`` per second squared.
         input_units: per actuated input, the unit of ``u`` (``"N m"``, ``"N"`` for a
             prismatic joint, or the scenario's ``input_unit``).
+        delay: the drives' delay (``Scenario.delay``): whole control periods between the
+            sample at :math:`t_k` and the torque it produces, applied from :math:`t_{k+d}`
+            (the first command before; see :mod:`tsmc.simulation.drives`). ``tau`` is the
+            torque applied, ``u`` the command as computed.
+        rate_limit: per actuated input, the drives' rate limit (``Scenario.rate_limit``) in
+            the input's units per second (N m/s), against which the commanded rate is judged
+            (:meth:`rate_ratio`); inf where the input has none; empty if the scenario has none.
     """
 
     scenario: str
@@ -137,6 +144,8 @@ class SimulationResult:
     input_limit: tuple[float, ...] = ()
     output_units: tuple[str, ...] = ()
     input_units: tuple[str, ...] = ()
+    delay: int = 0
+    rate_limit: tuple[float, ...] = ()
 
     _METADATA: ClassVar[tuple[str, ...]] = (
         "gains",
@@ -161,13 +170,16 @@ class SimulationResult:
         "input_limit",
         "output_units",
         "input_units",
+        "delay",
+        "rate_limit",
     )
 
     @property
     def info(self) -> dict[str, Any]:
-        """The run's metadata fields (``gains`` … ``encoder_resolution``) as a JSON-ready dict."""
+        """The run's metadata fields (``gains`` … ``rate_limit``) as a JSON-ready dict."""
         info = jsonable({name: getattr(self, name) for name in self._METADATA})
-        info["input_limit"] = [x if math.isfinite(x) else None for x in info["input_limit"]]
+        for name in ("input_limit", "rate_limit"):  # (JSON has no inf: None, none)
+            info[name] = [x if math.isfinite(x) else None for x in info[name]]
         return info
 
     @property
@@ -200,22 +212,59 @@ class SimulationResult:
         with np.errstate(divide="ignore", invalid="ignore"):
             return np.where(np.isfinite(limit) & (limit > 0), peak / limit, np.nan)
 
+    def rate_ratio(self) -> np.ndarray:
+        r"""Per input, the largest commanded rate of the whole run over its rate limit.
+
+        The rate of sample k >= 1 is :math:`|u_k - u_{k-1}| / T` of the command ``u`` (what
+        the controller returned, not what the drives applied), T the control period; the
+        limit is :attr:`rate_limit`. NaN where the input has no rate limit (or the result
+        records none), and for a run of fewer than two samples.
+        """
+        n = self.u.shape[1] if np.ndim(self.u) == 2 else len(self.input_names)
+        if len(self.rate_limit) != n or len(self.u) < 2:
+            return np.full(n, np.nan)
+        limit = np.asarray(self.rate_limit, dtype=float)
+        rate = np.abs(np.diff(self.u, axis=0)).max(axis=0) * self.control_rate
+        with np.errstate(divide="ignore", invalid="ignore"):
+            return np.where(np.isfinite(limit) & (limit > 0), rate / limit, np.nan)
+
+    def _over_rate(self) -> np.ndarray:
+        """Per input, whether the commanded rate exceeds its limit by more than rounding.
+
+        A command held at the limit, :math:`u_k = u_{k-1} + rT` in floating point, differs
+        from its predecessor by rT give or take half an ulp of :math:`|u|`: its ratio can be
+        1 + 1e-14 (87 N m at 1 N m per period). That is not a violation; a ratio above
+        1 + 4 ε max|u| / (rT) + 1e-12 is.
+        """
+        ratio = self.rate_ratio()
+        if np.all(np.isnan(ratio)):
+            return np.zeros(ratio.shape, dtype=bool)
+        step = np.asarray(self.rate_limit, dtype=float) / self.control_rate
+        with np.errstate(divide="ignore", invalid="ignore"):
+            slack = 4.0 * np.finfo(float).eps * self.peak_abs_u() / step + 1e-12
+        return np.isfinite(ratio) & (ratio > 1.0 + slack)
+
     @property
     def within_limits(self) -> bool | None:
-        """Whether the commanded |u| stayed within every input's effort limit.
+        """Whether the commanded u stayed within every input's effort and rate limits.
 
-        Over the whole run, transient included; None if no input has a limit.
+        Over the whole run, transient included: False if a peak |u| exceeds its effort limit
+        (:meth:`limit_ratio` > 1) or a commanded rate its rate limit (:meth:`rate_ratio` > 1,
+        rounding aside); None if no input has a limit of either kind.
         """
-        ratio = self.limit_ratio()
-        known = ratio[np.isfinite(ratio)]
-        return None if known.size == 0 else bool(np.all(known <= 1.0))
+        effort, rate = self.limit_ratio(), self.rate_ratio()
+        known = effort[np.isfinite(effort)]
+        if known.size == 0 and not np.any(np.isfinite(rate)):
+            return None
+        return bool(np.all(known <= 1.0)) and not bool(np.any(self._over_rate()))
 
     @property
     def verdict(self) -> str:
         """``"diverged"``, ``"tracking"`` or ``"not tracking"`` (see :attr:`tracking`).
 
-        Whether the command chatters and stays within the effort limits are said beside it:
-        :attr:`chattering`, :attr:`within_limits`, :meth:`verdict_label`, :meth:`verdict_text`.
+        Whether the command chatters and stays within the effort and rate limits are said
+        beside it: :attr:`chattering`, :attr:`within_limits`, :meth:`verdict_label`,
+        :meth:`verdict_text`.
         """
         if not self.ok:
             return "diverged"
@@ -235,21 +284,27 @@ class SimulationResult:
         return None if math.isnan(hf) else hf > metrics.CHATTERING_HF
 
     def verdict_label(self) -> str:
-        """The verdict in a few words, for a table: ``"tracking, chattering, over limit"``."""
+        """The verdict in a few words, for a table: ``"tracking, chattering, over limit"``.
+
+        ``over limit``: a peak |u| beyond its effort limit; ``over rate limit``: a commanded
+        rate beyond its rate limit.
+        """
         label = self.verdict
         if self.chattering:
             label += ", chattering"
-        if self.within_limits is False:
+        if np.any(self.limit_ratio() > 1.0):
             label += ", over limit"
+        if np.any(self._over_rate()):
+            label += ", over rate limit"
         return label
 
     def verdict_text(self) -> str:
-        """The verdict, the command's smoothness and the effort limits, for a person.
+        """The verdict, the command's smoothness and the effort and rate limits, for a person.
 
         For example ``"not tracking (max|e| 0.79 rad on joint6, tolerance 0.01), chattering
-        (HF 0.97 on joint2), beyond the effort limit on joint1 (20x)"``. A barrier law's guard
-        events are named too: the barrier did not keep |s| < ε for that run (see
-        :mod:`tsmc.barrier`), whatever the error.
+        (HF 0.97 on joint2), beyond the effort limit on joint1 (20x), beyond the rate limit on
+        joint6 (50x)"``. A barrier law's guard events are named too: the barrier did not keep
+        |s| < ε for that run (see :mod:`tsmc.barrier`), whatever the error.
         """
         parts = [self.verdict]
         if parts[0] == "not tracking":
@@ -265,12 +320,21 @@ class SimulationResult:
             hf = self.hf_fraction()
             i = int(np.nanargmax(hf))
             parts.append(f"chattering (HF {hf[i]:.2g} on {self.input_names[i]})")
-        ratio = self.limit_ratio()
+        ratio, rate = self.limit_ratio(), self.rate_ratio()
         if np.any(ratio > 1.0):
             i = int(np.nanargmax(ratio))
             parts.append(f"beyond the effort limit on {self.input_names[i]} ({ratio[i]:.3g}x)")
-        elif self.within_limits:
-            parts.append("within the effort limits")
+        over = self._over_rate()
+        if np.any(over):
+            i = int(np.nanargmax(np.where(over, rate, np.nan)))
+            parts.append(f"beyond the rate limit on {self.input_names[i]} ({rate[i]:.3g}x)")
+        if self.within_limits:
+            kinds = [
+                kind
+                for kind, values in (("effort", ratio), ("rate", rate))
+                if np.any(np.isfinite(values))
+            ]
+            parts.append(f"within the {' and '.join(kinds)} limits")
         text = ", ".join(parts)
         events = self.guard_events
         if events is not None and np.any(events > 0):
@@ -355,6 +419,7 @@ class SimulationResult:
             "tracking_tol": self.tracking_tol,
             "within_limits": self.within_limits,
             "limit_ratio": clean(self.limit_ratio()),
+            "rate_ratio": clean(self.rate_ratio()),
             "rms_error": clean(self.rms_error()),
             "max_error": clean(self.max_error()),
             "settle_time": clean(self.settle_time()),
@@ -445,8 +510,9 @@ class SimulationResult:
         ):
             if name in meta:
                 meta[name] = tuple(meta[name])
-        if "input_limit" in meta:  # JSON has no inf: to_npz writes None
-            meta["input_limit"] = tuple(math.inf if x is None else x for x in meta["input_limit"])
+        for name in ("input_limit", "rate_limit"):  # JSON has no inf: to_npz writes None
+            if name in meta:
+                meta[name] = tuple(math.inf if x is None else x for x in meta[name])
         if isinstance(meta.get("encoder_resolution"), list):
             meta["encoder_resolution"] = tuple(meta["encoder_resolution"])
         names = {f.name for f in fields(cls)}

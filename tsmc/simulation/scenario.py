@@ -1,9 +1,11 @@
 """The scenario of a closed-loop run: everything it needs except the law.
 
 A :class:`Scenario` names the robot, the plant (its engine, model mismatch, friction, springs,
-disturbance, actuators), the task (reference, initial state), the sensors (noise, encoders),
-the timing and the metric window; :func:`tsmc.simulate` runs a law on it. A :class:`Payload`
-is a point mass the plant carries and the controller does not know of.
+disturbance, actuators and their drives), the task (reference, initial state), the sensors
+(noise, encoders), the timing and the metric window; :func:`tsmc.simulate` runs a law on it. A
+:class:`Payload` is a point mass the plant carries and the controller does not know of. The
+drives between the controller and the plant (``delay``, ``rate_limit``, ``torque_limit``) are
+:mod:`tsmc.simulation.drives`.
 """
 
 from __future__ import annotations
@@ -94,6 +96,21 @@ class Scenario:
             quantised (``noise_dq`` models their sensor). Every joint must have one DoF.
         seed: seed of the noise.
         torque_limit: clip the plant's actuator torques at the URDF effort limits.
+        delay: the drives' computation delay, whole control periods (an int >= 0): the
+            command computed from the sample at t_k is held by the plant from t_{k+d}, over
+            [t_{k+d}, t_{k+d+1}). Before the first command can arrive (periods 0 … d−1) the
+            drives apply the first command: the run starts as if the arm had been held by it
+            (``TSMCController(delay=d)`` assumes the same). The controller compensates a
+            delay only if told (its ``delay`` option, in ``controller_options``). See
+            :mod:`tsmc.simulation.drives`.
+        rate_limit: the drives' torque-rate limit, in u's units per second (N m/s; N/s for a
+            prismatic joint), a scalar or one value per actuated input, each > 0 (inf: none);
+            None: none. The applied command moves by at most ``rate_limit · T`` per period
+            from the one applied before (the first is not limited), then the effort clip
+            (``torque_limit``). The run's commanded rate is judged against it
+            (:meth:`SimulationResult.rate_ratio`, :attr:`~SimulationResult.within_limits`);
+            the controller keeps its commands within it only if told (its ``rate_limit``
+            option).
         rated_limits: whether the URDF's effort limits are the actuators' ratings, against
             which a run's commanded torque is judged (:attr:`SimulationResult.within_limits`).
             False for a model whose limits are placeholders (the paper states none for its
@@ -144,6 +161,8 @@ class Scenario:
     encoder_resolution: float | np.ndarray | tuple[float, ...] | None = None
     seed: int = 0
     torque_limit: bool = False
+    delay: int = 0
+    rate_limit: float | np.ndarray | tuple[float, ...] | None = None
     rated_limits: bool = True
     control_rate: float = 1000.0
     substeps: int | None = None

@@ -231,6 +231,48 @@ def _panda_tracking() -> Scenario:
     )
 
 
+# Franka's published limits (FCI documentation, "Robot and interface specifications"): joint
+# torque 87 N m on joints 1-4 and 12 N m on joints 5-7 (the URDF's effort limits), torque rate
+# 1000 N m/s on every joint (1 N m per 1 ms period: the FCI rejects a command beyond it). The
+# two finger joints are the gripper's, which the FCI does not rate-limit: inf.
+PANDA_RATE_LIMIT = (*(1000.0,) * 7, math.inf, math.inf)
+"""The panda's torque-rate limit per joint [N m/s] (``panda-hardware``): Franka's, fingers none."""
+
+
+def _panda_hardware() -> Scenario:
+    rate = np.array(PANDA_RATE_LIMIT)
+    tracking = _panda_tracking()
+    return tracking.with_options(
+        name="panda-hardware",
+        control_rate=1000.0,
+        delay=1,
+        torque_limit=True,
+        rate_limit=rate,
+        # The barrier's gain vanishes at s = 0 (about |s|/ε after its switch), so its error
+        # under TDE's residual grows as √ε: ε = 0.3 (panda-tracking's, 2.2e-3 rad there) is
+        # a limit cycle of rate-limited demands here (66 rad), ε = 0.02 tracks at 4.2e-4 rad
+        # within both limits; ε = 0.005 diverges from the standing start (docs/hardware.md).
+        gains={**tracking.gains, "barrier": {"eps": 0.02}},
+        controller_options={
+            "discretization": "implicit",
+            "estimator": "tde",
+            "delay": 1,
+            "rate_limit": rate.copy(),
+            "saturate": True,
+        },
+        description=(
+            "panda-tracking (the same sinusoid, 1 kg payload and disturbance) on drives as "
+            "Franka's: at 1 kHz, one period of computation delay (the torque computed from "
+            "the sample at t_k is applied from t_k+1), torques clipped at the effort limits "
+            "(87 N m on joints 1-4, 12 N m on joints 5-7) and their rate at 1000 N m/s on the "
+            "7 arm joints (none on the fingers): Franka's published joint torque and "
+            "torque-rate limits (FCI documentation, 'Robot and interface specifications'). "
+            "The controller (implicit + TDE) compensates the delay and keeps its commands "
+            "within both limits (delay=1, rate_limit, saturate=True)."
+        ),
+    )
+
+
 def robot_tracking(
     robot: str | Robot,
     duration: float = 10.0,
@@ -406,6 +448,7 @@ SCENARIOS: dict[str, Callable[[], Scenario]] = {
     "paper-pendulum-hanging": _pendulum_hanging,
     "paper-pendulum-upright": _pendulum_upright,
     "panda-tracking": _panda_tracking,
+    "panda-hardware": _panda_hardware,
 }
 """Every named scenario, by name: a function that builds it."""
 

@@ -26,7 +26,15 @@ __all__ = ["METRICS", "column_units", "metric_units"]
 # SimulationResult.summary() and metrics.json; the first two as the worst joint's value plus
 # one column per joint, f"{metric}.{joint}".
 _PER_OUTPUT = ("max_error", "rms_error", "reaching_time", "final_Dhat", "guard_events")
-_PER_INPUT = ("hf_fraction", "tv_per_s", "effort", "max_abs_u", "peak_abs_u", "limit_ratio")
+_PER_INPUT = (
+    "hf_fraction",
+    "tv_per_s",
+    "effort",
+    "max_abs_u",
+    "peak_abs_u",
+    "limit_ratio",
+    "rate_ratio",
+)
 METRICS = (*_PER_OUTPUT[:2], "settle_time", *_PER_INPUT, *_PER_OUTPUT[2:], "singular_steps")
 """The measures of a run in :attr:`Study.runs` (worst joint; ``metric.joint`` per joint)."""
 
@@ -53,6 +61,7 @@ def _measures(result: SimulationResult) -> dict[str, Any]:
         "max_abs_u": result.max_abs_u(),
         "peak_abs_u": result.peak_abs_u(),
         "limit_ratio": result.limit_ratio(),
+        "rate_ratio": result.rate_ratio(),
     }
     per_run = {
         "settle_time": result.settle_time(),
@@ -146,6 +155,8 @@ def _units(e: str, u: str) -> dict[str, str]:
         "max_abs_u": u,
         "peak_abs_u": u,
         "limit_ratio": "1 (peak |u| over the effort limit)",
+        "rate_ratio": "1 (peak commanded |u_k - u_k-1|/T over the rate limit)",
+        "rate_limit": u if u == "per joint" else f"{u}/s",
         "final_Dhat": e if e == "per joint" else f"{e}/s^2",
         "guard_events": "count",
         "singular_steps": "count",
