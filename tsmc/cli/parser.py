@@ -195,7 +195,7 @@ def _add_controller_options(run: argparse.ArgumentParser) -> None:
         default=argparse.SUPPRESS,
         metavar="N",
         help="computation delay, whole control periods: the plant's drives apply each command "
-        "N periods after the sample it was computed from (the first command before), and the "
+        "N periods after the sample it was computed from (the holding torque before), and the "
         "controller compensates them (default: the scenario's, else 0; panda-hardware: 1)",
     )
     run.add_argument(

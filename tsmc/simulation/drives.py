@@ -174,7 +174,7 @@ class Drives:
         ring[k % size] = u
         self._k = k + 1
         due = ring[(k + 1) % size]  # u_{k-d}: (k - d) mod (d + 1) = (k + 1) mod (d + 1)
-        if self._step is None or self._last is None:  # (the first applied: not rate limited)
+        if self._step is None or self._last is None:  # (no hold given: the first is not limited)
             return due
         last, step, out = self._last, self._step, self._out
         np.clip(due, last - step, last + step, out=out)

@@ -99,14 +99,14 @@ class Scenario:
         delay: the drives' computation delay, whole control periods (an int >= 0): the
             command computed from the sample at t_k is held by the plant from t_{k+d}, over
             [t_{k+d}, t_{k+d+1}). Before the first command can arrive (periods 0 … d−1) the
-            drives apply the first command: the run starts as if the arm had been held by it
-            (``TSMCController(delay=d)`` assumes the same). The controller compensates a
+            drives apply the controller's holding torque at the initial state (what held the
+            arm before it started; ``TSMCController(delay=d)`` assumes the same). The controller compensates a
             delay only if told (its ``delay`` option, in ``controller_options``). See
             :mod:`tsmc.simulation.drives`.
         rate_limit: the drives' torque-rate limit, in u's units per second (N m/s; N/s for a
             prismatic joint), a scalar or one value per actuated input, each > 0 (inf: none);
             None: none. The applied command moves by at most ``rate_limit · T`` per period
-            from the one applied before (the first is not limited), then the effort clip
+            from the one applied before (the first from the holding torque), then the effort clip
             (``torque_limit``). The run's commanded rate is judged against it
             (:meth:`SimulationResult.rate_ratio`, :attr:`~SimulationResult.within_limits`);
             the controller keeps its commands within it only if told (its ``rate_limit``
