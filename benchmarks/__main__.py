@@ -124,6 +124,24 @@ def main() -> None:
             cells = " | ".join(disc[law, name, b].cell() for b in backends)
             out.append(f"| `{law}` | {name} | {cells} |")
     out.append("")
+    held = latency.drives(number=number, repeat=repeat, backend=backends[0])
+    out.append(
+        "### compute() / one pin.rnea on the panda on real drives: implicit + TDE with effort "
+        f"limits, a rate limit and a delay (issue 24), backend `{backends[0]}` (median [10–90 %])"
+    )
+    out.append("")
+    out.append("| options | `theorem2` | `barrier` | held at a limit every call: `theorem2` |")
+    out.append("|---|---|---|---|")
+    for name in latency.DRIVES:
+        t2, barrier, worst = (
+            held[law, name, h]
+            for law, h in (("theorem2", False), ("barrier", False), ("theorem2", True))
+        )
+        limited = name != next(iter(latency.DRIVES))
+        out.append(
+            f"| {name} | {t2.cell()} | {barrier.cell()} | {worst.cell() if limited else '—'} |"
+        )
+    out.append("")
     ua = latency.underactuated(laws, number, repeat)
     out.append("### compute() / one pin.rnea, underactuated pendulum (PFL) (median [10–90 %])")
     out.append("")

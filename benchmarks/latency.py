@@ -111,6 +111,48 @@ def discretized(
     return table
 
 
+DRIVES = {
+    "implicit + TDE": {},
+    "+ effort limits (saturate=True)": {"saturate": True},
+    "+ rate limit 1000 N m/s": {"saturate": True, "rate_limit": 1000.0},
+    "+ delay=1 (panda-hardware's controller)": {
+        "saturate": True,
+        "rate_limit": 1000.0,
+        "delay": 1,
+    },
+}
+"""The controller options :func:`drives` adds one by one to implicit + TDE (issue 24)."""
+
+
+def drives(
+    robot_name="panda", laws=("theorem2", "barrier"), number=2000, repeat=15, backend="numba"
+) -> dict:
+    """``{(law, options, held): Ratio}``: compute() with effort, rate limits and delay over rnea.
+
+    ``held`` False: the command is within the limits (a state the controller tracks, as it is
+    most of the time on panda-hardware); True: held at a limit on every call (the same state
+    again and again: TDE's estimate grows every period until the rate limit holds it), which
+    adds the solve of M Δv = Δu that tells the step what was applied.
+    """
+    robot = tsmc.load_robot(robot_name)
+    table = {}
+    for law in laws:
+        for name, options in DRIVES.items():
+            for held in (False, True):
+                controller = tsmc.TSMCController(
+                    robot, law, backend=backend, discretization="implicit", estimator="tde",
+                    **options,
+                )  # fmt: skip
+                ns = namespace(controller, robot)
+                if not held:  # far from any limit: a tiny error about a resting reference
+                    ns["q"], ns["dq"] = ns["qd"].copy(), ns["dqd"].copy()
+                    controller.effort_limit = np.full(controller.n_inputs, 1e9)
+                    if "rate_limit" in options:
+                        controller.rate_limit = 1e12
+                table[law, name, held] = ratio(COMPUTE, RNEA, number, repeat, ns)
+    return table
+
+
 POOL = 64
 """States a ``"new state every call"`` round cycles through."""
 

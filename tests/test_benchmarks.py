@@ -152,6 +152,40 @@ def test_implicit_and_tde_steps_are_one_rnea_and_nothing_else(options, backend, 
     assert calls["rnea"] == 1 and sum(calls.values()) == 1
 
 
+@pytest.mark.parametrize("backend", BACKENDS)
+@pytest.mark.parametrize("options", list(latency.DRIVES.values()), ids=list(latency.DRIVES))
+def test_a_step_within_the_limits_is_one_rnea_and_held_adds_one_crba(options, backend, calls):
+    """On real drives (issue 24): within both limits, nothing but the rnea.
+
+    Held at a limit, the crba whose Cholesky solve tells the step what was applied (the first
+    call of a rate-limited controller also computes the holding torque: one rnea more, once).
+    """
+    r = tsmc.load_robot("panda")
+    controller = tsmc.TSMCController(
+        r, "theorem2", backend=backend, discretization="implicit", estimator="tde", **options
+    )
+    q, dq, qd, dqd, ddqd = latency.state(r)
+    controller.compute(qd, dqd, qd, dqd, ddqd)
+    for name in calls:
+        calls[name] = 0
+    controller.compute(qd, dqd, qd, dqd, ddqd)
+    assert not controller.state.saturated.any() and not controller.state.rate_limited.any()
+    assert calls["rnea"] == 1 and sum(calls.values()) == 1
+    if options:
+        controller.effort_limit = 1e-3  # now every input is held
+        for name in calls:
+            calls[name] = 0
+        controller.compute(q, dq, qd, dqd, ddqd)
+        assert controller.state.saturated.all()
+        assert calls["rnea"] == 1 and calls["crba"] == 1 and sum(calls.values()) == 2
+
+
+def test_drives_table_has_a_ratio_per_law_option_and_hold():
+    table = latency.drives("mobayen2021_3dof", ("theorem2",), 20, 2, BACKENDS[-1])
+    assert set(table) == {("theorem2", o, h) for o in latency.DRIVES for h in (False, True)}
+    assert all(isinstance(r, timing.Ratio) and r.median > 0 for r in table.values())
+
+
 def test_discretization_table_has_a_ratio_per_law_discretization_and_backend():
     table = latency.discretized("mobayen2021_3dof", ("theorem2",), 20, 2, tuple(BACKENDS))
     assert set(table) == {("theorem2", d, b) for d in latency.DISCRETIZATIONS for b in BACKENDS}

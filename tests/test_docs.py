@@ -42,6 +42,16 @@ def test_discretization_script_writes_the_report_and_its_figures(tmp_path):
         assert (tmp_path / "figures" / f"discretization_{name}.png").stat().st_size > 10_000
 
 
+@pytest.mark.slow
+def test_hardware_script_writes_the_report(tmp_path):
+    generate("hardware.py", tmp_path)
+    report = (tmp_path / "hardware.md").read_text()
+    assert "## One period of computation delay" in report
+    assert "| implicit + TDE, delay=1, 1000 Hz |" in report
+    assert "| explicit theorem2, told nothing |" in report
+    assert "**panda-hardware**, max\\|e\\| [rad] / HF:" in report
+
+
 def test_robustness_script_writes_the_report_and_its_figures(tmp_path):
     # The script runs its studies through tsmc.sweep: the sweep extra (runs.parquet needs pyarrow).
     pytest.importorskip("pandas")
@@ -68,6 +78,7 @@ NAMING = (
     "reproduce.py",
     "discretization.py",
     "robustness.py",
+    "hardware.py",
 )
 REFERENCE = re.compile(r"tests/(test_\w+\.py)::(test_\w+)")
 

@@ -783,7 +783,7 @@ def test_a_controller_error_keeps_the_steps_simulated_before_it():
 
 
 def unset_drive_options(n_inputs: int) -> dict:
-    """What a result records of a controller's delay and rate limit left unset, if it has them.
+    """What a result records of a controller's drive options left unset, if it has them.
 
     ``delay`` 0 and ``rate_limit`` inf per input, recorded as None (JSON has no inf); a
     controller without these options (before issue 24) records neither.
@@ -792,6 +792,8 @@ def unset_drive_options(n_inputs: int) -> dict:
     recorded = {"delay": 0} if "delay" in names else {}
     if "rate_limit" in names:
         recorded["rate_limit"] = [None] * n_inputs
+    if "viscous_from" in names:
+        recorded["viscous_from"] = "measured"
     return recorded
 
 

@@ -47,6 +47,26 @@ _F64 = np.dtype(np.float64)
 _NDARRAY = np.ndarray
 _INF = math.inf
 
+FRICTION_DOMINATED = 0.5
+r"""The ratio :math:`F_d\,T/M_{jj}` (the period over the damping's time constant) from which a
+joint's viscous compensation takes q̇_d by default (``viscous_from="auto"``)."""
+
+
+def friction_dominated(model: pin.Model, damping: np.ndarray, dt: float) -> np.ndarray:
+    r"""Per DoF, whether :math:`F_d\,T/M_{jj}(q_0) \ge` :data:`FRICTION_DOMINATED` (neutral q_0).
+
+    Such a joint's velocity relaxes within a period (time constant :math:`M_{jj}/F_d` below
+    2T), so a compensation :math:`F_d\dot q_k` held over the period is not the damping the
+    joint feels.
+    """
+    data = model.createData()
+    M = pin.crba(model, data, pin.neutral(model))
+    inertia = np.diag(np.triu(M) + np.triu(M, 1).T)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        ratio = np.where(inertia > 0, np.asarray(damping) * dt / inertia, 0.0)
+    return ratio >= FRICTION_DOMINATED
+
+
 DISCRETIZATIONS = ("explicit", "implicit")
 """``TSMCController(discretization=...)``: the law evaluated at the measured s (the paper as
 written, forward Euler) or solved at the predicted next s (backward Euler, each piece's root)."""
@@ -160,6 +180,16 @@ class TSMCController:
             at a finite rate, sgn(q̇) flips back and forth whenever a joint crosses zero
             velocity and can hold it there (stick-slip chattering); the reference's sign does
             not. The two agree at zero tracking error.
+        viscous_from: the velocity the viscous compensation :math:`F_d\,\cdot` multiplies:
+            ``"measured"`` q̇ (default, the model-based form), ``"reference"`` q̇_d (a
+            feedforward), or ``"auto"``: the reference on a friction-dominated joint, measured
+            elsewhere. A joint is friction-dominated when its damping's time constant
+            :math:`M_{jj}/F_d` at the neutral configuration is below two periods
+            (:math:`F_d\,dt/M_{jj} \ge` :data:`FRICTION_DOMINATED` = 0.5): there a damping
+            compensated from q̇ that the plant does not have diverges within a few periods,
+            even with TDE (whose estimate lags it by a period); from q̇_d it does not, at 2.5×
+            the error when the damping is right. docs/hardware.md has the measurements; the
+            controller warns about such joints, naming them.
         known_forces: None, or a callable ``f(q, dq) -> (nv,)``: known generalized forces
             that act **on** the robot besides what the URDF describes (a spring is
             ``f = -K q``: :class:`tsmc.JointSpring`; a gravity balancer, a friction model
@@ -223,6 +253,7 @@ class TSMCController:
         printed_lambda: bool = False,
         singular_tol: float | None = None,
         coulomb_from: str = "measured",
+        viscous_from: str = "measured",
         known_forces: Callable[[np.ndarray, np.ndarray], np.ndarray] | None = None,
         discretization: str = "explicit",
         estimator: str | None = None,
@@ -242,6 +273,7 @@ class TSMCController:
         self.dt = _check_dt(dt)
         self.printed_lambda = bool(printed_lambda)
         self.coulomb_from = choice("coulomb_from", coulomb_from, ("measured", "reference"))
+        self.viscous_from = choice("viscous_from", viscous_from, ("auto", "measured", "reference"))
         self.known_forces = _check_known_forces(known_forces, model)
         self.discretization = choice("discretization", discretization, DISCRETIZATIONS)
         self.estimator = choice("estimator", estimator, ESTIMATORS)
@@ -293,6 +325,7 @@ class TSMCController:
         self._zeros = np.zeros(model.nv)
         self._t = 0.0
         self._steps = 0
+        self.viscous_reference = self._viscous_reference()
         spec = self._step_spec()
         self.backend = _resolve_backend(backend, spec)
         self._step = (step.CompiledStep if self.backend == "numba" else step.PythonStep)(spec)
@@ -302,6 +335,40 @@ class TSMCController:
         self._reset_limits()
         # what a held command changes in the step: the r of TDE and of the commands in flight
         self._tracks_applied = self.estimator is not None or self.delay > 0
+
+    def _viscous_reference(self) -> np.ndarray:
+        """Per DoF, 1.0 where the viscous compensation takes q̇_d (``viscous_from``), else 0.0.
+
+        Warns, naming them, about friction-dominated joints whose damping is compensated.
+        """
+        nv = self._model.nv
+        if not (self.fully_actuated and self.actuation.friction and self.actuation.viscous):
+            return np.zeros(nv)
+        dominated = friction_dominated(self._model, self.actuation.damping, self.dt)
+        if self.viscous_from == "reference":
+            return np.ones(nv)
+        if dominated.any() and self.viscous_from == "measured":
+            M = pin.crba(self._model, self._model.createData(), pin.neutral(self._model))
+            owner = {
+                self._model.joints[j].idx_v + k: self._model.names[j]
+                for j in range(1, self._model.njoints)
+                for k in range(self._model.joints[j].nv)
+            }
+            damping = self.actuation.damping
+            names = ", ".join(
+                f"{owner[i]} (M/F_d {M[i, i] / damping[i] * 1e6:.0f} µs)"
+                for i in np.flatnonzero(dominated)
+            )
+            warn(
+                f"friction-dominated joints, whose damping's time constant is below two control "
+                f"periods ({2e3 * self.dt:g} ms): {names}. A compensated damping that the arm "
+                "does not have there diverges within a few periods (F_d q̇_k is a negative "
+                "damping that TDE's estimate lags by a period); viscous_from='auto' feeds it "
+                "forward from q̇_d instead, and known without 'friction' leaves it to the law "
+                "(docs/hardware.md).",
+                TsmcWarning,
+            )
+        return dominated.astype(float) if self.viscous_from == "auto" else np.zeros(nv)
 
     def _reset_limits(self) -> None:
         """A fresh limits block (no command before the next), for the limits set now."""
@@ -375,6 +442,7 @@ class TSMCController:
             mode |= step.DRY
             P[step.COULOMB] = actuation.coulomb
         mode |= step.COULOMB_MEASURED if self.coulomb_from == "measured" else 0
+        P[step.VISCOUS_REFERENCE] = self.viscous_reference
         return replace(spec, mode=mode, parameters=P)
 
     # --- the hot path -----------------------------------------------------------------------
@@ -500,8 +568,9 @@ class TSMCController:
             actuation = self.actuation
             u = actuation.rnea(q, dq, self._zeros)
             if self._friction:
+                measured = 1.0 - self.viscous_reference  # (q̇_d = 0 where it takes q̇_d)
                 u = u + (
-                    (actuation.damping * dq if actuation.viscous else 0.0)
+                    (actuation.damping * measured * dq if actuation.viscous else 0.0)
                     + (actuation.coulomb * np.sign(dq) if actuation.dry else 0.0)
                 )
             if forces is not None:
@@ -537,10 +606,11 @@ class TSMCController:
         if not self._tracks_applied:
             return
         actuation = self.actuation
-        if self.fully_actuated:
-            M = pin.crba(actuation.model, actuation.data, q)
-            M = np.triu(M) + np.triu(M, 1).T  # (some Pinocchio versions fill one triangle)
-            dv = np.linalg.solve(M, delta)
+        if self.fully_actuated:  # M⁻¹Δu by Pinocchio's sparse Cholesky of M(q): a few µs
+            model, data = actuation.model, actuation.data
+            pin.crba(model, data, q)
+            pin.cholesky.decompose(model, data)
+            dv = pin.cholesky.solve(model, data, delta)
         else:
             dv = actuation._H(q) @ delta
         self._step.applied(dv)

@@ -85,9 +85,9 @@ __all__ = [
 # The status _step returns.
 NON_FINITE, LATCH, GUARD = 1, 2, 4
 # Rows of P: λ; the barrier's ε, knee (1 − δ)ε and floor δε; friction; the time constant τ of
-# the estimate's low-pass filter (TDE).
-LAM, EPS, KNEE, FLOOR, DAMPING, COULOMB, TAU = range(7)
-N_PARAMETERS = 7
+# the estimate's low-pass filter (TDE); 1.0 where the viscous compensation takes q̇_d, not q̇.
+LAM, EPS, KNEE, FLOOR, DAMPING, COULOMB, TAU, VISCOUS_REFERENCE = range(8)
+N_PARAMETERS = 8
 # Rows of B: outputs of a step, pending values, then the law's state.
 (
     V,  # commanded acceleration v
@@ -243,8 +243,9 @@ def _step(
         v_[i] = v
         if viscous or dry:
             direction = dq[i] if (mode & COULOMB_MEASURED) != 0 else dqd[i]
+            speed = dqd[i] if P[VISCOUS_REFERENCE][i] != 0.0 else dq[i]
             friction_[i] = friction_torque(
-                dq[i], direction, P[DAMPING][i], P[COULOMB][i], viscous, dry
+                speed, direction, P[DAMPING][i], P[COULOMB][i], viscous, dry
             )
         finite = math.isfinite(si) and math.isfinite(v)
         if adaptive:

@@ -14,6 +14,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from ..control.controller import friction_dominated
 from .dofs import dof_name, dof_unit, q_index
 from .result import SimulationResult, jsonable
 
@@ -33,6 +34,7 @@ RECORDED_OPTIONS = (
     "backend",
     "delay",
     "rate_limit",
+    "viscous_from",
 )
 """The controller's options recorded in ``SimulationResult.controller_options`` (those it has).
 
@@ -205,7 +207,15 @@ def _controller_metadata(controller: TSMCController) -> dict[str, Any]:
         "output_q_indices": tuple(q_index(model, i) for i in controller.outputs),
         "controller_options": _finite_or_none(jsonable(options)),
         "output_units": tuple(dof_unit(model, i) for i in controller.outputs),
+        "friction_dominated": friction_dominated_names(controller),
     }
+
+
+def friction_dominated_names(controller: TSMCController) -> tuple[str, ...]:
+    """The controller's joints whose damping's time constant is below two periods, by name."""
+    model = controller.robot.model
+    dominated = friction_dominated(model, controller.robot.damping, controller.dt)
+    return tuple(dof_name(model, i) for i in np.flatnonzero(dominated))
 
 
 def _finite_or_none(value: Any) -> Any:

@@ -95,6 +95,11 @@ class SimulationResult:
         rate_limit: per actuated input, the drives' rate limit (``Scenario.rate_limit``) in
             the input's units per second (N m/s), against which the commanded rate is judged
             (:meth:`rate_ratio`); inf where the input has none; empty if the scenario has none.
+        friction_dominated: the joints whose viscous damping's time constant M_jj/F_d on the
+            controller's model is below two control periods
+            (:func:`tsmc.control.controller.friction_dominated`): no sampled torque controls
+            them as the model says, and a wrong damping there weighs the most. The verdict
+            names them.
     """
 
     scenario: str
@@ -146,6 +151,7 @@ class SimulationResult:
     input_units: tuple[str, ...] = ()
     delay: int = 0
     rate_limit: tuple[float, ...] = ()
+    friction_dominated: tuple[str, ...] = ()
 
     _METADATA: ClassVar[tuple[str, ...]] = (
         "gains",
@@ -172,6 +178,7 @@ class SimulationResult:
         "input_units",
         "delay",
         "rate_limit",
+        "friction_dominated",
     )
 
     @property
@@ -344,6 +351,10 @@ class SimulationResult:
                 if n > 0
             )
             text += f"; barrier guard events (|s| >= eps after the switch): {where}"
+        if self.friction_dominated:
+            text += "; friction-dominated (damping time constant below 2 periods): " + ", ".join(
+                self.friction_dominated
+            )
         return text
 
     # --- measures (see tsmc.metrics for the definitions) ------------------------------------
@@ -507,6 +518,7 @@ class SimulationResult:
             "output_q_indices",
             "output_units",
             "input_units",
+            "friction_dominated",
         ):
             if name in meta:
                 meta[name] = tuple(meta[name])

@@ -100,8 +100,9 @@ class Scenario:
             command computed from the sample at t_k is held by the plant from t_{k+d}, over
             [t_{k+d}, t_{k+d+1}). Before the first command can arrive (periods 0 … d−1) the
             drives apply the controller's holding torque at the initial state (what held the
-            arm before it started; ``TSMCController(delay=d)`` assumes the same). The controller compensates a
-            delay only if told (its ``delay`` option, in ``controller_options``). See
+            arm before it started; ``TSMCController(delay=d)`` assumes the same). The
+            controller compensates a delay only if told (its ``delay`` option, in
+            ``controller_options``). See
             :mod:`tsmc.simulation.drives`.
         rate_limit: the drives' torque-rate limit, in u's units per second (N m/s; N/s for a
             prismatic joint), a scalar or one value per actuated input, each > 0 (inf: none);
