@@ -93,26 +93,26 @@ def positive(value: str) -> float:
     return number
 
 
-def positive_int(value: str) -> int:
-    """A whole number >= 1."""
+def _whole(value: str, least: int) -> int:
+    """A whole number >= ``least``, or the error argparse reports for the option."""
+    expected = f"expected a whole number >= {least}, got {value!r}"
     try:
         number = int(value)
     except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a whole number >= 1, got {value!r}") from None
-    if number < 1:
-        raise argparse.ArgumentTypeError(f"expected a whole number >= 1, got {value!r}")
+        raise argparse.ArgumentTypeError(expected) from None
+    if number < least:
+        raise argparse.ArgumentTypeError(expected)
     return number
+
+
+def positive_int(value: str) -> int:
+    """A whole number >= 1."""
+    return _whole(value, 1)
 
 
 def non_negative_int(value: str) -> int:
     """A whole number >= 0 (``--delay``: control periods)."""
-    try:
-        number = int(value)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a whole number >= 0, got {value!r}") from None
-    if number < 0:
-        raise argparse.ArgumentTypeError(f"expected a whole number >= 0, got {value!r}")
-    return number
+    return _whole(value, 0)
 
 
 def non_negative(value: str) -> float:

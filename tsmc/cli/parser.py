@@ -187,7 +187,8 @@ def _add_controller_options(run: argparse.ArgumentParser) -> None:
         type=arguments.non_negative,
         default=argparse.SUPPRESS,
         metavar="S",
-        help="time constant of the TDE estimate's low-pass filter [s] (default: 0, none)",
+        help="time constant of the TDE estimate's low-pass filter [s] (default: 0, none; "
+        "with a delay of d periods, d periods)",
     )
     run.add_argument(
         "--delay",

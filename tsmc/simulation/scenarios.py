@@ -249,9 +249,10 @@ def _panda_hardware() -> Scenario:
         torque_limit=True,
         rate_limit=rate,
         # The barrier's gain vanishes at s = 0 (about |s|/ε after its switch), so its error
-        # under TDE's residual grows as √ε: ε = 0.3 (panda-tracking's, 2.2e-3 rad there) is
-        # a limit cycle of rate-limited demands here (66 rad), ε = 0.02 tracks at 4.2e-4 rad
-        # within both limits; ε = 0.005 diverges from the standing start (docs/hardware.md).
+        # under TDE's residual grows with ε: ε = 0.3 (panda-tracking's, 2.2e-3 rad there) is
+        # a limit cycle of rate-limited demands here (58 rad); from 0.05 to 0.002 it tracks
+        # (1e-3 to 7.6e-5 rad), 0.001 cycles. 0.02 (4.2e-4 rad) is the middle of that range:
+        # at 0.003 (9.5e-5) it cycles with no delay, two periods or at 500 Hz (docs/hardware.md).
         gains={**tracking.gains, "barrier": {"eps": 0.02}},
         controller_options={
             "discretization": "implicit",
