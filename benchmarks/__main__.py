@@ -142,6 +142,20 @@ def main() -> None:
             f"| {name} | {t2.cell()} | {barrier.cell()} | {worst.cell() if limited else '—'} |"
         )
     out.append("")
+    sensing = latency.sensing(number=number, repeat=repeat, backend=backends[0])
+    out.append(
+        "### compute() / one pin.rnea on the panda with each estimator (issue 25): the implicit "
+        f"law, backend `{backends[0]}` (median [10–90 %]); `q, None`: no velocity given"
+    )
+    out.append("")
+    out.append("| estimator | call | `theorem2` | `barrier` |")
+    out.append("|---|---|---|---|")
+    for name in latency.SENSING:
+        for form in ("q, dq", "q, None"):
+            if ("theorem2", name, form) in sensing:
+                t2, barrier = sensing["theorem2", name, form], sensing["barrier", name, form]
+                out.append(f"| {name} | `{form}` | {t2.cell()} | {barrier.cell()} |")
+    out.append("")
     ua = latency.underactuated(laws, number, repeat)
     out.append("### compute() / one pin.rnea, underactuated pendulum (PFL) (median [10–90 %])")
     out.append("")

@@ -153,6 +153,45 @@ def drives(
     return table
 
 
+SENSING = {
+    "implicit, no estimator": {},
+    "implicit + TDE": {"estimator": "tde"},
+    "implicit + ESO, order 3": {"estimator": "eso", "eso_order": 3},
+    "implicit + ESO, order 4 (default)": {"estimator": "eso"},
+    "implicit + Levant differentiator": {"velocity_filter": "levant"},
+}
+"""The estimators :func:`sensing` measures (issue 25), each with the implicit law."""
+
+
+def velocity_free(options: dict) -> bool:
+    """Whether a controller with these options runs on q alone (its estimator's velocity)."""
+    return options.get("estimator") == "eso" or "velocity_filter" in options
+
+
+def sensing(
+    robot_name="panda", laws=("theorem2", "barrier"), number=2000, repeat=15, backend="numba"
+) -> dict:
+    """``{(law, estimator, form): Ratio}``: compute() with each estimator, over rnea.
+
+    ``form`` is ``"q, dq"`` (every input given) or ``"q, None"`` (no velocity: the ESO's and
+    the differentiator's own estimate), the call a loop without a velocity sensor makes.
+    """
+    robot = tsmc.load_robot(robot_name)
+    table = {}
+    for law in laws:
+        for name, options in SENSING.items():
+            forms = ("q, dq", "q, None") if velocity_free(options) else ("q, dq",)
+            for form in forms:
+                controller = tsmc.TSMCController(
+                    robot, law, backend=backend, discretization="implicit", **options
+                )
+                call = COMPUTE if form == "q, dq" else COMPUTE.replace("q, dq,", "q, None,")
+                table[law, name, form] = ratio(
+                    call, RNEA, number, repeat, namespace(controller, robot)
+                )
+    return table
+
+
 POOL = 64
 """States a ``"new state every call"`` round cycles through."""
 

@@ -186,6 +186,16 @@ def test_drives_table_has_a_ratio_per_law_option_and_hold():
     assert all(isinstance(r, timing.Ratio) and r.median > 0 for r in table.values())
 
 
+def test_sensing_table_has_a_ratio_per_law_estimator_and_call():
+    table = latency.sensing("mobayen2021_3dof", ("theorem2",), 20, 2, BACKENDS[-1])
+    forms = {
+        name: ("q, dq", "q, None") if latency.velocity_free(o) else ("q, dq",)
+        for name, o in latency.SENSING.items()
+    }
+    assert set(table) == {("theorem2", n, f) for n in latency.SENSING for f in forms[n]}
+    assert all(isinstance(r, timing.Ratio) and r.median > 0 for r in table.values())
+
+
 def test_discretization_table_has_a_ratio_per_law_discretization_and_backend():
     table = latency.discretized("mobayen2021_3dof", ("theorem2",), 20, 2, tuple(BACKENDS))
     assert set(table) == {("theorem2", d, b) for d in latency.DISCRETIZATIONS for b in BACKENDS}

@@ -633,6 +633,10 @@ DEFAULTS = {
     "discretization": "explicit",
     "estimator": None,
     "tde_tau": 0.0,
+    "eso_bandwidth": None,
+    "eso_order": None,
+    "velocity_filter": None,
+    "levant_lipschitz": None,
     "delay": 0,
     "rate_limit": None,  # (no input limited: None, not one None per input)
 }
@@ -665,6 +669,18 @@ CONTROLLER_CASES = {
         {"estimator": "tde", "tde_tau": 0.0015},
         ", TDE (tau 1.5 ms)",
         {**DEFAULTS, "estimator": "tde", "tde_tau": 0.0015},
+    ),
+    "eso": (
+        ["--estimator", "eso", "--eso-bandwidth", "100", "--eso-order", "3"],
+        {"estimator": "eso", "eso_bandwidth": 100.0, "eso_order": 3},
+        ", ESO (order 3, 100 rad/s)",
+        {**DEFAULTS, "estimator": "eso", "eso_bandwidth": [100.0] * 3, "eso_order": 3},
+    ),
+    "levant": (
+        ["--velocity-filter", "levant", "--levant-lipschitz", "300"],
+        {"velocity_filter": "levant", "levant_lipschitz": 300.0},
+        ", levant differentiator",
+        {**DEFAULTS, "velocity_filter": "levant", "levant_lipschitz": [300.0] * 3},
     ),
     "delay": (["--delay", "2"], {"delay": 2}, ", delay 2", {**DEFAULTS, "delay": 2}),
     "rate limit": (

@@ -316,11 +316,18 @@ def test_bad_step_input_is_an_invalid_input_naming_the_argument(argument, kind, 
     assert ctrl.state.steps == 0 and ctrl.state.t == 0.0
 
 
-@pytest.mark.parametrize("argument", ["q", "dq", "qd"])
+@pytest.mark.parametrize("argument", ["q", "qd"])
 def test_missing_state_is_an_invalid_input(argument):
     args = dict(zip(ARGS, arm_state(), strict=True))
     args[argument] = None
     with pytest.raises(InvalidInputError, match=f"^{argument}: expected a vector of 3 numbers"):
+        TSMCController(ARM).compute(**args)
+
+
+def test_missing_velocity_without_an_estimator_of_it_says_which_would_provide_it():
+    args = dict(zip(ARGS, arm_state(), strict=True))
+    args["dq"] = None
+    with pytest.raises(InvalidInputError, match=r"^dq: .*got None.*estimator='eso'"):
         TSMCController(ARM).compute(**args)
 
 
@@ -627,5 +634,6 @@ def test_an_option_value_that_is_none_of_the_choices_names_the_nearest(option, g
 
 def test_an_option_value_that_is_an_array_is_refused_naming_the_option():
     """Review of issue 22: ``value in choices`` asked numpy for an array's truth (ValueError)."""
-    with pytest.raises(InvalidInputError, match=r"^estimator: expected one of \[None, 'tde'\]"):
+    expected = r"^estimator: expected one of \[None, 'tde', 'eso'\]"
+    with pytest.raises(InvalidInputError, match=expected):
         TSMCController(robot("unit"), "theorem2", estimator=np.array(["tde"]))

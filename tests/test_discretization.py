@@ -232,7 +232,7 @@ def test_a_reaching_term_of_ones_own_is_solved_implicitly_by_its_default_bisecti
     ("options", "argument", "message"),
     [
         ({"discretization": "backward"}, "discretization", r"expected one of \['explicit'"),
-        ({"estimator": "kalman"}, "estimator", r"expected one of \[None, 'tde'\]"),
+        ({"estimator": "kalman"}, "estimator", r"expected one of \[None, 'tde', 'eso'\]"),
         ({"estimator": "tde", "tde_tau": -1.0}, "tde_tau", "expected a finite time >= 0"),
         ({"estimator": "tde", "tde_tau": math.nan}, "tde_tau", "expected a finite time >= 0"),
         ({"estimator": "tde", "tde_tau": "5ms"}, "tde_tau", "expected a time >= 0"),

@@ -213,7 +213,7 @@ BAD += [
     ("dq-bytes", arm_step("dq", b"abc"), InvalidInputError, "dq: expected a vector of 3"),
     ("qd-None", arm_step("qd", None), InvalidInputError, "qd: expected a vector of 3 numbers"),
     ("q-None", arm_step("q", None), InvalidInputError, "q: expected a vector of 3 numbers"),
-    ("dq-None", arm_step("dq", None), InvalidInputError, "dq: expected a vector of 3 numbers"),
+    ("dq-None", arm_step("dq", None), InvalidInputError, "dq: expected the measured velocity"),
     (
         "dqd-strings",
         arm_step("dqd", ["a", "b", "c"]),

@@ -22,6 +22,7 @@ from tsmc.scenarios import paper_disturbance
 NAMES = (
     "paper-3dof",
     "paper-3dof-encoders",
+    "paper-3dof-positions",
     "paper-pendulum",
     "paper-pendulum-hanging",
     "paper-pendulum-upright",
@@ -264,10 +265,10 @@ def test_paper_3dof_encoders_runs_and_tracks_as_example_1_does():
     assert result.encoder_resolution == ENCODER_17_BIT
     assert result.noise == (0.0, 1e-3)
     # What the controller saw of q: the true angle rounded to a count (dq noise leaves e alone).
-    rounding = result.e - (result.q - result.qd)
+    rounding = result.e_measured - (result.q - result.qd)
     assert np.abs(rounding).max() <= ENCODER_17_BIT / 2 + 1e-12
     assert np.abs(rounding).max() > ENCODER_17_BIT / 4
-    counts = (result.e + result.qd) / ENCODER_17_BIT
+    counts = (result.e_measured + result.qd) / ENCODER_17_BIT
     np.testing.assert_allclose(counts, np.round(counts), rtol=0, atol=1e-6)
     assert np.abs(result.u - paper_run("theorem2").u).max() > 1.0  # the sensors changed the run
 

@@ -480,7 +480,8 @@ def test_position_noise_reaches_the_controller_not_the_plant():
     sigma = 1e-3
     sc = tsmc.scenario("paper-3dof").with_options(noise_q=sigma, seed=1)
     result = simulate(sc, "theorem2", duration=1.0)
-    seen_minus_true = result.e - (result.q - result.qd)  # = the measurement noise
+    np.testing.assert_array_equal(result.e, result.q - result.qd)  # the metrics' error: true
+    seen_minus_true = result.e_measured - (result.q - result.qd)  # = the measurement noise
     assert np.abs(seen_minus_true.mean(axis=0)).max() < 0.2 * sigma
     np.testing.assert_allclose(seen_minus_true.std(axis=0), sigma, rtol=0.15)
     # White noise has a second difference of std √6 σ; the true state is smooth: after the
@@ -497,6 +498,7 @@ def test_velocity_noise_changes_the_run_but_not_the_measured_position():
     noisy = simulate(sc.with_options(noise_dq=0.05, seed=3), "theorem2", duration=0.3)
     clean = simulate(sc, "theorem2", duration=0.3)
     np.testing.assert_array_equal(noisy.e, noisy.q - noisy.qd)
+    np.testing.assert_array_equal(noisy.e_measured, noisy.q - noisy.qd)
     assert np.abs(noisy.u - clean.u).max() > 1.0
 
 
@@ -514,9 +516,9 @@ def quantised(values, res):
 def test_encoders_quantise_what_the_controller_sees_to_whole_counts(res):
     sc = tsmc.scenario("paper-3dof").with_options(encoder_resolution=res)
     result = simulate(sc, "theorem2", duration=0.5)
-    # e is q_measured - qd (a vector-space robot): the reading of the true q minus qd.
-    np.testing.assert_array_equal(result.e, quantised(result.q, res) - result.qd)
-    rounding = result.e - (result.q - result.qd)
+    # e_measured is q_measured - qd (a vector-space robot): the reading of the true q minus qd.
+    np.testing.assert_array_equal(result.e_measured, quantised(result.q, res) - result.qd)
+    rounding = result.e_measured - (result.q - result.qd)
     half = np.broadcast_to(np.asarray(res), (3,)) / 2
     assert np.all(np.abs(rounding) <= half + 1e-12)
     assert np.all(np.abs(rounding).max(axis=0) > half / 2)  # it did quantise every joint
@@ -537,9 +539,9 @@ def test_encoders_round_the_noisy_angle_noise_first_then_quantisation():
         noise.append(rng.normal(0.0, sigma_q, 3))
         rng.normal(0.0, sigma_dq, 3)
     noisy = result.q + np.array(noise)
-    np.testing.assert_array_equal(result.e, quantised(noisy, res) - result.qd)
+    np.testing.assert_array_equal(result.e_measured, quantised(noisy, res) - result.qd)
     # Noise added after the quantiser would leave the readings off the grid.
-    counts = (result.e + result.qd) / res
+    counts = (result.e_measured + result.qd) / res
     np.testing.assert_allclose(counts, np.round(counts), rtol=0, atol=1e-9)
 
 
@@ -547,7 +549,7 @@ def test_noise_free_readings_of_17_bit_encoders_lie_on_the_encoder_grid():
     res = 2 * math.pi / 2**17
     sc = tsmc.scenario("paper-3dof").with_options(encoder_resolution=res)
     result = simulate(sc, "theorem2", duration=0.5)
-    counts = (result.e + result.qd) / res  # the measured q, in counts
+    counts = (result.e_measured + result.qd) / res  # the measured q, in counts
     # |q| < 10 rad is < 2.1e5 counts: the float error of e + qd is ~1e-10 count.
     np.testing.assert_allclose(counts, np.round(counts), rtol=0, atol=1e-6)
     true_counts = result.q / res
@@ -572,7 +574,7 @@ def test_encoders_on_a_continuous_joint_quantise_its_angle():
     result = simulate(sc, "theorem2")
     assert result.ok, result.message
     measured = np.array(
-        [pin.integrate(model, qd, e) for qd, e in zip(result.qd, result.e, strict=True)]
+        [pin.integrate(model, qd, e) for qd, e in zip(result.qd, result.e_measured, strict=True)]
     )
     angle = np.arctan2(measured[:, 2], measured[:, 1])
     true_angle = np.arctan2(result.q[:, 2], result.q[:, 1])
@@ -794,6 +796,9 @@ def unset_drive_options(n_inputs: int) -> dict:
         recorded["rate_limit"] = [None] * n_inputs
     if "viscous_from" in names:
         recorded["viscous_from"] = "measured"
+    for name in ("eso_bandwidth", "eso_order", "velocity_filter", "levant_lipschitz"):
+        if name in names:  # (issue 25: None without the ESO or the differentiator)
+            recorded[name] = None
     return recorded
 
 

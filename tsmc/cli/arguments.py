@@ -18,7 +18,8 @@ from ..robots.robot import available_robots
 from ..simulation.scenarios import SCENARIOS
 
 DISCRETIZATIONS = ("explicit", "implicit")
-ESTIMATORS = ("none", "tde")
+ESTIMATORS = ("none", "tde", "eso")
+VELOCITY_FILTERS = ("none", "levant")
 
 
 def law(value: str) -> str:
@@ -134,6 +135,20 @@ def discretization(value: str) -> str:
 def estimator(value: str) -> str | None:
     """One of :data:`ESTIMATORS`, whatever its case; ``none`` as None (no estimator)."""
     return _controller_choice("estimator", value, ESTIMATORS, controller.ESTIMATORS)
+
+
+def velocity_filter(value: str) -> str | None:
+    """One of :data:`VELOCITY_FILTERS`, whatever its case; ``none`` as None (dq as measured)."""
+    return _controller_choice(
+        "velocity_filter", value, VELOCITY_FILTERS, controller.VELOCITY_FILTERS
+    )
+
+
+def eso_order(value: str) -> int:
+    """3 or 4 (``--eso-order``)."""
+    if value.strip() not in ("3", "4"):
+        raise argparse.ArgumentTypeError(f"expected 3 or 4, got {value!r}")
+    return int(value)
 
 
 def _controller_choice(

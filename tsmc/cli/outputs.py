@@ -29,6 +29,10 @@ CONTROLLER_DEFAULTS = {
     "discretization": "explicit",
     "estimator": None,
     "tde_tau": 0.0,
+    "eso_bandwidth": None,
+    "eso_order": None,
+    "velocity_filter": None,
+    "levant_lipschitz": None,
     "delay": 0,
     "rate_limit": None,
 }

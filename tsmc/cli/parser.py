@@ -19,6 +19,10 @@ CONTROLLER_FLAGS = {
     "--discretization": "discretization",
     "--estimator": "estimator",
     "--tde-tau": "tde_tau",
+    "--eso-bandwidth": "eso_bandwidth",
+    "--eso-order": "eso_order",
+    "--velocity-filter": "velocity_filter",
+    "--levant-lipschitz": "levant_lipschitz",
     "--delay": "delay",
     "--rate-limit": "rate_limit",
 }
@@ -178,9 +182,11 @@ def _add_controller_options(run: argparse.ArgumentParser) -> None:
         "--estimator",
         type=arguments.estimator,
         default=argparse.SUPPRESS,
-        metavar="{none,tde}",
-        help="disturbance estimator: tde (time-delay estimation) or none (default: the "
-        "scenario's, else none; panda-tracking: tde)",
+        metavar="{none,tde,eso}",
+        help="disturbance estimator: tde (time-delay estimation), eso (extended-state "
+        "observer: the error, its velocity and the disturbance from positions alone; for "
+        "encoders and a velocity by difference) or none (default: the scenario's, else none; "
+        "panda-tracking: tde)",
     )
     run.add_argument(
         "--tde-tau",
@@ -189,6 +195,35 @@ def _add_controller_options(run: argparse.ArgumentParser) -> None:
         metavar="S",
         help="time constant of the TDE estimate's low-pass filter [s] (default: 0, none; "
         "with a delay of d periods, d periods)",
+    )
+    run.add_argument(
+        "--eso-bandwidth",
+        type=arguments.positive,
+        default=argparse.SUPPRESS,
+        metavar="W",
+        help="the ESO's bandwidth [rad/s]: every pole of its error at exp(-W dt) (default 130)",
+    )
+    run.add_argument(
+        "--eso-order",
+        type=arguments.eso_order,
+        default=argparse.SUPPRESS,
+        metavar="{3,4}",
+        help="the ESO's states: 3 (e, de, d) or 4 (e, de, d, dd: a ramp disturbance; default)",
+    )
+    run.add_argument(
+        "--velocity-filter",
+        type=arguments.velocity_filter,
+        default=argparse.SUPPRESS,
+        metavar="{none,levant}",
+        help="levant: the velocity in s from Levant's robust exact differentiator of the "
+        "measured error (implicit, model-free), not the measured one (default: none)",
+    )
+    run.add_argument(
+        "--levant-lipschitz",
+        type=arguments.positive,
+        default=argparse.SUPPRESS,
+        metavar="L",
+        help="the differentiator's bound on the error's acceleration [rad/s^2] (default 200)",
     )
     run.add_argument(
         "--delay",

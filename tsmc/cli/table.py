@@ -18,7 +18,20 @@ def _controller_label(options: Mapping[str, object]) -> str:
     if "discretization" in options:
         parts.append(options["discretization"])
     if "estimator" in options:
-        parts.append("no estimator" if options["estimator"] is None else "TDE")
+        estimator = options["estimator"]
+        parts.append({None: "no estimator", "tde": "TDE"}.get(estimator, str(estimator).upper()))
+    eso = [
+        text
+        for key, text in (("eso_order", "order {}"), ("eso_bandwidth", "{:g} rad/s"))
+        if options.get(key) is not None
+        for text in [text.format(options[key])]
+    ]
+    if eso:
+        if parts and parts[-1] == "ESO":
+            parts.pop()
+        parts.append(f"ESO ({', '.join(eso)})")
+    if options.get("velocity_filter") is not None:
+        parts.append(f"{options['velocity_filter']} differentiator")
     if options.get("tde_tau") is not None:  # (None: the controller's choice per delay)
         tau = f"tau {options['tde_tau'] * 1e3:g} ms"
         if parts and parts[-1] == "TDE":

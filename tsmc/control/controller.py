@@ -36,12 +36,19 @@ from ..exceptions import (
     warn,
 )
 from ..robots.robot import Robot, load_robot
-from . import limits, step
+from . import estimators, limits, step
 from .actuation import FullyActuated, PartialFeedbackLinearization, known_terms
 from .gains import show
 from .laws import ComputedTorqueLaw, Gains, Law, StepSpec, make_gains, make_law
 
-__all__ = ["BACKENDS", "DISCRETIZATIONS", "ESTIMATORS", "ControllerState", "TSMCController"]
+__all__ = [
+    "BACKENDS",
+    "DISCRETIZATIONS",
+    "ESTIMATORS",
+    "VELOCITY_FILTERS",
+    "ControllerState",
+    "TSMCController",
+]
 
 _F64 = np.dtype(np.float64)
 _NDARRAY = np.ndarray
@@ -71,8 +78,14 @@ DISCRETIZATIONS = ("explicit", "implicit")
 """``TSMCController(discretization=...)``: the law evaluated at the measured s (the paper as
 written, forward Euler) or solved at the predicted next s (backward Euler, each piece's root)."""
 
-ESTIMATORS = (None, "tde")
-"""``TSMCController(estimator=...)``: none, or time-delay estimation of the lumped disturbance."""
+ESTIMATORS = (None, "tde", "eso")
+"""``TSMCController(estimator=...)``: none, time-delay estimation of the lumped disturbance, or
+the extended-state observer of the error, its velocity and the disturbance
+(:mod:`tsmc.control.estimators`)."""
+
+VELOCITY_FILTERS = (None, "levant")
+"""``TSMCController(velocity_filter=...)``: the measured velocity as it is, or Levant's robust
+exact differentiator of the measured error (:mod:`tsmc.control.estimators`)."""
 
 BACKENDS = ("auto", "python", "numba")
 """``TSMCController(backend=...)``: ``"numba"`` (the step compiled), ``"python"`` (the same
@@ -102,9 +115,13 @@ class ControllerState:
         guard_events: per output, samples with :math:`|s| \ge \varepsilon` after the switch
             (see :mod:`tsmc.control.pieces.barrier`), or None.
         z: the super-twisting integral state, or None.
-        disturbance: per output, the time-delay estimate :math:`\hat d_f` of the lumped
-            disturbance that the last command fed forward (``estimator="tde"``), or None
-            [rad/s²].
+        disturbance: per output, the estimate :math:`\hat d` of the lumped disturbance that
+            the last command fed forward (TDE's, filtered, or the ESO's), or None [rad/s²].
+        velocity: per output, the velocity the last step used: the measured q̇, or
+            :math:`\dot q_d + \hat{\dot e}` where an estimator provides it
+            (``estimator="eso"``, ``velocity_filter="levant"``) [rad/s].
+        e_estimated: per output, the ESO's estimate :math:`\hat e` of the error, which the
+            last step used in place of the measured ``e``; None without the ESO [rad].
         saturated: per actuated input, whether the last command computed was beyond its
             effort limit (and was clipped, with ``saturate=True``).
         rate_limited: per actuated input, whether the last command was held at the rate
@@ -127,6 +144,8 @@ class ControllerState:
     guard_events: np.ndarray | None
     z: np.ndarray | None
     disturbance: np.ndarray | None
+    velocity: np.ndarray
+    e_estimated: np.ndarray | None
     saturated: np.ndarray
     rate_limited: np.ndarray
     singular: bool
@@ -205,10 +224,32 @@ class TSMCController:
             Brogliato; each piece's root, :mod:`tsmc.control.pieces`), which removes the
             chattering that sampling adds to the sign and power terms and never crosses the
             barrier. Computed torque has no sliding term: there it changes nothing.
-        estimator: None, or ``"tde"``: time-delay estimation of the lumped disturbance,
+        estimator: None, ``"tde"``: time-delay estimation of the lumped disturbance,
             :math:`\hat d_k = (s_k - s_{k-1})/T + r_{k-1}` (:math:`r` the last period's whole
             robust command), fed forward; the sliding terms then only reject the estimation
-            residual, of order :math:`T\dot d`. The first step has :math:`\hat d = 0`.
+            residual, of order :math:`T\dot d`. The first step has :math:`\hat d = 0`. Or
+            ``"eso"``: an extended-state observer per output of :math:`\ddot e = a + d`
+            from the measured error alone, with the commanded (and applied) error
+            acceleration a known (:mod:`tsmc.control.estimators`): the law uses its
+            :math:`\hat e` and :math:`\hat{\dot e}` in s and in its known terms, the
+            actuation its velocity :math:`\dot q_d + \hat{\dot e}` (fully actuated), and
+            :math:`\hat d` is fed forward as TDE's is. It needs no velocity: ``compute(q,
+            None, ...)``; a ``dq`` given is used only to start from (else the arm is taken at
+            rest at the first sample). TDE is exact to O(T²) on clean sensors and needs
+            no tuning; the ESO survives encoder quantisation and a velocity by difference,
+            where TDE's 1/T differentiation of s chatters (docs/sensing.md).
+        eso_bandwidth: the ESO's bandwidth :math:`\omega_o` [rad/s], one or one per output,
+            finite > 0: every pole of its estimation error at :math:`e^{-\omega_o T}`
+            (stable for any :math:`\omega_o T`). Higher follows the disturbance faster and
+            lets more of the encoder's noise through. None: 130 rad/s.
+        eso_order: 4 (default: e, ė, d, ḋ, a ramp disturbance) or 3 (e, ė, d).
+        velocity_filter: None, or ``"levant"``: the velocity in s is Levant's robust exact
+            differentiator of the measured error (implicit, model-free), not dq (which may
+            then be None). Not with the ESO, which provides its own.
+        levant_lipschitz: the differentiator's L, a bound on :math:`|\ddot e|` [rad/s²], one
+            or one per output, finite > 0; None: 200 rad/s² (it must hold in the reaching
+            transient too; above :math:`\varepsilon/(1.1T^2)`, ε the noise, the differentiator
+            is the backward difference itself on its sliding set).
         tde_tau: time constant τ of the estimate's low-pass filter, >= 0 [s] (0: none); it
             trades measurement noise, which reaches the estimate as 1/T, against accuracy.
             None (default): 0 without a delay, ``delay · dt`` with one
@@ -258,6 +299,10 @@ class TSMCController:
         discretization: str = "explicit",
         estimator: str | None = None,
         tde_tau: float | None = None,
+        eso_bandwidth: float | Sequence[float] | np.ndarray | None = None,
+        eso_order: int = estimators.DEFAULT_ESO_ORDER,
+        velocity_filter: str | None = None,
+        levant_lipschitz: float | Sequence[float] | np.ndarray | None = None,
         backend: str = "auto",
         **gains: Any,
     ) -> None:
@@ -281,30 +326,14 @@ class TSMCController:
         if tde_tau is None:
             tde_tau = limits.default_tau(self.delay, self.dt) if self.estimator else 0.0
         self.tde_tau = _check_tau(tde_tau, self.estimator)
-        if (actuated is None) != (outputs is None):
-            raise ActuationError(
-                "actuated and outputs go together: give both (an underactuated robot) or "
-                "neither (every joint actuated and controlled)"
-            )
-        damping, coulomb = self.robot.damping, self.robot.friction
-        if actuated is None:
-            self.actuation = FullyActuated(model, damping, coulomb, self.known)
-        else:
-            act = _velocity_indices(model, "actuated", actuated)
-            out = _velocity_indices(model, "outputs", outputs)
-            if len(act) != len(out):
-                raise ActuationError(
-                    f"outputs have {len(out)} DoF(s) but actuated joints {len(act)}: the map "
-                    "H = C M^-1 S^T must be square"
-                )
-            self.actuation = PartialFeedbackLinearization(
-                model, damping, coulomb, self.known, act, out, tol=singular_tol
-            )
+        self.velocity_filter = choice("velocity_filter", velocity_filter, VELOCITY_FILTERS)
+        self.actuation = self._actuation(actuated, outputs, singular_tol)
         self.outputs = self.actuation.outputs
         self.actuated = self.actuation.actuated
         self.n_outputs = len(self.outputs)
         self.n_inputs = len(self.actuated)
         self.fully_actuated = isinstance(self.actuation, FullyActuated)
+        self._estimator_options(eso_bandwidth, eso_order, levant_lipschitz)
         self.law: Law = law if isinstance(law, Law) else make_law(law, self.gains, self.n_outputs)
         self.law_name = self.law.name
         _warn_sampled_barrier(self.law, self.discretization, self.dt, self.n_outputs)
@@ -335,6 +364,70 @@ class TSMCController:
         self._reset_limits()
         # what a held command changes in the step: the r of TDE and of the commands in flight
         self._tracks_applied = self.estimator is not None or self.delay > 0
+
+    def _actuation(
+        self, actuated: Sequence[str] | None, outputs: Sequence[str] | None, tol: float | None
+    ) -> FullyActuated | PartialFeedbackLinearization:
+        """The map from the law's v to the inputs: every joint, or ``actuated`` for ``outputs``."""
+        if (actuated is None) != (outputs is None):
+            raise ActuationError(
+                "actuated and outputs go together: give both (an underactuated robot) or "
+                "neither (every joint actuated and controlled)"
+            )
+        model, damping, coulomb = self.robot.model, self.robot.damping, self.robot.friction
+        if actuated is None:
+            return FullyActuated(model, damping, coulomb, self.known)
+        act = _velocity_indices(model, "actuated", actuated)
+        out = _velocity_indices(model, "outputs", outputs)
+        if len(act) != len(out):
+            raise ActuationError(
+                f"outputs have {len(out)} DoF(s) but actuated joints {len(act)}: the map "
+                "H = C M^-1 S^T must be square"
+            )
+        return PartialFeedbackLinearization(model, damping, coulomb, self.known, act, out, tol=tol)
+
+    def _estimator_options(self, bandwidth: object, order: object, lipschitz: object) -> None:
+        """Check and keep the ESO's and the differentiator's options (errors name them)."""
+        n, eso = self.n_outputs, self.estimator == "eso"
+        if bandwidth is not None and not eso:
+            raise InvalidInputError("eso_bandwidth", "sets the ESO's: give estimator='eso' too")
+        if order != estimators.DEFAULT_ESO_ORDER and not eso:
+            raise InvalidInputError("eso_order", "sets the ESO's: give estimator='eso' too")
+        if lipschitz is not None and self.velocity_filter is None:
+            raise InvalidInputError(
+                "levant_lipschitz", "sets the differentiator's: give velocity_filter='levant' too"
+            )
+        if eso and self.velocity_filter is not None:
+            raise InvalidInputError(
+                "velocity_filter",
+                "the ESO estimates the velocity itself: give one of estimator='eso' and "
+                "velocity_filter='levant'",
+            )
+        self.eso_order = estimators.check_order(order) if eso else None
+        self.eso_bandwidth = (
+            estimators.check_per_output(
+                "eso_bandwidth",
+                estimators.DEFAULT_ESO_BANDWIDTH if bandwidth is None else bandwidth,
+                n,
+                "rad/s",
+            )
+            if eso
+            else None
+        )
+        self.levant_lipschitz = (
+            estimators.check_per_output(
+                "levant_lipschitz",
+                estimators.DEFAULT_LEVANT_LIPSCHITZ if lipschitz is None else lipschitz,
+                n,
+                "rad/s²",
+            )
+            if self.velocity_filter is not None
+            else None
+        )
+        self.estimates_velocity = eso or self.velocity_filter is not None
+        """Whether the velocity the law uses is an estimate (dq may be None)."""
+        self.estimates_state = eso
+        """Whether the error the law uses is an estimate (the ESO's ê)."""
 
     def _viscous_reference(self) -> np.ndarray:
         """Per DoF, 1.0 where the viscous compensation takes q̇_d (``viscous_from``), else 0.0.
@@ -429,8 +522,17 @@ class TSMCController:
         if self.estimator == "tde":
             mode |= step.TDE
             P[step.TAU] = self.tde_tau
-        if self.delay:  # a row per command in flight
-            extra = np.zeros((self.delay, spec.initial.shape[1]))
+        elif self.estimator == "eso":
+            mode |= step.ESO
+            P[step.ESO_BANDWIDTH] = self.eso_bandwidth
+            P[step.ESO_ORDER] = self.eso_order
+        if self.velocity_filter == "levant":
+            mode |= step.LEVANT
+            P[step.LEVANT_LIPSCHITZ] = self.levant_lipschitz
+        # a row per command in flight; the ESO's applied a, one more
+        rows = self.delay + (self.delay + 1 if self.estimator == "eso" else 0)
+        if rows:
+            extra = np.zeros((rows, spec.initial.shape[1]))
             spec = replace(spec, initial=np.vstack([spec.initial, extra]))
         actuation = self.actuation
         if not (self.fully_actuated and actuation.friction):
@@ -482,7 +584,9 @@ class TSMCController:
         shape_q, shape_v = self._shape_q, self._shape_v
         if type(q) is not _NDARRAY or q.dtype is not _F64 or q.shape != shape_q:
             q = _vector("q", q, self._nq)
-        if type(dq) is not _NDARRAY or dq.dtype is not _F64 or dq.shape != shape_v:
+        if dq is None:
+            dq = self._no_velocity()
+        elif type(dq) is not _NDARRAY or dq.dtype is not _F64 or dq.shape != shape_v:
             dq = _vector("dq", dq, self._nv)
         if type(qd) is not _NDARRAY or qd.dtype is not _F64 or qd.shape != shape_q:
             qd = _vector("qd", qd, self._nq)
@@ -512,14 +616,15 @@ class TSMCController:
         if self.fully_actuated:
             status, v = law_step.run(x, dq, xd, dqd, ddqd, dt)
             if not status & step.NON_FINITE:
-                u = self.actuation.rnea(q, dq, v)
+                speed = law_step.velocity() if self.estimates_velocity else dq  # (an estimate)
+                u = self.actuation.rnea(q, speed, v)
                 if self.known_forces is None:
                     # + the known friction, the finiteness check and the limits: one call
                     held = law_step.finish(u, self._limits, self._finish_friction, dt)
                 else:
                     if self._friction:
                         u += law_step.friction()
-                    forces = self._known_forces(q, dq)
+                    forces = self._known_forces(q, speed)
                     u -= forces
                     held = law_step.finish(u, self._limits, self._finish_mode, dt)
         else:
@@ -531,9 +636,8 @@ class TSMCController:
                 direction = dq if self.coulomb_from == "measured" else dqd
                 u = self.actuation(q, dq, v, direction, forces)
                 held = law_step.finish(u, self._limits, self._finish_mode, dt)
-        # A NaN or inf in any input reaches s, v or u: finish's check of u (-1) replaces five
-        # on the inputs, before any state advances; the step checks s (sgn, sat and the capped
-        # barrier can turn an infinite error into a finite torque).
+        # A NaN or inf in any input reaches s, v or u: finish's check of u (-1) replaces five on
+        # the inputs; the step checks s (sgn, sat, the barrier can make an infinite error finite).
         if status & step.NON_FINITE or held < 0:
             _raise_non_finite(forces, q=q, dq=dq, qd=qd, dqd=dqd, ddqd=ddqd)
         if held:
@@ -545,6 +649,23 @@ class TSMCController:
         self._t += dt
         self._steps += 1
         return u
+
+    def _no_velocity(self) -> np.ndarray:
+        """The dq of ``compute(q, None, ...)``: zero (at rest, to start from), or an error."""
+        if not self.estimates_velocity:
+            raise InvalidInputError(
+                "dq",
+                "expected the measured velocity (nv,), got None: only an estimator that "
+                "provides the velocity runs on q alone (estimator='eso' or "
+                "velocity_filter='levant')",
+            )
+        if not self.fully_actuated:
+            raise InvalidInputError(
+                "dq",
+                "expected the measured velocity (nv,), got None: the underactuated map needs "
+                "the passive joints' velocity, which the estimator (on the outputs) does not give",
+            )
+        return self._zeros
 
     def holding_torque(self, q: Any, dq: Any) -> np.ndarray:
         r"""The command of v = 0 at (q, q̇) on the nominal model: what holds the outputs' motion.
@@ -665,6 +786,16 @@ class TSMCController:
         return None if self.estimator is None else self._step.row(step.DIST)
 
     @property
+    def velocity(self) -> np.ndarray:
+        """The output velocity the last step used: measured, or estimated (a new array)."""
+        return self._step.row(step.VELOCITY)
+
+    @property
+    def e_estimated(self) -> np.ndarray | None:
+        """The ESO's estimate of the error the last step used (a new array), or None."""
+        return self._step.row(step.X_E) if self.estimates_state else None
+
+    @property
     def saturated(self) -> np.ndarray:
         """Per input, whether the last command was beyond its effort limit (a new array)."""
         return np.array(self._limits[limits.SATURATED]) != 0.0
@@ -692,6 +823,8 @@ class TSMCController:
             guard_events=self.guard_events,
             z=row(step.Z) if self._step.spec.kernels.stateful else None,
             disturbance=self.disturbance,
+            velocity=self.velocity,
+            e_estimated=self.e_estimated,
             saturated=self.saturated,
             rate_limited=self.rate_limited,
             singular=self.actuation.singular,

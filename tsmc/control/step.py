@@ -56,6 +56,7 @@ import numpy as np
 
 from ..compiling import code_digest, njit_tree
 from ..exceptions import InvalidInputError
+from .estimators import eso_update, levant_update
 from .pieces.barrier import PSDBarrier
 
 __all__ = [
@@ -81,13 +82,17 @@ __all__ = [
     IMPLICIT,  # w solved at the predicted next s (the kernels' roots), else w(s_k)
     TDE,  # feed forward the time-delay estimate of the lumped disturbance
     PD,  # computed torque: v = q̈_d − w, no λė term (w = k_d s)
-) = (1 << i for i in range(11))
+    ESO,  # the extended-state observer: ê, ė̂ in s, d̂ fed forward (estimators.eso_update)
+    LEVANT,  # ė̂ from Levant's differentiator of e (estimators.levant_update)
+) = (1 << i for i in range(13))
 # The status _step returns.
 NON_FINITE, LATCH, GUARD = 1, 2, 4
 # Rows of P: λ; the barrier's ε, knee (1 − δ)ε and floor δε; friction; the time constant τ of
-# the estimate's low-pass filter (TDE); 1.0 where the viscous compensation takes q̇_d, not q̇.
+# the estimate's low-pass filter (TDE); 1.0 where the viscous compensation takes q̇_d, not q̇;
+# the ESO's bandwidth ω_o and order (3 or 4); the differentiator's Lipschitz constant L.
 LAM, EPS, KNEE, FLOOR, DAMPING, COULOMB, TAU, VISCOUS_REFERENCE = range(8)
-N_PARAMETERS = 8
+ESO_BANDWIDTH, ESO_ORDER, LEVANT_LIPSCHITZ = range(8, 11)
+N_PARAMETERS = 11
 # Rows of B: outputs of a step, pending values, then the law's state.
 (
     V,  # commanded acceleration v
@@ -110,12 +115,30 @@ N_PARAMETERS = 8
     PRIMED,  # 1.0 once a step has been accepted (TDE: the first step has d̂ = 0; delay)
     HELD,  # 1.0 where this step's command is held at a limit (set by the controller's limits)
     PENDING_HOLD,  # the r of v = 0 (the holding torque) at the first step (delay)
+    X_E,  # the estimator's state: ê (ESO) or z₀ (the differentiator)
+    X_DE,  # ė̂ (ESO) or z₁ (the differentiator)
+    X_D,  # d̂ (ESO)
+    X_DD,  # d̂' (the ESO of order 4)
+    PENDING_X_E,  # the four, at this step (committed with it)
+    PENDING_X_DE,
+    PENDING_X_D,
+    PENDING_X_DD,
+    VELOCITY,  # the output velocity this step used: q̇, or q̇_d + ė̂ (an estimator's)
+    PENDING_A,  # the error acceleration a = v − q̈_d this step commands (ESO)
+    PENDING_HOLD_A,  # the a of v = 0 (the holding torque) at the first step (ESO, delay)
     R_PREV,  # r applied over the last period (TDE); then the d commands in flight (delay)
-) = range(21)
-N_ROWS = 21
+) = range(32)
+N_ROWS = 32
 """The rows of ``B`` without a delay; with ``delay = d`` the block has ``N_ROWS + d`` rows: the
 r of the last d + 1 accepted steps, oldest first, from ``R_PREV`` on (the oldest is the one
-the drives applied over the last period, the others are in flight)."""
+the drives applied over the last period, the others are in flight). The ESO adds d + 1 rows
+after them: the error accelerations a of the same steps, oldest first (:func:`_depth`)."""
+
+
+def _depth(B: Any, mode: int) -> int:
+    """The commands in flight (the controller's delay d), read off the block's rows."""
+    extra = len(B) - N_ROWS
+    return (extra - 1) // 2 if (mode & ESO) != 0 else extra
 
 
 def friction_torque(
@@ -171,12 +194,8 @@ def _step(
         _commit(P, B, mode, held, held_t)
     adaptive, barrier = (mode & ADAPTIVE) != 0, (mode & BARRIER) != 0
     keep_reaching, sign_robust = (mode & KEEP_REACHING) != 0, (mode & SIGN_ROBUST) != 0
-    viscous, dry, pd, tde = (
-        (mode & VISCOUS) != 0,
-        (mode & DRY) != 0,
-        (mode & PD) != 0,
-        (mode & TDE) != 0,
-    )
+    viscous, dry = (mode & VISCOUS) != 0, (mode & DRY) != 0
+    pd, tde = (mode & PD) != 0, (mode & TDE) != 0
     implicit = (mode & IMPLICIT) != 0 and not pd
     lam_, eps_, knee_, floor_ = P[LAM], P[EPS], P[KNEE], P[FLOOR]
     v_, e_, s_, friction_, switched_ = B[V], B[E], B[S], B[FRICTION], B[SWITCHED]
@@ -185,21 +204,29 @@ def _step(
     # TDE's low-pass filter d̂_f ← a d̂_f + (1 − a) d̂_k, a = exp(−T/τ) (τ = 0: none)
     tau = P[TAU][0] if tde and len(x) > 0 else 0.0
     a_f = math.exp(-dt / tau) if tau > 0.0 else 0.0
-    depth = len(B) - N_ROWS  # the commands in flight (the controller's delay)
+    eso, levant = (mode & ESO) != 0, (mode & LEVANT) != 0
+    estimated = eso or levant  # the velocity is an estimate, not dq
+    depth = _depth(B, mode)  # the commands in flight (the controller's delay)
     status = 0
     n = len(x)
     for i in range(n):
         e, de, lam = x[i] - xd[i], dq[i] - dqd[i], lam_[i]
-        si = lam * e + de
-        e_[i], s_[i] = e, si
+        e_[i] = e  # the measured error
         d_f = 0.0
+        speed = dq[i]  # the output's velocity, measured or estimated
+        if estimated:
+            e, de, d_f = _estimate(e, de, i, mode, dt, P, B)
+            speed = dqd[i] + de
+        B[VELOCITY][i] = speed
+        si = lam * e + de
+        s_[i] = si
         if tde and primed_[i] != 0.0:
             # d̂_k = (s_k − s_{k−1})/T + r_{k−1}: the lumped disturbance that explains the last
             # period (r_{k−1} the robust command applied over it), filtered; 0 at first.
             d_f = a_f * dist_[i] + (1.0 - a_f) * ((si - s_prev[i]) / dt + r_prev[i])
         st = si  # the s the law is solved at: s_k, or with a delay the s its command meets
         if depth > 0:
-            st = _predicted(si, d_f, de, lam, ddqd[i], dq[i], dqd[i], i, mode, dt, B)
+            st = _predicted(si, d_f, de, lam, ddqd[i], speed, dqd[i], i, mode, dt, B)
         sg = 1.0 if st > 0.0 else (-1.0 if st < 0.0 else st * 0.0)  # sgn(0) = 0, sgn(NaN) NaN
         on_barrier = barrier and switched_[i] != 0.0
         g = G[i]
@@ -209,7 +236,7 @@ def _step(
             if not STATEFUL:  # (a constant: numba types only the branch taken)
                 w = reaching_rho(st, g)  # k_d ė + k_p e = k_d s with λ = k_p / k_d
         else:
-            v = ddqd[i] - lam * (dq[i] if (mode & PRINTED_LAMBDA) != 0 else de)
+            v = ddqd[i] - lam * (speed if (mode & PRINTED_LAMBDA) != 0 else de)
             if implicit:
                 w = _implicit_w(mode, on_barrier, st, dt, i, g, P, B)
             elif on_barrier and not keep_reaching:
@@ -235,24 +262,61 @@ def _step(
             if barrier and abs(si) <= eps_[i]:
                 status |= LATCH
         v -= w
-        if tde:
+        if tde or eso:
             v -= d_f  # the estimate fed forward
             B[PENDING_DIST][i] = d_f
-        if tde or depth > 0:
+        if tde or eso or depth > 0:
             B[PENDING_R][i] = d_f + w
+        if eso:
+            B[PENDING_A][i] = v - ddqd[i]
         v_[i] = v
         if viscous or dry:
-            direction = dq[i] if (mode & COULOMB_MEASURED) != 0 else dqd[i]
-            speed = dqd[i] if P[VISCOUS_REFERENCE][i] != 0.0 else dq[i]
-            friction_[i] = friction_torque(
-                speed, direction, P[DAMPING][i], P[COULOMB][i], viscous, dry
-            )
+            friction_[i] = _known_friction(speed, dqd[i], i, mode, P)
         finite = math.isfinite(si) and math.isfinite(v)
         if adaptive:
             finite = finite and math.isfinite(pending_dhat[i])  # ψ|s|^p can overflow alone
         if not finite:
             status |= NON_FINITE
     return status
+
+
+def _known_friction(speed: float, dqd: float, i: int, mode: int, P: Any) -> float:
+    """:func:`friction_torque` of output i as the law compensates it (``viscous_from``, …)."""
+    direction = speed if (mode & COULOMB_MEASURED) != 0 else dqd
+    return friction_torque(
+        dqd if P[VISCOUS_REFERENCE][i] != 0.0 else speed,
+        direction, P[DAMPING][i], P[COULOMB][i], (mode & VISCOUS) != 0, (mode & DRY) != 0,
+    )  # fmt: skip
+
+
+def _estimate(
+    y: float, de: float, i: int, mode: int, dt: float, P: Any, B: Any
+) -> tuple[float, float, float]:
+    r"""The estimator's (e, ė, d̂) of coordinate i at this sample, its state written pending.
+
+    ``y`` is the measured error, ``de`` the measured ė (used only at the first sample, to
+    start from: the controller gives ė = −q̇_d there, the arm at rest, if it has no velocity).
+    The ESO (:func:`tsmc.control.estimators.eso_update`) predicts over the error
+    acceleration applied over the last period (the oldest of its rows) and corrects by y; the
+    differentiator (:func:`~tsmc.control.estimators.levant_update`) gives ė̂ and leaves e
+    measured (and d̂ = 0: it estimates no disturbance).
+    """
+    d = 0.0
+    if B[PRIMED][i] == 0.0:
+        e, dd = y, 0.0
+    elif (mode & ESO) != 0:
+        e, de, d, dd = eso_update(
+            int(P[ESO_ORDER][i]), dt, P[ESO_BANDWIDTH][i], y, B[N_ROWS + _depth(B, mode)][i],
+            B[X_E][i], B[X_DE][i], B[X_D][i], B[X_DD][i],
+        )  # fmt: skip
+    else:
+        e, de = levant_update(dt, P[LEVANT_LIPSCHITZ][i], y, B[X_E][i], B[X_DE][i])
+        dd = 0.0
+    B[PENDING_X_E][i], B[PENDING_X_DE][i] = e, de
+    B[PENDING_X_D][i], B[PENDING_X_DD][i] = d, dd
+    if (mode & ESO) == 0:
+        return y, de, 0.0
+    return e, de, d
 
 
 def _predicted(
@@ -268,9 +332,11 @@ def _predicted(
     :math:`r = \ddot q_d - \lambda\dot e`) until this step's command arrives: its r is
     written to ``PENDING_HOLD`` for the commit.
     """
-    depth = len(B) - N_ROWS
+    depth = _depth(B, mode)
     pd = (mode & PD) != 0
     printed = (mode & PRINTED_LAMBDA) != 0
+    if (mode & ESO) != 0 and B[PRIMED][i] == 0.0:
+        B[PENDING_HOLD_A][i] = -ddqd  # v = 0 until the first command arrives
     if B[PRIMED][i] != 0.0:
         inflight = 0.0
         for j in range(1, depth + 1):
@@ -353,8 +419,11 @@ def _commit(P: Any, B: Any, mode: int, status: int, t: float) -> None:
     adaptive = (mode & ADAPTIVE) != 0
     barrier = (mode & BARRIER) != 0
     tde = (mode & TDE) != 0
-    depth = len(B) - N_ROWS
-    history = tde or depth > 0
+    eso = (mode & ESO) != 0
+    estimated = eso or (mode & LEVANT) != 0
+    depth = _depth(B, mode)
+    history = tde or eso or depth > 0
+    applied_a = N_ROWS + depth
     held_ = B[HELD]
     eps_ = P[EPS]
     s_, psd_, pending_dhat = B[S], B[PSD], B[PENDING_DHAT]
@@ -378,18 +447,29 @@ def _commit(P: Any, B: Any, mode: int, status: int, t: float) -> None:
                 time_[i] = t
         if STATEFUL and not held:
             z_[i] = z_next[i]
-        if tde:
+        if tde or eso:
             B[DIST][i] = B[PENDING_DIST][i]
             B[S_PREV][i] = s_[i]
+        if estimated:
+            B[X_E][i], B[X_DE][i] = B[PENDING_X_E][i], B[PENDING_X_DE][i]
+            B[X_D][i], B[X_DD][i] = B[PENDING_X_D][i], B[PENDING_X_DD][i]
         if history:
+            primed = B[PRIMED][i] != 0.0
             r = B[PENDING_R][i]
-            if B[PRIMED][i] != 0.0:
+            if primed:
                 for j in range(depth):
                     B[R_PREV + j][i] = B[R_PREV + j + 1][i]
             else:  # before the first command arrives, the holding torque
                 for j in range(depth):
                     B[R_PREV + j][i] = B[PENDING_HOLD][i]
             B[R_PREV + depth][i] = r
+            if eso:  # the error accelerations, as the r
+                for j in range(depth):
+                    B[applied_a + j][i] = (
+                        B[applied_a + j + 1][i] if primed else B[PENDING_HOLD_A][i]
+                    )
+                B[applied_a + depth][i] = B[PENDING_A][i]
+        if history or estimated:
             B[PRIMED][i] = 1.0
         held_[i] = 0.0
 
@@ -460,13 +540,15 @@ class Kernels:
         Computed once per law's kernels (0.26 ms on the panda's ``theorem2``, asked for by the
         backend's choice and again by the compiled step).
         """
-        parts = [code_digest(f) for f in (_step, _implicit_w, _predicted, _commit)]
+        parts = [code_digest(f) for f in (_step, _implicit_w, _predicted, _estimate, _commit)]
         for name, value in sorted(self.bindings().items()):
             parts.append(f"{name}={code_digest(value) if callable(value) else value!r}")
         return hashlib.sha256("|".join(parts).encode()).hexdigest()[:16]
 
 
-_SOURCE = ("_step", "_commit", "_implicit_w", "_predicted")
+_SOURCE = (
+    "_step", "_commit", "_implicit_w", "_predicted", "_estimate", "_depth", "_known_friction",
+)  # fmt: skip
 
 
 def _python(kernels: Kernels) -> tuple[Callable[..., int], Callable[..., None]]:
@@ -552,7 +634,7 @@ class PythonStep:
         self.G = spec.gains.tolist()
         self.B = spec.initial.tolist()
         self.stateful = (
-            bool(spec.mode & (ADAPTIVE | BARRIER | TDE))
+            bool(spec.mode & (ADAPTIVE | BARRIER | TDE | ESO | LEVANT))
             or spec.kernels.stateful
             or len(spec.initial) > N_ROWS  # commands in flight (a delay)
         )
@@ -591,6 +673,10 @@ class PythonStep:
         """The known friction torque of the last step (fully actuated)."""
         return np.array(self.B[FRICTION])
 
+    def velocity(self) -> np.ndarray:
+        """The output velocity the last step used (measured, or an estimator's)."""
+        return np.array(self.B[VELOCITY])
+
     def finish(self, u: np.ndarray, L: Any, mode: int, dt: float) -> int:
         """:func:`tsmc.control.limits.finish` on ``u`` (in place) and this step's block."""
         values = u.tolist()
@@ -601,9 +687,10 @@ class PythonStep:
 
     def applied(self, dv: np.ndarray) -> None:
         """The command was held: its robust part r is what Δv (applied − commanded) leaves."""
-        r = self.B[PENDING_R]
+        r, a = self.B[PENDING_R], self.B[PENDING_A]
         for i, change in enumerate(dv.tolist()):
             r[i] -= change
+            a[i] += change  # (the ESO's applied error acceleration)
 
     def hold_all(self) -> None:
         """Mark every output held at a limit (an underactuated map couples them all)."""
@@ -657,11 +744,12 @@ class CompiledStep(PythonStep):
 
     def _views(self) -> None:
         # The rows run() and friction() return, made once: a view costs ~0.1 µs a call.
-        self._v, self._friction = self.B[V], self.B[FRICTION]
+        self._v, self._friction, self._velocity = self.B[V], self.B[FRICTION], self.B[VELOCITY]
 
     def __getstate__(self) -> dict[str, Any]:
         state = super().__getstate__()
-        del state["_v"], state["_friction"]  # a pickled view would be a copy, not a view
+        # a pickled view would be a copy, not a view
+        del state["_v"], state["_friction"], state["_velocity"]
         return state
 
     def __setstate__(self, state: dict[str, Any]) -> None:
@@ -691,6 +779,10 @@ class CompiledStep(PythonStep):
         """The known friction torque of the last step (a view of the block)."""
         return self._friction
 
+    def velocity(self) -> np.ndarray:
+        """The output velocity the last step used (a view of the block)."""
+        return self._velocity
+
     def finish(self, u: np.ndarray, L: Any, mode: int, dt: float) -> int:
         """:func:`tsmc.control.limits.finish`, compiled, on ``u`` (in place) and the block."""
         return self._finish(u, self.B, L, mode, dt)
@@ -698,6 +790,7 @@ class CompiledStep(PythonStep):
     def applied(self, dv: np.ndarray) -> None:
         """The command was held: its robust part r is what Δv (applied − commanded) leaves."""
         self.B[PENDING_R] -= dv
+        self.B[PENDING_A] += dv  # (the ESO's applied error acceleration)
 
     def hold_all(self) -> None:
         """Mark every output held at a limit (an underactuated map couples them all)."""

@@ -47,7 +47,9 @@ def warn_guard_events(controller: TSMCController, result: SimulationResult, dt: 
             "eps, and dt |d| above that pushes s out"
         )
         fix = "raise eps or the rate" + (
-            "" if controller.estimator == "tde" else ", or add estimator='tde'"
+            ""
+            if controller.estimator is not None
+            else ", or add an estimator of d (estimator='tde', or 'eso' on noisy sensors)"
         )
     if controller.saturate:
         why += "; clipping at the effort limits (saturate=True) also lets |s| pass eps"

@@ -124,7 +124,7 @@ def simulate(
     )
     q0, dq0 = _initial_state(scenario, controller.robot.model)
     physics, timing = _plant(scenario, controller, q0, timing)
-    sensors = Sensors.of(scenario, controller.robot.model, physics.integrate)
+    sensors = Sensors.of(scenario, controller.robot.model, physics.integrate, timing.dt)
     loop = _Loop(scenario, controller, physics, sensors, drives, timing, q0)
     status, message = loop.run(q0, dq0, progress)
     result = loop.result(status, message)

@@ -13,6 +13,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
+import pinocchio as pin
 
 from ..control.controller import friction_dominated
 from .dofs import dof_name, dof_unit, q_index
@@ -35,6 +36,10 @@ RECORDED_OPTIONS = (
     "delay",
     "rate_limit",
     "viscous_from",
+    "eso_bandwidth",
+    "eso_order",
+    "velocity_filter",
+    "levant_lipschitz",
 )
 """The controller's options recorded in ``SimulationResult.controller_options`` (those it has).
 
@@ -47,12 +52,14 @@ Samples = tuple[np.ndarray, np.ndarray, np.ndarray]
 
 
 class Recorder:
-    """Preallocated rows for a run, truncated to the steps actually simulated.
+    r"""Preallocated rows for a run, truncated to the steps actually simulated.
 
-    The vectors of a sample (q, dq, u, tau, e, s, v, dhat for adaptive laws, and qd, dqd, ddqd
-    unless the reference was sampled before the run) are side by side in one row of one
-    matrix, written by one ``np.concatenate``: each numpy call on small vectors costs about
-    the same whatever its size, and a row written per array cost eleven.
+    The vectors of a sample (q, dq, u, tau, the error the controller measured, s, v, dhat for
+    adaptive laws, the estimated error of an estimator that has one, and qd, dqd, ddqd unless
+    the reference was sampled before the run) are side by side in one row of one matrix,
+    written by one ``np.concatenate``: each numpy call on small vectors costs about the same
+    whatever its size, and a row written per array cost eleven. The true error
+    :math:`q \ominus q_d` of the plant's state is computed from q and q_d once, at the end.
 
     Args:
         n: the number of control periods of the run.
@@ -81,9 +88,12 @@ class Recorder:
         law = controller.law
         self.adaptive = law.adaptation is not None
         self.reference = reference  # (qd, dqd, ddqd) sampled before the run, or None
-        sizes = dict(q=nq, dq=nv, u=n_in, tau=nv, e=n_out, s=n_out, v=n_out)
+        sizes = dict(q=nq, dq=nv, u=n_in, tau=nv, e_measured=n_out, s=n_out, v=n_out)
         if self.adaptive:
             sizes["dhat"] = n_out
+        self.estimated = getattr(controller, "estimates_state", False)
+        if self.estimated:
+            sizes["e_estimated"] = n_out
         if reference is None:
             sizes.update(qd=nq, dqd=nv, ddqd=nv)
         self.columns, end = {}, 0
@@ -111,6 +121,8 @@ class Recorder:
         sample = (q, dq, u, tau, controller.e, controller.s, controller.v)
         if self.adaptive:
             sample += (controller.dhat,)
+        if self.estimated:
+            sample += (controller.e_estimated,)
         if self.reference is None:
             sample += (qd, dqd, ddqd)
         np.concatenate(sample, out=self.rows[k])
@@ -125,13 +137,34 @@ class Recorder:
         cut = {name: self.rows[:n, columns].copy() for name, columns in self.columns.items()}
         if not self.adaptive:
             cut["dhat"] = None
+        if not self.estimated:
+            cut["e_estimated"] = None
         if self.reference is not None:
             qd, dqd, ddqd = self.reference
             cut.update(qd=qd[:n].copy(), dqd=dqd[:n].copy(), ddqd=ddqd[:n].copy())
+        controller = self._controller
+        cut["e"] = true_error(controller.robot.model, controller.outputs, cut["q"], cut["qd"])
         # t_k = k dt, the very numbers the loop computed
         cut.update(t=np.arange(n) * self.dt, singular=self.singular[:n].copy())
         cut["switched"] = None if self.switched is None else self.switched[:n].copy()
         return SimulationResult(**meta, **cut, guard_events=self._controller.guard_events)
+
+
+def true_error(model: pin.Model, outputs: np.ndarray, q: np.ndarray, qd: np.ndarray) -> np.ndarray:
+    r"""The plant's tracking error :math:`q \ominus q_d` per output, one row per sample.
+
+    ``q - qd`` on a vector space (the very float operations the controller's step does, so a
+    run with ideal sensors records the error the controller saw, bit for bit), else
+    ``pin.difference(qd, q)`` row by row.
+    """
+    if model.nq == model.nv and all(
+        model.joints[j].nq == model.joints[j].nv for j in range(1, model.njoints)
+    ):
+        return (q - qd)[:, outputs]
+    rows = np.empty((len(q), len(outputs)))
+    for k in range(len(q)):
+        rows[k] = pin.difference(model, qd[k], q[k])[outputs]
+    return rows
 
 
 def result_of(
@@ -241,6 +274,7 @@ def _scenario_metadata(
         else {str(k): float(v) for k, v in scenario.link_mass_scale.items()},
         "payload": None if scenario.payload is None else jsonable(vars(scenario.payload)),
         "noise": (scenario.noise_q, scenario.noise_dq),
+        "velocity": getattr(scenario, "velocity", "sensor"),
         "torque_limit": scenario.torque_limit,
         "input_unit": scenario.input_unit,
         # a URDF file by its absolute path: the result replays from any directory

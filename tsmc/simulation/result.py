@@ -42,7 +42,13 @@ class SimulationResult:
         t: sample times (N,) [s].
         q, dq: true plant state (N, nq), (N, nv).
         qd, dqd, ddqd: the reference (N, nq), (N, nv), (N, nv).
-        e: tracking error :math:`q \ominus q_d` as the controller saw it (N, n_out) [rad].
+        e: the true tracking error :math:`q \ominus q_d` of the plant's state (N, n_out)
+            [rad]: what every measure of tracking reads (the encoders' counts and an
+            observer's estimate are not the arm's error).
+        e_measured: the error the controller measured, from its sensors' reading of q
+            (N, n_out) [rad]; ``e`` itself where the sensors are ideal.
+        e_estimated: the error an estimator made of it (``estimator="eso"``,
+            ``velocity_filter="levant"``), which the law used (N, n_out) [rad], or None.
         s: sliding variable (N, n_out) [rad/s].
         v: commanded output acceleration (N, n_out) [rad/s²].
         u: controller output, in the input's units (N, n_in).
@@ -63,6 +69,8 @@ class SimulationResult:
         link_mass_scale: the plant's mass scale per moving body, or None.
         payload: the plant's payload (``mass``, ``joint``, ``position``), or None.
         noise: standard deviations of the noise on the measured q and dq.
+        velocity: how the measured velocity was made (``Scenario.velocity``: ``"sensor"``
+            or ``"difference"``).
         torque_limit: whether the plant clipped the actuator torques at their limits.
         singular_events: near-singular underactuated steps of the run.
         input_unit: the unit of ``u``.
@@ -125,6 +133,8 @@ class SimulationResult:
     switched: np.ndarray | None
     guard_events: np.ndarray | None
     singular: np.ndarray
+    e_measured: np.ndarray | None = None
+    e_estimated: np.ndarray | None = None
     status: str = "ok"
     message: str = ""
     gains: dict[str, Any] = field(default_factory=dict)
@@ -136,6 +146,7 @@ class SimulationResult:
     link_mass_scale: dict[str, float] | None = None
     payload: dict[str, Any] | None = None
     noise: tuple[float, float] = (0.0, 0.0)
+    velocity: str = "sensor"
     torque_limit: bool = False
     singular_events: int = 0
     input_unit: str = "N m"
@@ -163,6 +174,7 @@ class SimulationResult:
         "link_mass_scale",
         "payload",
         "noise",
+        "velocity",
         "torque_limit",
         "singular_events",
         "input_unit",
@@ -452,7 +464,7 @@ class SimulationResult:
     # --- export -----------------------------------------------------------------------------
 
     _ARRAYS = ("t", "q", "dq", "qd", "dqd", "ddqd", "e", "s", "v", "u", "tau", "singular")
-    _OPTIONAL = ("dhat", "switched", "guard_events")
+    _OPTIONAL = ("dhat", "switched", "guard_events", "e_measured", "e_estimated")
 
     def to_npz(self, path: str | Path, *, overwrite: bool = False) -> Path:
         """Save every array and the metadata to ``path``; :meth:`from_npz` reads it.

@@ -94,6 +94,13 @@ class Scenario:
             ``round(q / res) * res``, so every reading is on the encoder's grid; a continuous
             joint's angle ``atan2(sin, cos)`` is rounded the same way. Velocities are not
             quantised (``noise_dq`` models their sensor). Every joint must have one DoF.
+        velocity: how the measured velocity is made: ``"sensor"`` (default: the plant's q̇
+            plus ``noise_dq``) or ``"difference"``: the backward difference of the measured
+            configuration over one period, :math:`(q_k \ominus q_{k-1})/T` of the readings
+            (after noise and encoders; zero at the first sample), what a drive without a
+            tachometer reports (with 17-bit encoders at 1 kHz a count is 0.048 rad/s). A
+            controller whose estimator provides the velocity (``estimator="eso"``,
+            ``velocity_filter="levant"``) does not use it (see :mod:`tsmc.simulation.sensors`).
         seed: seed of the noise.
         torque_limit: clip the plant's actuator torques at the URDF effort limits.
         delay: the drives' computation delay, whole control periods (an int >= 0): the
@@ -160,6 +167,7 @@ class Scenario:
     noise_q: float = 0.0
     noise_dq: float = 0.0
     encoder_resolution: float | np.ndarray | tuple[float, ...] | None = None
+    velocity: str = "sensor"
     seed: int = 0
     torque_limit: bool = False
     delay: int = 0

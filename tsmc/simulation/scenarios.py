@@ -100,6 +100,21 @@ def _paper_3dof_encoders() -> Scenario:
     )
 
 
+def _paper_3dof_positions() -> Scenario:
+    return _paper_3dof().with_options(
+        name="paper-3dof-positions",
+        encoder_resolution=ENCODER_17_BIT,
+        velocity="difference",
+        seed=0,
+        description=(
+            "Example 1 (paper-3dof) on an arm with no velocity sensor: 17-bit encoders "
+            "(4.8e-5 rad per count) and the velocity by difference of the readings over one "
+            "period, as most drives report it (one count per period is 0.048 rad/s at 1 kHz). "
+            "A controller for it estimates the velocity: estimator='eso'."
+        ),
+    )
+
+
 # Eq. 42's stated x0 = [alpha, alpha_dot, theta, theta_dot] = [pi, -1, -4, 2],
 # as q = [theta, alpha] and dq.
 _PAPER_X0_Q = (-4.0, math.pi)
@@ -445,6 +460,7 @@ def _within_effort(
 SCENARIOS: dict[str, Callable[[], Scenario]] = {
     "paper-3dof": _paper_3dof,
     "paper-3dof-encoders": _paper_3dof_encoders,
+    "paper-3dof-positions": _paper_3dof_positions,
     "paper-pendulum": _paper_pendulum,
     "paper-pendulum-hanging": _pendulum_hanging,
     "paper-pendulum-upright": _pendulum_upright,

@@ -1,9 +1,14 @@
-"""What the controller measures of the plant's state: sensor noise, then position encoders.
+r"""What the controller measures of the plant's state: sensor noise, encoders, the velocity.
 
 The plant's state is never changed by its measurement. Noise (``Scenario.noise_q``,
 ``noise_dq``, drawn from one generator seeded by ``Scenario.seed``: the q noise of a sample,
 then its dq noise) is added to what the controller sees; position encoders
 (``Scenario.encoder_resolution``) then round the measured configuration to whole counts.
+The velocity is a sensor's (``Scenario.velocity = "sensor"``: the plant's q̇ plus
+``noise_dq``) or, as most drives without a tachometer report it, the backward difference of
+the measured configuration over one period (``"difference"``:
+:math:`(q_k \ominus q_{k-1})/T` of the readings, zero at the first sample, which has no
+reading before it).
 """
 
 from __future__ import annotations
@@ -15,12 +20,15 @@ from typing import TYPE_CHECKING
 import numpy as np
 import pinocchio as pin
 
-from ..exceptions import InvalidInputError
+from ..exceptions import InvalidInputError, did_you_mean
 
 if TYPE_CHECKING:
     from .scenario import Scenario
 
-__all__ = ["Encoders", "Sensors"]
+__all__ = ["VELOCITIES", "Encoders", "Sensors"]
+
+VELOCITIES = ("sensor", "difference")
+"""``Scenario.velocity``: a velocity sensor's reading, or the difference of the positions."""
 
 
 class Encoders:
@@ -103,6 +111,8 @@ class Sensors:
         seed: seed of the noise's generator.
         encoders: the position encoders, or None.
         integrate: ``(q, v, h) -> q ⊕ h v``, the plant's (the q noise is a displacement).
+        velocity: ``"sensor"`` or ``"difference"`` (see the module docstring).
+        dt: the control period, the difference's [s].
     """
 
     def __init__(
@@ -113,11 +123,21 @@ class Sensors:
         seed: int,
         encoders: Encoders | None,
         integrate: Callable[[np.ndarray, np.ndarray, float], np.ndarray],
+        velocity: str = "sensor",
+        dt: float = 1e-3,
     ) -> None:
         self.nv = model.nv
         self.noise_q, self.noise_dq, self.encoders = noise_q, noise_dq, encoders
         self.rng = np.random.default_rng(seed)
         self.integrate = integrate
+        self.velocity, self.dt = velocity, dt
+        self.model = model
+        self.euclidean = model.nq == model.nv and all(
+            model.joints[j].nq == model.joints[j].nv for j in range(1, model.njoints)
+        )
+        self._previous: np.ndarray | None = None  # the last reading (velocity by difference)
+        if velocity == "difference":
+            self.read = self._read_difference  # type: ignore[method-assign]
 
     @classmethod
     def of(
@@ -125,12 +145,15 @@ class Sensors:
         scenario: Scenario,
         model: pin.Model,
         integrate: Callable[[np.ndarray, np.ndarray, float], np.ndarray],
+        dt: float = 1e-3,
     ) -> Sensors | None:
-        """The scenario's sensors; None if they are ideal (the state as it is).
+        """The scenario's sensors at control period ``dt``; None if they are ideal.
 
         Raises:
             InvalidInputError: (``encoder_resolution``) see :class:`Encoders`; (``noise_q``,
-                ``noise_dq``) not a finite standard deviation >= 0.
+                ``noise_dq``) not a finite standard deviation >= 0; (``velocity``) not one of
+                :data:`VELOCITIES`; (``noise_dq``) given with ``velocity="difference"``, which
+                has no velocity sensor.
         """
         for name in ("noise_q", "noise_dq"):
             value = getattr(scenario, name)
@@ -142,11 +165,31 @@ class Sensors:
                 raise InvalidInputError(
                     name, f"expected a standard deviation, a finite number >= 0, got {value!r}"
                 )
+        velocity = getattr(scenario, "velocity", "sensor")
+        if not (isinstance(velocity, str) and velocity in VELOCITIES):
+            hint = did_you_mean(velocity, list(VELOCITIES))
+            raise InvalidInputError(
+                "velocity", f"expected one of {list(VELOCITIES)}, got {velocity!r}{hint}"
+            )
+        if velocity == "difference" and scenario.noise_dq:
+            raise InvalidInputError(
+                "noise_dq",
+                "velocity='difference' has no velocity sensor to be noisy: the noise of the "
+                "difference comes from the encoders (encoder_resolution) and noise_q",
+            )
         resolution = scenario.encoder_resolution
         encoders = None if resolution is None else Encoders(model, resolution)
-        if encoders is None and not scenario.noise_q and not scenario.noise_dq:
+        if (
+            encoders is None
+            and not scenario.noise_q
+            and not scenario.noise_dq
+            and velocity == "sensor"
+        ):
             return None
-        return cls(model, scenario.noise_q, scenario.noise_dq, scenario.seed, encoders, integrate)
+        return cls(
+            model, scenario.noise_q, scenario.noise_dq, scenario.seed, encoders, integrate,
+            velocity, dt,
+        )  # fmt: skip
 
     def read(self, q: np.ndarray, dq: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """What the controller measures at the plant's state ``(q, dq)`` (never changed)."""
@@ -158,3 +201,13 @@ class Sensors:
         if self.encoders is not None:
             q_meas = self.encoders(q_meas)
         return q_meas, dq_meas
+
+    def _read_difference(self, q: np.ndarray, dq: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """:meth:`read` with the velocity by difference of the readings (zero at first)."""
+        q_meas, _ = Sensors.read(self, q, dq)
+        previous, self._previous = self._previous, q_meas
+        if previous is None:
+            return q_meas, np.zeros(self.nv)
+        if self.euclidean:
+            return q_meas, (q_meas - previous) / self.dt
+        return q_meas, pin.difference(self.model, previous, q_meas) / self.dt

@@ -1,0 +1,187 @@
+r"""What the step knows of the velocity and of the disturbance: the estimators' kernels.
+
+The control step (:mod:`tsmc.control.step`) runs, per output coordinate, one of:
+
+* **time-delay estimation** (``estimator="tde"``): :math:`\hat d_k = (s_k - s_{k-1})/T +
+  r_{k-1}`, low-pass filtered; it needs the measured velocity, and differentiates s once
+  more (written out in the step);
+* an **extended-state observer** (``estimator="eso"``, :func:`eso_update`): the error's
+  double integrator :math:`\ddot e = a + d` with the commanded error acceleration
+  :math:`a = v - \ddot q_d` known, observed from the measured e alone;
+* **Levant's robust exact differentiator** (``velocity_filter="levant"``,
+  :func:`levant_update`): a model-free estimate of ė from e, implicitly discretized.
+
+These are scalar kernels on plain floats, in the subset of Python that numba compiles (see
+:mod:`tsmc.compiling`): the step calls them per coordinate, compiled or not.
+
+The ESO
+-------
+States :math:`x = (e, \dot e, d)` (order 3: d constant between samples, Gao's linear ESO,
+2003; Han, IEEE TIE 56(3), 2009) or :math:`(e, \dot e, d, \dot d)` (order 4: a ramp
+disturbance). Over a period T with a held, the model is exact:
+
+.. math:: x_{k}^- = \Phi x_{k-1} + \Gamma a_{k-1}, \qquad
+          \Phi = \begin{pmatrix} 1 & T & T^2/2 & T^3/6 \\ & 1 & T & T^2/2 \\
+                 & & 1 & T \\ & & & 1 \end{pmatrix}, \quad
+          \Gamma = (T^2/2,\ T,\ 0,\ 0)^\top
+
+(order 3: the upper-left 3 × 3 block). In **current-estimator** form the sample
+:math:`y_k = e_k` corrects the prediction at once, :math:`\hat x_k = x_k^- + L(y_k - x_{k,0}^-)`,
+so the estimate of this sample is used by this sample's command. The estimation error obeys
+:math:`\tilde x_k = (I - LC)\Phi\,\tilde x_{k-1}`; L places every eigenvalue of
+:math:`(I - LC)\Phi` at :math:`p = e^{-\omega_o T}` (:func:`eso_gains`, the closed form of
+Ackermann's formula for this Φ), so the observer is stable for every :math:`\omega_o T > 0`
+and its error decays as :math:`k^{n-1}p^k`: the bandwidth :math:`\omega_o` sets the rate.
+
+The differentiator
+------------------
+The first-order robust exact differentiator (Levant, 1998) of a signal f with
+:math:`|\ddot f| \le L`:
+
+.. math:: \dot z_0 = -\lambda_1 L^{1/2} |\sigma|^{1/2}\operatorname{sgn}\sigma + z_1,\qquad
+          \dot z_1 \in -\lambda_0 L \operatorname{Sgn}\sigma,\qquad \sigma = z_0 - f,
+
+with :math:`(\lambda_0, \lambda_1) = (1.1, 1.5)`, discretized by implicit Euler at the new
+sample (Mojallizadeh, Brogliato, Acary, Efimov and Polyakov, IJRNC 31(16), 2021;
+Carvajal-Rubio et al., IFAC 2020): with :math:`a = z_{0,k} + T z_{1,k} - f_{k+1}`,
+:math:`\sigma_{k+1}` solves
+:math:`\sigma + T\lambda_1\sqrt{L}\,|\sigma|^{1/2}\operatorname{sgn}\sigma
++ T^2\lambda_0 L\,\operatorname{Sgn}\sigma \ni a`: zero where :math:`|a| \le T^2\lambda_0 L` (the
+set-valued sign takes :math:`a/(T^2\lambda_0 L)`), else :math:`\operatorname{sgn}(a)\,x^2` with x
+the positive root of :math:`x^2 + T\lambda_1\sqrt{L}\,x - (|a| - T^2\lambda_0 L) = 0`. No
+chattering of its own, for any L T; its derivative's error is of order L T without noise and
+:math:`\sqrt{L\,\epsilon}` with noise of size ε (what no model-free differentiator escapes).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from ..exceptions import InvalidInputError
+
+__all__ = ["LEVANT_LAMBDA0", "LEVANT_LAMBDA1", "eso_gains", "eso_update", "levant_update"]
+
+LEVANT_LAMBDA0 = 1.1
+"""λ₀ of the first-order differentiator (Levant's), on L sgn σ."""
+LEVANT_LAMBDA1 = 1.5
+"""λ₁ of the first-order differentiator (Levant's), on L^½ |σ|^½ sgn σ."""
+
+
+def eso_gains(order: int, T: float, w: float) -> tuple[float, float, float, float]:
+    r"""The current-estimator gains :math:`(l_0, l_1, l_2, l_3)`, every pole at :math:`e^{-wT}`.
+
+    :math:`l_3 = 0` for order 3. With :math:`c = 1 - p` (computed as ``-expm1(-w T)``: exact
+    for small ω_o T):
+    order 3: :math:`l_0 = 1 - p^3`, :math:`l_1 = 3c^2(1 + p)/(2T)`, :math:`l_2 = c^3/T^2`;
+    order 4: :math:`l_0 = 1 - p^4`, :math:`l_1 = c^2(11p^2 + 14p + 11)/(6T)`,
+    :math:`l_2 = 2c^3(1 + p)/T^2`, :math:`l_3 = c^4/T^3`.
+    """
+    c = -math.expm1(-w * T)
+    p = 1.0 - c
+    if order == 3:
+        return c * (1.0 + p + p * p), 1.5 * c * c * (1.0 + p) / T, c * c * c / (T * T), 0.0
+    return (
+        c * (1.0 + p) * (1.0 + p * p),
+        c * c * (11.0 * p * p + 14.0 * p + 11.0) / (6.0 * T),
+        2.0 * c * c * c * (1.0 + p) / (T * T),
+        c * c * c * c / (T * T * T),
+    )
+
+
+def eso_update(
+    order: int, T: float, w: float, y: float, a: float,
+    e: float, de: float, d: float, dd: float,
+) -> tuple[float, float, float, float]:  # fmt: skip
+    r"""The ESO's estimate :math:`(\hat e, \hat{\dot e}, \hat d, \hat{\dot d})` at this sample.
+
+    From the last estimate ``(e, de, d, dd)``, the error acceleration ``a`` commanded (and
+    applied) over the period T since, and the measured error ``y``: predict on the exact
+    model, then correct by :func:`eso_gains` (bandwidth ``w`` [rad/s]). Order 3 keeps
+    :math:`\hat{\dot d} = 0`.
+    """
+    h2 = 0.5 * T * T
+    if order == 3:
+        dd = 0.0
+    p_e = e + T * de + h2 * (a + d) + (T * h2 / 3.0) * dd
+    p_de = de + T * (a + d) + h2 * dd
+    p_d = d + T * dd
+    l0, l1, l2, l3 = eso_gains(order, T, w)
+    nu = y - p_e
+    return p_e + l0 * nu, p_de + l1 * nu, p_d + l2 * nu, dd + l3 * nu
+
+
+def levant_update(T: float, L: float, f: float, z0: float, z1: float) -> tuple[float, float]:
+    """The differentiator's state ``(z0, z1)`` at the new sample ``f`` (implicit Euler).
+
+    ``z1`` estimates ḟ; ``L`` [units of f per s²] bounds |f̈|. See the module docstring.
+    """
+    k0 = T * T * LEVANT_LAMBDA0 * L
+    a = z0 + T * z1 - f
+    if abs(a) <= k0:
+        # σ = 0: the set-valued sign absorbs a (the differentiator on its sliding set)
+        return f, z1 - a / T
+    k1 = T * LEVANT_LAMBDA1 * math.sqrt(L)
+    x = 0.5 * (-k1 + math.sqrt(k1 * k1 + 4.0 * (abs(a) - k0)))
+    sign = 1.0 if a > 0.0 else -1.0
+    return f + sign * x * x, z1 - T * LEVANT_LAMBDA0 * L * sign
+
+
+# --- the controller's options --------------------------------------------------------------
+
+ESO_ORDERS = (3, 4)
+"""``TSMCController(eso_order=...)``: (e, ė, d), or (e, ė, d, ḋ) for a ramp disturbance."""
+
+DEFAULT_ESO_ORDER = 4
+DEFAULT_ESO_BANDWIDTH = 130.0
+"""ω_o [rad/s] when ``eso_bandwidth`` is not given. With 17-bit encoders and the velocity by
+difference it keeps paper-3dof's ``barrier`` (ε = 0.02, implicit) within 1e-3 rad at HF
+below 1e-3 at 1 and 2 kHz (9.1e-4 rad, HF 6.0e-4 and 2.6e-4), and the panda's default task
+at 2.1e-3 rad with HF 0.018, where TDE on the same sensors chatters at HF 1.0
+(docs/sensing.md has the sweep: a lower ω_o is smoother, a higher one more accurate)."""
+DEFAULT_LEVANT_LIPSCHITZ = 200.0
+"""L [rad/s²] when ``levant_lipschitz`` is not given: a bound on |ë|, the reaching transient
+included (paper-3dof's 5-rad start needs about 80)."""
+
+
+def check_per_output(argument: str, value: object, size: int, unit: str) -> np.ndarray:
+    """A value > 0 and finite, one or one per output, as (size,) floats; or an error.
+
+    Raises:
+        InvalidInputError: naming ``argument``: not numbers, the wrong length, NaN, inf or
+            <= 0.
+    """
+    expected = f"expected a finite number > 0 in {unit}, or one per output ({size})"
+    if isinstance(value, bool | np.bool_ | str | bytes) or value is None:
+        raise InvalidInputError(argument, f"{expected}, got {value!r}")
+    try:
+        raw = np.asarray(value, dtype=float)
+    except (TypeError, ValueError):
+        raise InvalidInputError(argument, f"{expected}, got {value!r}") from None
+    if raw.ndim == 0:
+        raw = np.full(size, float(raw))
+    elif raw.shape != (size,):
+        raise InvalidInputError(argument, f"{expected}, got shape {raw.shape}")
+    bad = np.flatnonzero(~((raw > 0) & np.isfinite(raw)))
+    if bad.size:
+        j = int(bad[0])
+        raise InvalidInputError(argument, f"{expected}, got {raw[j]} at output {j}")
+    return raw.copy()
+
+
+def check_order(order: object) -> int:
+    """``eso_order`` as 3 or 4, or an error naming it."""
+    if isinstance(order, int | np.integer) and not isinstance(order, bool) and order in ESO_ORDERS:
+        return int(order)
+    raise InvalidInputError("eso_order", f"expected 3 (e, ė, d) or 4 (e, ė, d, ḋ), got {order!r}")
+
+
+__all__ += [
+    "DEFAULT_ESO_BANDWIDTH",
+    "DEFAULT_ESO_ORDER",
+    "DEFAULT_LEVANT_LIPSCHITZ",
+    "ESO_ORDERS",
+    "check_order",
+    "check_per_output",
+]
