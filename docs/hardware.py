@@ -10,12 +10,12 @@ from __future__ import annotations
 
 import argparse
 import math
-import multiprocessing
 import os
 import warnings
 from pathlib import Path
 
 import numpy as np
+from generating import cell, g, run_all
 
 import tsmc
 
@@ -24,11 +24,6 @@ IMPLICIT_TDE = {"discretization": "implicit", "estimator": "tde"}
 UNAWARE = {"delay": 0, "rate_limit": None, "saturate": False}  # a controller told of no drives
 PAPER_RATE = 2e4  # N m/s on the paper's arm: 20 N m per 1 ms period (its torques are ~700 N m)
 _JOB: dict = {}
-
-
-def g(value: float, digits: int = 2) -> str:
-    """A number for a table cell."""
-    return "—" if value is None or not math.isfinite(value) else f"{value:.{digits}g}"
 
 
 def scenario_of(source: str) -> tsmc.Scenario:
@@ -76,21 +71,6 @@ def _settled(t: np.ndarray, far: np.ndarray) -> float:
         return 0.0
     last = int(np.nonzero(far)[0].max())
     return float(t[last + 1]) if last + 1 < len(t) else math.nan
-
-
-def run_all(jobs: list[tuple], workers: int) -> list[dict]:
-    """Every job, in forked processes when there are several cores."""
-    if workers < 2 or "fork" not in multiprocessing.get_all_start_methods():
-        return [run(job) for job in jobs]
-    with multiprocessing.get_context("fork").Pool(workers) as pool:
-        return pool.map(run, jobs, chunksize=1)
-
-
-def cell(r: dict) -> str:
-    """max|e| / HF, or how the run ended."""
-    if r["status"] != "ok":
-        return f"diverged at {r['t_end']:.3g} s"
-    return f"{g(r['max_e'])} / {g(r['hf'])}"
 
 
 def row(label: str, r: dict, *extra: str) -> str:
@@ -296,7 +276,7 @@ def main() -> None:
     if args.quick:
         groups["friction"] = dict(list(groups["friction"].items())[:4])
     jobs = [job for group in groups.values() for job in group.values()]
-    results = iter(run_all(jobs, os.cpu_count() or 1))
+    results = iter(run_all(run, jobs, os.cpu_count() or 1))
     out = {name: {key: next(results) for key in group} for name, group in groups.items()}
     (args.out / "hardware.md").write_text(report(out, laws, rates))
 

@@ -52,6 +52,17 @@ def test_hardware_script_writes_the_report(tmp_path):
     assert "**panda-hardware**, max\\|e\\| [rad] / HF:" in report
 
 
+@pytest.mark.slow
+def test_sensing_script_writes_the_report_and_its_figures(tmp_path):
+    generate("sensing.py", tmp_path)
+    report = (tmp_path / "sensing.md").read_text()
+    assert "## Every estimator on every sensor (1 kHz)" in report
+    assert "| ESO-4, ω = 130 (default) |" in report
+    assert "| implicit + ESO, order 4 (default) | `q, None` |" in report
+    for law in ("barrier", "theorem2"):
+        assert (tmp_path / "figures" / f"sensing_front_{law}.png").stat().st_size > 10_000
+
+
 def test_robustness_script_writes_the_report_and_its_figures(tmp_path):
     # The script runs its studies through tsmc.sweep: the sweep extra (runs.parquet needs pyarrow).
     pytest.importorskip("pandas")

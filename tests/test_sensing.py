@@ -432,3 +432,29 @@ def test_the_barrier_with_the_eso_tracks_on_positions_alone_without_chattering(r
     assert result.ok, result.message
     assert result.max_error().max() <= 1e-3
     assert result.hf_fraction_worst() <= 1e-3
+
+
+def test_on_frankas_drives_with_positions_alone_the_eso_tracks_where_tde_does_not():
+    """The ESO integrates the commands applied: it tracks on Franka's drives.
+
+    panda-hardware (delay 1, 1000 N m/s, effort limits) with 17-bit encoders and the velocity
+    by difference: within both limits, 4.4e-4 rad over 3 s; TDE on the differenced velocity
+    does not track (0.19 rad).
+    """
+    sc = tsmc.scenario("panda-hardware").with_options(
+        duration=3.0, encoder_resolution=ENCODER_17_BIT, velocity="difference"
+    )
+    eso = simulate(sc, "theorem2", estimator="eso")
+    tde = simulate(sc, "theorem2", estimator="tde")
+    assert eso.ok and eso.within_limits
+    assert eso.max_error().max() < 1e-3
+    assert tde.max_error().max() > 50 * eso.max_error().max()
+
+
+def test_the_mujoco_plant_runs_on_positions_alone_with_the_eso():
+    pytest.importorskip("mujoco")
+    sc = tsmc.scenario("paper-3dof-positions").with_options(duration=3.0, plant="mujoco")
+    result = simulate(sc, "barrier")
+    assert result.ok, result.message
+    assert result.controller_options["estimator"] == "eso"
+    assert result.max_error().max() < 1e-3  # measured 2.7e-4 over t >= 2 s

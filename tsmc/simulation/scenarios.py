@@ -106,11 +106,14 @@ def _paper_3dof_positions() -> Scenario:
         encoder_resolution=ENCODER_17_BIT,
         velocity="difference",
         seed=0,
+        gains={**PAPER_3DOF_GAINS, "barrier": {"eps": 0.02}},
+        controller_options={"discretization": "implicit", "estimator": "eso"},
         description=(
             "Example 1 (paper-3dof) on an arm with no velocity sensor: 17-bit encoders "
             "(4.8e-5 rad per count) and the velocity by difference of the readings over one "
             "period, as most drives report it (one count per period is 0.048 rad/s at 1 kHz). "
-            "A controller for it estimates the velocity: estimator='eso'."
+            "The controller estimates the velocity and the disturbance from the positions "
+            "(implicit + ESO); the barrier's eps is 0.02 (docs/sensing.md)."
         ),
     )
 
