@@ -26,7 +26,7 @@ def run(script: str, *args: str) -> str:
 
 def test_every_example_is_covered_by_a_test():
     tested = {"quickstart.py", "paper_example1.py", "paper_example2.py", "realtime_loop.py"}
-    tested |= {"reference_robots.py", "custom_law.py", "mujoco_plant.py"}
+    tested |= {"reference_robots.py", "custom_law.py", "mujoco_plant.py", "encoders_only.py"}
     assert {p.name for p in EXAMPLES.glob("*.py")} == tested
 
 
@@ -81,6 +81,20 @@ def test_realtime_loop_runs_at_its_rate_and_tracks(urdf, tmp_path):
     assert f"late ticks: 0 of {round(500 * seconds)}" in out
     # Measured 0.0014 rad (the arm) and 0.0004 rad (the default two-link URDF).
     assert float(re.search(r"max \|e\| over the last half: ([0-9.]+)", out).group(1)) < 0.05
+
+
+def test_encoders_only_example_tracks_on_counts_alone_where_tde_chatters():
+    out = run("encoders_only.py", "--seconds", "1")
+    found = dict(
+        (name, (float(e), float(tv)))
+        for name, e, tv in re.findall(
+            r"^(ESO|TDE) on .*max\|e\| over the last half: ([0-9.e+-]+) rad, torque TV "
+            r"([0-9.e+-]+) N m/s", out, re.M
+        )
+    )  # fmt: skip
+    assert set(found) == {"ESO", "TDE"}, out
+    assert found["ESO"][0] < 2e-3  # measured 6.7e-4 rad over 2 s
+    assert found["TDE"][1] > 20 * found["ESO"][1]  # its torque chatters (150x over 2 s)
 
 
 def test_custom_law_example_runs_a_reaching_term_of_ones_own_compiled_and_tracks():
