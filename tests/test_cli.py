@@ -945,6 +945,10 @@ BAD_ARGUMENTS = {
     "negative armature": (["run", "--robot", "ur5", "--armature", "-1"], ["--armature", ">= 0"]),
     "scenario and robot": (["run", "paper-3dof", "--robot", "ur5"], ["SCENARIO or --robot"]),
     "armature without robot": (["run", "--armature", "0.1"], ["--armature", "only with --robot"]),
+    "lock without robot": (["run", "--lock", "j"], ["--lock", "only with --robot"]),
+    "lock without a value": (["run", "--robot", "ur5", "--lock", "j="], ["--lock", "JOINT=VALUE"]),
+    "lock with a word": (["run", "--robot", "ur5", "--lock", "j=open"], ["--lock", "a number"]),
+    "unknown ESO order": (["run", "--eso-order", "5"], ["--eso-order", "expected 3 or 4"]),
     "unknown geometry": (["run", "--geometry", "wire"], ["auto", "visual", "collision"]),
     "unknown command": (["fly"], ["run", "robots", "scenarios", "laws", "snapshot"]),
     "law without a name": (["run", "--law"], ["--law"]),
@@ -1055,6 +1059,21 @@ def test_help_names_the_subcommands(capsys):
         assert command in stdout
 
 
+def test_run_locks_a_robots_joints_and_names_a_joint_it_lacks(tmp_path, capsys):
+    mjcf = Path(__file__).parent / "data" / "mjcf" / "arm2_motors.xml"
+    out = tmp_path / "out"
+    argv = ["run", "--robot", str(mjcf), "--lock", "finger=0.01", *QUICK, "--out", str(out)]
+    code, _, err = cli(argv, capsys)
+    assert code == 0, err
+    metrics = json.loads((out / "metrics.json").read_text())
+    assert metrics["laws"]["smc"]["max_error"] is not None
+    result = tsmc.SimulationResult.from_npz(out / "results" / "smc.npz")
+    assert result.output_names == ("shoulder", "elbow", "wrist")  # the finger is locked
+    code, _, err = cli(["run", "--robot", str(mjcf), "--lock", "thumb", *QUICK], capsys)
+    assert code == 1
+    assert "tsmc: error: locked: the robot has no joint 'thumb'; its joints: shoulder" in err
+
+
 def test_run_help_names_the_options(capsys):
     code, stdout, _ = cli(["run", "--help"], capsys)
     assert code == 0
@@ -1069,6 +1088,11 @@ def test_run_help_names_the_options(capsys):
         "--discretization",
         "--estimator",
         "--tde-tau",
+        "--eso-bandwidth",
+        "--eso-order",
+        "--velocity-filter",
+        "--levant-lipschitz",
+        "--lock",
         "--geometry",
         "--replay",
         "--no-snapshot",

@@ -93,6 +93,24 @@ class URDFWarning(TsmcWarning):
     """A URDF that loads but declares something that is probably not what its author meant."""
 
 
+class MJCFError(InvalidModelError):
+    """An MJCF that cannot be the controller's model: malformed, rejected, or beyond tsmc.
+
+    Attributes:
+        source: The MJCF file.
+        reason: The specific problem, e.g. the message of Pinocchio's MJCF parser.
+    """
+
+    def __init__(self, source: str, reason: str) -> None:
+        super().__init__(f"invalid MJCF ({source}): {reason}")
+        self.source = source
+        self.reason = reason
+
+
+class MJCFWarning(TsmcWarning):
+    """An MJCF that loads, with something the controller's model will not have (tendons, ...)."""
+
+
 class RobotNotFoundError(TsmcError, LookupError):
     """A robot name that is neither a shipped reference robot nor an example-robot-data arm.
 
@@ -286,6 +304,8 @@ __all__ = [
     "InvalidGainError",
     "InvalidInputError",
     "InvalidModelError",
+    "MJCFError",
+    "MJCFWarning",
     "MissingExtraError",
     "NumericalError",
     "ResultFileError",

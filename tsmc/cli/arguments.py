@@ -83,6 +83,25 @@ def folder(value: str) -> Path:
     return path
 
 
+def locked_joint(value: str) -> tuple[str, float | None]:
+    """``NAME`` or ``NAME=VALUE`` of ``--lock``: the joint and the value it is held at."""
+    name, sep, text = value.partition("=")
+    name = name.strip()
+    if not name or (sep and not text.strip()):
+        raise argparse.ArgumentTypeError(f"expected JOINT or JOINT=VALUE, got {value!r}")
+    if not sep:
+        return name, None
+    try:
+        number = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(
+            f"expected a number after '{name}=', got {text.strip()!r}"
+        ) from None
+    if not math.isfinite(number):
+        raise argparse.ArgumentTypeError(f"expected a finite number after '{name}=', got {text}")
+    return name, number
+
+
 def positive(value: str) -> float:
     """A finite number > 0."""
     try:

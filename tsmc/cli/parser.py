@@ -162,6 +162,15 @@ def _add_task(run: argparse.ArgumentParser) -> None:
         help="with --robot: a folder where the URDF's package:// meshes resolve, searched "
         "before the URDF's ancestors, ROS_PACKAGE_PATH and example-robot-data's (repeatable)",
     )
+    run.add_argument(
+        "--lock",
+        action="append",
+        type=arguments.locked_joint,
+        default=[],
+        metavar="JOINT[=VALUE]",
+        help="with --robot: hold a joint still, out of the model (a gripper's fingers), at "
+        "VALUE [rad or m] or its neutral value (repeatable)",
+    )
 
 
 def _add_controller_options(run: argparse.ArgumentParser) -> None:

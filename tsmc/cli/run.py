@@ -94,8 +94,15 @@ def _task(args: argparse.Namespace, parser: argparse.ArgumentParser) -> Scenario
         parser.error("argument --armature: only with --robot")
     if args.package_dir and not args.robot:
         parser.error("argument --package-dir: only with --robot")
+    if args.lock and not args.robot:
+        parser.error("argument --lock: only with --robot")
     if args.robot:
-        robot = load_robot(args.robot, package_dirs=args.package_dir, armature=args.armature)
+        robot = load_robot(
+            args.robot,
+            package_dirs=args.package_dir,
+            armature=args.armature,
+            locked=dict(args.lock) or None,
+        )
         sc = robot_tracking(robot)
     else:
         sc = scenario(args.scenario or DEFAULT_SCENARIO)

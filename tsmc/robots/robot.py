@@ -1,4 +1,4 @@
-"""Loading a robot: one entry point for URDF files, URDF strings, robot names and models.
+"""Loading a robot: one entry point for URDF and MJCF files, URDF strings, names and models.
 
 :func:`load_robot` turns any of the sources a user has at hand into a :class:`Robot`: a thin,
 immutable holder of the Pinocchio ``model`` plus the per-joint facts that a controller and a
@@ -14,13 +14,14 @@ on the C-level stderr; tsmc captures it and puts it in the exception).
 from __future__ import annotations
 
 import contextlib
+import dataclasses
 import functools
 import math
 import os
 import sys
 import tempfile
 import xml.etree.ElementTree as ET
-from collections.abc import Iterable, Iterator
+from collections.abc import Iterable, Iterator, Mapping
 from dataclasses import dataclass, field
 from importlib import resources
 from pathlib import Path
@@ -33,6 +34,7 @@ from ..exceptions import (
     FloatingBaseError,
     InvalidInputError,
     InvalidModelError,
+    MJCFError,
     RobotNotFoundError,
     SingularInertiaError,
     TsmcWarning,
@@ -41,6 +43,8 @@ from ..exceptions import (
     URDFWarning,
     warn,
 )
+from .locked import lock_joints
+from .mjcf import is_mjcf, load_mjcf
 
 if TYPE_CHECKING:
     from example_robot_data.robots_loader import RobotLoader
@@ -117,6 +121,10 @@ class Robot:
         mimic_joints: Joints the URDF declares as ``<mimic>``, mapped to
             ``(mimicked joint, multiplier, offset)``. They are loaded as independent joints
             (Pinocchio's default), so that forward dynamics (``pin.aba``) works on the model.
+        mjcf: The MJCF file the robot was loaded from (absolute path), else None: its MuJoCo
+            plant by default (:mod:`tsmc.robots.mjcf`).
+        locked: The joints locked out of the model, by name, and the value each is held at
+            [rad or m] (:mod:`tsmc.robots.locked`); empty if none.
     """
 
     name: str
@@ -125,6 +133,8 @@ class Robot:
     urdf: str | None = field(default=None, repr=False)
     package_dirs: tuple[str, ...] = ()
     mimic_joints: dict[str, tuple[str, float, float]] = field(default_factory=dict)
+    mjcf: str | None = None
+    locked: dict[str, float] = field(default_factory=dict)
 
     @property
     def nq(self) -> int:
@@ -238,10 +248,12 @@ class Robot:
                 joints.append(f"{name} [{lo:.3g}, {hi:.3g}]")
             else:
                 joints.append(f"{name} ({joint.shortname()})")
-        mimic = f", mimic loaded as independent: {', '.join(self.mimic_joints)}"
-        return f"Robot {self.name!r}: nq={self.nq}, nv={self.nv}, joints: {', '.join(joints)}" + (
-            mimic if self.mimic_joints else ""
-        )
+        text = f"Robot {self.name!r}: nq={self.nq}, nv={self.nv}, joints: {', '.join(joints)}"
+        if self.mimic_joints:
+            text += f", mimic loaded as independent: {', '.join(self.mimic_joints)}"
+        if self.locked:
+            text += ", locked: " + ", ".join(f"{k} at {v:g}" for k, v in self.locked.items())
+        return text
 
 
 def reference_urdf_dir() -> Path:
@@ -278,11 +290,13 @@ def load_robot(
     armature: float | np.ndarray | None = None,
     mimic: bool = False,
     allow_singular: bool = False,
+    locked: Iterable[str] | Mapping[str, float | None] | None = None,
 ) -> Robot:
     """Load a fixed-base robot from whatever describes it.
 
     Args:
-        source: One of: a path to a URDF file; a URDF XML string; the name of a shipped
+        source: One of: a path to a URDF or an MJCF file (MuJoCo's XML, whose root is
+            ``<mujoco>``: :mod:`tsmc.robots.mjcf`); a URDF XML string; the name of a shipped
             reference robot (``"mobayen2021_3dof"``, ``"mobayen2021_pendulum"``); the name of
             an example-robot-data robot (``"ur5"``, ``"panda"``, ... — see
             :func:`available_robots`); an existing ``pin.Model``; or a :class:`Robot`
@@ -304,6 +318,10 @@ def load_robot(
             instead of a :class:`SingularInertiaError`. A fully actuated controller then runs,
             commanding no torque for the motion without inertia; neither a simulation nor an
             underactuated controller can (they need M⁻¹), and each says so.
+        locked: Joints to lock out of the model (a gripper's fingers): names, each held at
+            its neutral value, or ``{name: value}`` [rad or m]. The model is then the reduced
+            one (:mod:`tsmc.robots.locked`), and so is tsmc's plant; :attr:`Robot.locked`
+            keeps them.
 
     Returns:
         The robot.
@@ -312,6 +330,9 @@ def load_robot(
         URDFFileNotFoundError: ``source`` looks like a file path that does not exist.
         URDFError: the URDF is not well-formed XML, not a URDF, rejected by Pinocchio (with
             Pinocchio's reason), or physically invalid (negative mass or inertia).
+        MJCFError: the MJCF is not well-formed, rejected by Pinocchio (with its reason), has a
+            joint tsmc cannot model (ball), or is given as a string (give its file).
+        UnknownJointError: a name in ``locked`` is not a joint of the robot.
         FloatingBaseError: the robot has a floating (free-flyer or planar) base.
         RobotNotFoundError: ``source`` is a name that no shipped or example-robot-data robot
             has (the message lists the valid names).
@@ -324,7 +345,9 @@ def load_robot(
     robot = _load(source, package_dirs, mimic)
     if armature is not None:
         robot = _with_armature(robot, armature)
-    elif isinstance(source, Robot):
+    if locked is not None and (isinstance(locked, str) or len(list(locked))):
+        robot = lock_joints(robot, locked)
+    elif armature is None and isinstance(source, Robot):
         return robot  # checked when it was loaded
     remedy = "give the links an <inertial> or add rotor inertia (load_robot(..., armature=...))"
     try:
@@ -449,6 +472,12 @@ def _load(
         )
     text = source.strip()
     if text.startswith("<"):
+        if is_mjcf(text):
+            raise MJCFError(
+                "<MJCF string>",
+                "give the MJCF as a file: Pinocchio's parser reads files, and an MJCF's "
+                "meshes and includes are relative to its folder",
+            )
         return _from_xml(source, "<URDF string>", _package_dirs(dirs, None), mimic)
     if not text:
         raise URDFError("<URDF string>", "the source is an empty string")
@@ -476,6 +505,8 @@ def _from_file(path: Path, package_dirs: tuple[str, ...], mimic: bool) -> Robot:
         text = path.read_text(encoding="utf-8")
     except UnicodeDecodeError as exc:
         raise URDFError(str(path), f"not a text file ({exc.reason} at byte {exc.start})") from None
+    if is_mjcf(text):
+        return load_mjcf(path, text)
     return _from_xml(text, str(path), _package_dirs(package_dirs, path), mimic)
 
 
@@ -680,14 +711,7 @@ def _pinocchio_message(text: str) -> str:
 
 
 def _renamed(robot: Robot, name: str, source: str) -> Robot:
-    return Robot(
-        name=name,
-        model=robot.model,
-        source=source,
-        urdf=robot.urdf,
-        package_dirs=robot.package_dirs,
-        mimic_joints=robot.mimic_joints,
-    )
+    return dataclasses.replace(robot, name=name, source=source)
 
 
 def _with_armature(robot: Robot, armature: float | np.ndarray) -> Robot:
@@ -696,14 +720,7 @@ def _with_armature(robot: Robot, armature: float | np.ndarray) -> Robot:
         raise ValueError(f"armature: expected finite values >= 0 [kg m²], got {values}")
     model = robot.model.copy()
     model.armature = values
-    return Robot(
-        name=robot.name,
-        model=model,
-        source=robot.source,
-        urdf=robot.urdf,
-        package_dirs=robot.package_dirs,
-        mimic_joints=robot.mimic_joints,
-    )
+    return dataclasses.replace(robot, model=model)
 
 
 def _erd_loaders() -> dict[str, type[RobotLoader]]:

@@ -35,7 +35,7 @@ from __future__ import annotations
 import math
 import warnings
 import xml.etree.ElementTree as ET
-from collections.abc import Callable, Mapping
+from collections.abc import Callable, Collection, Mapping
 from pathlib import Path
 from types import ModuleType
 from typing import TYPE_CHECKING
@@ -147,6 +147,43 @@ def _spec_from_mjcf(path: str | Path) -> mj.MjSpec:
         raise InvalidInputError("mjcf", f"MuJoCo cannot read {path}: {exc}") from None
 
 
+HOLD_TIME_CONSTANT = 0.002
+"""solref[0] [s] of the equality that holds a locked joint (MuJoCo keeps it >= 2 timesteps)."""
+
+
+def _held_name(joint: str) -> str:
+    """The name of the equality that holds a locked MuJoCo joint."""
+    return f"tsmc_locked_{joint}"
+
+
+def _hold_locked(spec: mj.MjSpec, robot: Robot, joint_map: Mapping[str, str]) -> dict[str, float]:
+    """Hold the robot's locked joints that the plant's model still has: ``{mj_joint: value}``.
+
+    Each gets a joint equality that fixes it to its value (MuJoCo's ``<equality><joint
+    joint1=... polycoef="value 0 0 0 0"/>``), a soft constraint of time constant
+    :data:`HOLD_TIME_CONSTANT` (MuJoCo's default, 20 ms, let the panda's fingers wander 7e-4 m
+    under random 20 N m torques on the arm; 2 ms holds them within 2.2e-5,
+    tests/test_mjcf.py), and starts there at rest. A locked joint the plant's model lacks
+    needs nothing.
+    """
+    mujoco = _mujoco()
+    held = {}
+    for name, value in robot.locked.items():
+        target = joint_map.get(name, name)
+        if spec.joint(target) is None:
+            continue
+        equality = spec.add_equality()
+        equality.type = mujoco.mjtEq.mjEQ_JOINT
+        equality.name = _held_name(target)
+        equality.name1 = target
+        equality.solref = [HOLD_TIME_CONSTANT, 1.0]
+        data = np.zeros(len(equality.data))
+        data[0] = value
+        equality.data = data
+        held[target] = float(value)
+    return held
+
+
 def _compile(spec: mj.MjSpec, what: str) -> mj.MjModel:
     try:
         return spec.compile()
@@ -182,6 +219,8 @@ class JointMap:
         mj_model: the plant's ``mujoco.MjModel``.
         joint_map: ``{pinocchio_joint_name: mujoco_joint_name}``; joints not in it keep their
             name.
+        held: MuJoCo joints no Pinocchio joint maps to that the plant holds still (the
+            robot's locked joints).
 
     Raises:
         InvalidInputError: (``joint_map``) a joint the map cannot place, a MuJoCo joint no
@@ -189,7 +228,11 @@ class JointMap:
     """
 
     def __init__(
-        self, model: pin.Model, mj_model: mj.MjModel, joint_map: Mapping[str, str] | None = None
+        self,
+        model: pin.Model,
+        mj_model: mj.MjModel,
+        joint_map: Mapping[str, str] | None = None,
+        held: Collection[str] = (),
     ) -> None:
         mujoco = _mujoco()
         joint_map = dict(joint_map or {})
@@ -240,7 +283,8 @@ class JointMap:
             for k in range(mj_model.njnt)
             if k not in used
         ]
-        if surplus or mj_model.nv != model.nv:
+        surplus = [name for name in surplus if name not in held]
+        if surplus or mj_model.nv != model.nv + len(held):
             raise InvalidInputError(
                 "joint_map",
                 f"the MuJoCo model has {mj_model.nv} DoFs and the robot {model.nv}"
@@ -358,10 +402,12 @@ class MujocoPlant(BasePlant):
 
     def __init__(self, scenario: Scenario, nominal: Robot, actuated: np.ndarray) -> None:
         mujoco = self._mj = _mujoco()
-        self.name = f"mujoco:{scenario.mjcf}" if scenario.mjcf else "mujoco"
+        mjcf = scenario.mjcf if scenario.mjcf is not None else nominal.mjcf
+        self.name = f"mujoco:{mjcf}" if mjcf else "mujoco"
         joint_map = dict(scenario.joint_map or {})
-        from_mjcf = scenario.mjcf is not None
-        spec = _spec_from_mjcf(scenario.mjcf) if from_mjcf else _spec_from_urdf(nominal)
+        from_mjcf = mjcf is not None
+        spec = _spec_from_mjcf(mjcf) if from_mjcf else _spec_from_urdf(nominal)
+        held = _hold_locked(spec, nominal, joint_map)
         if scenario.mass_scale != 1.0:
             if not scenario.mass_scale > 0:
                 raise InvalidInputError("mass_scale", f"must be > 0, got {scenario.mass_scale}")
@@ -370,8 +416,8 @@ class MujocoPlant(BasePlant):
             _scale_links(spec, nominal.model, scenario.link_mass_scale, joint_map)
         if scenario.payload is not None:
             _add_payload(spec, nominal.model, scenario.payload, joint_map)
-        model = _compile(spec, str(scenario.mjcf) if from_mjcf else f"{nominal.name}'s URDF")
-        self.map = JointMap(nominal.model, model, joint_map)
+        model = _compile(spec, str(mjcf) if from_mjcf else f"{nominal.name}'s URDF")
+        self.map = JointMap(nominal.model, model, joint_map, held=held)
         self.nominal = nominal.model  # for integrate (the controller's coordinates)
         nv = nominal.model.nv
         dof = self.map.dof
@@ -383,6 +429,12 @@ class MujocoPlant(BasePlant):
             # (Equivalent: MuJoCo's URDF importer reads <dynamics friction> as frictionloss.)
             model.dof_frictionloss[dof] = nominal.friction
             model.dof_armature[dof] = nominal.model.armature
+        self._held = []  # (qpos address, dof address, value) of each locked joint
+        for name, value in held.items():
+            eq = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_EQUALITY, _held_name(name))
+            model.eq_active0[eq] = 1
+            jid = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, name)
+            self._held.append((int(model.jnt_qposadr[jid]), int(model.jnt_dofadr[jid]), value))
         if not scenario.friction:
             model.dof_damping[:] = 0.0
             model.dof_frictionloss[:] = 0.0
@@ -445,7 +497,7 @@ class MujocoPlant(BasePlant):
             MissingExtraError: MuJoCo is not installed.
             SingularInertiaError: (from the URDF) M(q0) is singular or nearly so.
         """
-        if scenario.mjcf is None:  # the URDF's inertias and damping: tsmc's own checks apply
+        if scenario.mjcf is None and robot.mjcf is None:  # the URDF's: tsmc's checks apply
             warn_stiff_joints(RK4Plant(scenario, robot, actuated), q0, dt)
         plant = cls(scenario, robot, actuated)
         if substeps is None:
@@ -459,6 +511,8 @@ class MujocoPlant(BasePlant):
         self.map.to_mujoco(
             np.asarray(q, float), np.asarray(dq, float), self.data.qpos, self.data.qvel
         )
+        for qpos, dof, value in self._held:  # the locked joints, at their values and at rest
+            self.data.qpos[qpos], self.data.qvel[dof] = value, 0.0
         mujoco.mj_forward(self.model, self.data)
         self._q, self._dq = np.array(q, dtype=float), np.array(dq, dtype=float)
 
