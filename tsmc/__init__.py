@@ -25,6 +25,7 @@ from .control.pieces import (
     SuperTwisting,
 )
 from .exceptions import InvalidGainError, InvalidInputError, TsmcError, TsmcWarning
+from .robots.comparison import ModelComparison, compare_models
 from .robots.forces import JointSpring
 from .robots.robot import REFERENCE_ROBOTS, Robot, available_robots, load_robot
 from .simulation import Payload, Scenario, SimulationResult, simulate
@@ -77,6 +78,7 @@ __all__ = [
     "JointSinusoid",
     "JointSpring",
     "Law",
+    "ModelComparison",
     "PSDBarrier",
     "Payload",
     "PowerRate",
@@ -94,6 +96,7 @@ __all__ = [
     "TsmcWarning",
     "__version__",
     "available_robots",
+    "compare_models",
     "load_robot",
     "load_spec",
     "robot_tracking",

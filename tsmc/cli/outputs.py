@@ -135,6 +135,8 @@ def _metrics(sc: Scenario, results: Mapping[str, SimulationResult], options: dic
         # is judged against (in the inputs' units per second; {} for none).
         "delay_periods": first.delay,
         "rate_limits": _per_input(first, first.rate_limit),
+        # the model-plant check before the runs: what differs, per joint (and what is dangerous)
+        "model_check": first.model_check,
         "laws": {law: _law_metrics(result) for law, result in results.items()},
     }
 

@@ -40,6 +40,7 @@ import numpy as np
 import pinocchio as pin
 
 from ..exceptions import InvalidInputError, TsmcError
+from . import model_check
 from .dofs import dof_name
 from .drives import Drives
 from .guard_events import warn_guard_events
@@ -124,10 +125,11 @@ def simulate(
     )
     q0, dq0 = _initial_state(scenario, controller.robot.model)
     physics, timing = _plant(scenario, controller, q0, timing)
+    checked = model_check.check(scenario, controller, q0, timing.dt)
     sensors = Sensors.of(scenario, controller.robot.model, physics.integrate, timing.dt)
     loop = _Loop(scenario, controller, physics, sensors, drives, timing, q0)
     status, message = loop.run(q0, dq0, progress)
-    result = loop.result(status, message)
+    result = replace(loop.result(status, message), model_check=checked)
     warn_guard_events(controller, result, timing.dt)
     return result
 

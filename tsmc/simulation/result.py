@@ -103,6 +103,10 @@ class SimulationResult:
         rate_limit: per actuated input, the drives' rate limit (``Scenario.rate_limit``) in
             the input's units per second (N m/s), against which the commanded rate is judged
             (:meth:`rate_ratio`); inf where the input has none; empty if the scenario has none.
+        model_check: the model–plant check before the run
+            (:mod:`tsmc.simulation.model_check`): ``same``, ``missing`` joints and the
+            ``differences`` per joint and quantity (each with ``dangerous`` and ``why``), or
+            None for a result of an earlier tsmc.
         friction_dominated: the joints whose viscous damping's time constant M_jj/F_d on the
             controller's model is below two control periods
             (:func:`tsmc.control.controller.friction_dominated`): no sampled torque controls
@@ -163,6 +167,7 @@ class SimulationResult:
     delay: int = 0
     rate_limit: tuple[float, ...] = ()
     friction_dominated: tuple[str, ...] = ()
+    model_check: dict[str, Any] | None = None
 
     _METADATA: ClassVar[tuple[str, ...]] = (
         "gains",
@@ -191,6 +196,7 @@ class SimulationResult:
         "delay",
         "rate_limit",
         "friction_dominated",
+        "model_check",
     )
 
     @property

@@ -1,0 +1,91 @@
+"""The model–plant check of a run: the plant the scenario describes against the controller's.
+
+Before a run, :func:`check` builds the plant's model as the scenario makes it — the
+controller's robot with the scenario's mass scales and payload (tsmc's plant, and MuJoCo's
+compile of the URDF), or the MJCF the MuJoCo plant loads (``Scenario.mjcf``), each without its
+friction if ``Scenario.friction`` is off — and compares the two with
+:func:`tsmc.robots.comparison.compare_models` along the reference. Every difference is in the
+result (:attr:`SimulationResult.model_check`, metrics.json); the dangerous ones (a damping
+the controller compensates that the plant lacks, on a joint where that is a negative damping
+faster than the period) are also a :class:`~tsmc.exceptions.TsmcWarning` before the run.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from ..exceptions import TsmcWarning, warn
+from ..robots.comparison import ModelComparison, compare_models
+from ..robots.robot import Robot, load_robot
+from .plants.rk4 import _mismatched
+
+if TYPE_CHECKING:
+    from ..control.controller import TSMCController
+    from .scenario import Scenario
+
+__all__ = ["check", "plant_robot"]
+
+
+def plant_robot(scenario: Scenario, robot: Robot) -> Robot:
+    """The plant's model as a robot: what the scenario's plant integrates (see the module)."""
+    if scenario.plant == "mujoco" and scenario.mjcf is not None:
+        plant = load_robot(scenario.mjcf)
+        model = plant.model.copy()
+    else:
+        plant = robot
+        model = _mismatched(robot.model, scenario)
+    if not scenario.friction:
+        model.damping = np.zeros(model.nv)
+        model.friction = np.zeros(model.nv)
+    return dataclasses.replace(plant, model=model)
+
+
+def check(scenario: Scenario, controller: TSMCController, q0: np.ndarray, dt: float) -> dict:
+    """The comparison's summary (JSON-ready); warns, before the run, of what is dangerous."""
+    robot = controller.robot
+    plant = plant_robot(scenario, robot)
+    comparison = compare_models(
+        robot,
+        plant,
+        configurations=_along_reference(scenario, robot, q0),
+        dt=dt,
+        compensated=bool(getattr(controller.actuation, "friction", False)),
+        joint_map=dict(scenario.joint_map or {}),
+    )
+    comparison = _without_locked(comparison, robot)
+    if comparison.dangers:
+        warn(_warning(comparison), TsmcWarning)
+    return comparison.summary()
+
+
+def _along_reference(scenario: Scenario, robot: Robot, q0: np.ndarray) -> list[np.ndarray]:
+    """q0 and the reference at five instants of the run (the configurations that matter)."""
+    qs = [np.asarray(q0, dtype=float)]
+    if scenario.reference is not None:
+        for t in np.linspace(0.0, scenario.duration, 5):
+            qd = np.asarray(scenario.reference(float(t))[0], dtype=float)
+            if qd.shape == (robot.nq,) and np.isfinite(qd).all():
+                qs.append(qd)
+    return qs
+
+
+def _without_locked(comparison: ModelComparison, robot: Robot) -> ModelComparison:
+    """The comparison without the joints the model has locked (the plant holds them)."""
+    locked = {repr(name) for name in robot.locked}
+    missing = tuple(m for m in comparison.missing if m.rsplit(" ", 1)[-1] not in locked)
+    return dataclasses.replace(comparison, missing=missing)
+
+
+def _warning(comparison: ModelComparison) -> str:
+    """One message naming each dangerous difference."""
+    parts = [f"{d.joint} {d.quantity} {d.model:.3g} in the model, {d.plant:.3g} in the plant"
+             for d in comparison.dangers]  # fmt: skip
+    why = comparison.dangers[0].why
+    return (
+        f"model-plant check: {'; '.join(parts)}: {why} (tsmc.compare_models shows every "
+        "difference; compensate only what the plant has: known without 'friction', "
+        "viscous_from='reference', or the plant's own values in the model)"
+    )
