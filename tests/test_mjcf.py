@@ -215,3 +215,35 @@ def test_no_warning_loads_a_plain_mjcf():
     with warnings.catch_warnings():
         warnings.simplefilter("error")
         load_robot(ARM)
+
+
+# --- drawing them ----------------------------------------------------------------------------
+
+
+def test_an_mjcf_robot_is_drawn_by_its_geoms_locked_joints_included():
+    from tsmc.views.snapshot import _drawn_geometry
+
+    for locked in (None, ["finger"]):
+        robot = load_robot(DATA / "arm_geoms.xml", locked=locked)
+        kind, geometry = _drawn_geometry(robot, "auto")
+        assert kind == "visual" and geometry.ngeoms == 3  # a capsule, a box, the finger
+
+
+def test_a_replay_reloads_a_locked_robot_with_its_joints_locked(tmp_path):
+    from tsmc.views.snapshot import _robot_of
+
+    robot = load_robot(DATA / "arm_geoms.xml", locked={"finger": 0.01})
+    result = simulate(tsmc.robot_tracking(robot).with_options(duration=0.05), "theorem2")
+    again = tsmc.SimulationResult.from_npz(result.to_npz(tmp_path / "run"))
+    assert again.locked == {"finger": 0.01}
+    reloaded = _robot_of(again, ())
+    assert reloaded.nv == again.q.shape[1] == 2 and reloaded.locked == {"finger": 0.01}
+    page = tsmc.views.snapshot.write_snapshot(again, tmp_path / "replay.html")
+    assert page.stat().st_size > 10_000
+
+
+def test_a_slide_joints_range_is_in_meters_whatever_the_angle_unit():
+    """Pinocchio 4.1 reads it in degrees under MuJoCo's default <compiler angle="degree">."""
+    robot = load_robot(DATA / "arm_geoms.xml")  # no <compiler angle>: degrees
+    assert robot.upper_limits[2] == pytest.approx(0.04)  # the finger, in m (not 0.000698)
+    assert math.isinf(robot.upper_limits[0])  # an unlimited hinge stays unlimited

@@ -13,6 +13,9 @@ take from an MJCF, tsmc reads itself:
   includes resolved exactly); without it, from the XML's own attributes and its top-level
   ``<default>``.
 
+* **a slide joint's range in meters**: with ``<compiler angle="degree">`` (MuJoCo's default)
+  Pinocchio 4.1 converts it as if it were an angle; tsmc converts it back.
+
 What tsmc cannot model is refused or named: a ball or free joint (a floating base) is an
 error; tendons and equality constraints, which add forces or constraints Pinocchio's model
 does not have, are a warning naming them. A robot loaded from an MJCF keeps the file's path
@@ -74,6 +77,7 @@ def load_mjcf(path: Path, text: str) -> Robot:
         raise MJCFError(source, reason)
     if model.njoints < 2:
         raise MJCFError(source, "the model has no joint: nothing to control")
+    _slide_ranges_in_meters(root, model)
     model.effortLimit = actuator_limits(path, root, model)
     return Robot(
         name=root.get("model") or model.name or path.stem,
@@ -111,6 +115,27 @@ def _check_supported(root: ET.Element, source: str) -> None:
                 "model is the kinematic tree alone; a MuJoCo plant of this file has them",
                 MJCFWarning,
             )
+
+
+def _slide_ranges_in_meters(root: ET.Element, model: pin.Model) -> None:
+    """Undo Pinocchio's conversion of a slide joint's range from degrees (in place).
+
+    With ``<compiler angle="degree">`` (MuJoCo's default) Pinocchio 4.1 converts *every*
+    joint's range to radians, a slide's too, whose range MuJoCo reads in meters: the panda
+    finger's [0, 0.04] m became [0, 0.000698]. A slide joint's limits are multiplied back.
+    """
+    angles = [c.get("angle") for c in root.iter("compiler") if c.get("angle") is not None]
+    if angles and angles[-1] == "radian":
+        return
+    lower, upper = np.array(model.lowerPositionLimit), np.array(model.upperPositionLimit)
+    for j in range(1, model.njoints):
+        joint = model.joints[j]
+        if joint.nq == 1 and "P" in joint.shortname().removeprefix("JointModel")[:2]:
+            i = joint.idx_q
+            for limits in (lower, upper):
+                if math.isfinite(limits[i]):
+                    limits[i] = math.degrees(limits[i])
+    model.lowerPositionLimit, model.upperPositionLimit = lower, upper
 
 
 def actuator_limits(path: Path, root: ET.Element, model: pin.Model) -> np.ndarray:

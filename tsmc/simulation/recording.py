@@ -241,6 +241,7 @@ def _controller_metadata(controller: TSMCController) -> dict[str, Any]:
         "controller_options": _finite_or_none(jsonable(options)),
         "output_units": tuple(dof_unit(model, i) for i in controller.outputs),
         "friction_dominated": friction_dominated_names(controller),
+        "locked": dict(controller.robot.locked),
     }
 
 

@@ -103,6 +103,8 @@ class SimulationResult:
         rate_limit: per actuated input, the drives' rate limit (``Scenario.rate_limit``) in
             the input's units per second (N m/s), against which the commanded rate is judged
             (:meth:`rate_ratio`); inf where the input has none; empty if the scenario has none.
+        locked: the robot's locked joints and their values (``Robot.locked``): a replay
+            reloads the robot with them.
         model_check: the model–plant check before the run
             (:mod:`tsmc.simulation.model_check`): ``same``, ``missing`` joints and the
             ``differences`` per joint and quantity (each with ``dangerous`` and ``why``), or
@@ -168,6 +170,7 @@ class SimulationResult:
     rate_limit: tuple[float, ...] = ()
     friction_dominated: tuple[str, ...] = ()
     model_check: dict[str, Any] | None = None
+    locked: dict[str, float] = field(default_factory=dict)
 
     _METADATA: ClassVar[tuple[str, ...]] = (
         "gains",
@@ -197,6 +200,7 @@ class SimulationResult:
         "rate_limit",
         "friction_dominated",
         "model_check",
+        "locked",
     )
 
     @property

@@ -59,16 +59,20 @@ GHOST_LIMIT = 4_000_000
 
 
 def _geometry_models(robot: Robot, kind: str) -> pin.GeometryModel | None:
-    """The robot's URDF geometry of a kind (``visual`` or ``collision``); None without URDF.
+    """The robot's geometry of a kind (``visual`` or ``collision``), from its URDF or MJCF.
+
+    None for a robot with neither (a ``pin.Model``).
 
     Raises:
         SnapshotError: a mesh cannot be found in ``robot.package_dirs`` or cannot be read.
     """
-    if robot.urdf is None:
+    if robot.urdf is None and robot.mjcf is None:
         return None
     geometry_type = pin.GeometryType.VISUAL if kind == "visual" else pin.GeometryType.COLLISION
     try:
         with _quiet():
+            if robot.urdf is None:
+                return pin.buildGeomFromMJCF(robot.model, robot.mjcf, geometry_type)
             return pin.buildGeomFromUrdfString(
                 robot.model, robot.urdf, geometry_type, package_dirs=list(robot.package_dirs)
             )
@@ -209,7 +213,9 @@ def _robot_of(result: SimulationResult, package_dirs: Sequence[str | os.PathLike
         if isinstance(source, str) and source.startswith(prefix):
             source = source.removeprefix(prefix)
     try:
-        return load_robot(source, package_dirs=package_dirs)
+        return load_robot(
+            source, package_dirs=package_dirs, locked=getattr(result, "locked", None) or None
+        )
     except TsmcError as exc:
         raise SnapshotError(
             f"cannot reload the robot of this result ({source!r}): {exc}; pass robot= "
