@@ -47,7 +47,7 @@ def _caption(result: SimulationResult, geometry: str, ghost: bool) -> str:
         f"verdict: <b>{html.escape(result.verdict_text())}</b>",
         f"max |e| {window}: {error}",
         f"effort: {_effort(result)}",
-        "robot in its URDF colours; black line: its tool path; red line: the reference's"
+        "robot in its own colours; black line: its tool path; red line: the reference's"
         + ("; translucent blue: the reference pose" if ghost else ""),
         f"geometry: {geometry}",
     ]
