@@ -199,6 +199,13 @@ def test_bad_locked_joints_are_errors_that_name_them(locked, error, message):
         load_robot("panda", locked=locked)
 
 
+def test_locked_joints_given_by_an_iterator_are_all_locked():
+    """Regression: the emptiness test read the iterator, and nothing was left to lock."""
+    names = (f"panda_finger_joint{k}" for k in (1, 2))
+    robot = load_robot("panda", locked=names)
+    assert robot.nv == 7 and set(robot.locked) == {"panda_finger_joint1", "panda_finger_joint2"}
+
+
 def test_locking_every_joint_is_refused():
     names = load_robot(ARM).joint_names
     with pytest.raises(InvalidInputError, match=r"^locked: every joint would be locked"):

@@ -20,12 +20,11 @@ def _controller_label(options: Mapping[str, object]) -> str:
     if "estimator" in options:
         estimator = options["estimator"]
         parts.append({None: "no estimator", "tde": "TDE"}.get(estimator, str(estimator).upper()))
-    eso = [
-        text
-        for key, text in (("eso_order", "order {}"), ("eso_bandwidth", "{:g} rad/s"))
-        if options.get(key) is not None
-        for text in [text.format(options[key])]
-    ]
+    eso = []
+    if options.get("eso_order") is not None:
+        eso.append(f"order {options['eso_order']}")
+    if options.get("eso_bandwidth") is not None:
+        eso.append(f"{options['eso_bandwidth']:g} rad/s")
     if eso:
         if parts and parts[-1] == "ESO":
             parts.pop()

@@ -66,9 +66,16 @@ def friction_dominated(model: pin.Model, damping: np.ndarray, dt: float) -> np.n
     2T), so a compensation :math:`F_d\dot q_k` held over the period is not the damping the
     joint feels.
     """
-    data = model.createData()
-    M = pin.crba(model, data, pin.neutral(model))
-    inertia = np.diag(np.triu(M) + np.triu(M, 1).T)
+    return _dominated(_neutral_inertia(model), damping, dt)
+
+
+def _neutral_inertia(model: pin.Model) -> np.ndarray:
+    """The diagonal of M at the neutral configuration, per DoF [kg m², or kg]."""
+    return np.array(np.diag(pin.crba(model, model.createData(), pin.neutral(model))))
+
+
+def _dominated(inertia: np.ndarray, damping: np.ndarray, dt: float) -> np.ndarray:
+    """:func:`friction_dominated` of the joints of these inertias and dampings."""
     with np.errstate(divide="ignore", invalid="ignore"):
         ratio = np.where(inertia > 0, np.asarray(damping) * dt / inertia, 0.0)
     return ratio >= FRICTION_DOMINATED
@@ -437,11 +444,11 @@ class TSMCController:
         nv = self._model.nv
         if not (self.fully_actuated and self.actuation.friction and self.actuation.viscous):
             return np.zeros(nv)
-        dominated = friction_dominated(self._model, self.actuation.damping, self.dt)
+        inertia = _neutral_inertia(self._model)
+        dominated = _dominated(inertia, self.actuation.damping, self.dt)
         if self.viscous_from == "reference":
             return np.ones(nv)
         if dominated.any() and self.viscous_from == "measured":
-            M = pin.crba(self._model, self._model.createData(), pin.neutral(self._model))
             owner = {
                 self._model.joints[j].idx_v + k: self._model.names[j]
                 for j in range(1, self._model.njoints)
@@ -449,7 +456,7 @@ class TSMCController:
             }
             damping = self.actuation.damping
             names = ", ".join(
-                f"{owner[i]} (M/F_d {M[i, i] / damping[i] * 1e6:.0f} µs)"
+                f"{owner[i]} (M/F_d {inertia[i] / damping[i] * 1e6:.0f} µs)"
                 for i in np.flatnonzero(dominated)
             )
             warn(

@@ -22,8 +22,8 @@ wrist has 0.01 N m s/rad where the URDF says 2 diverges in 13 ms under every law
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
-from dataclasses import dataclass, field
+from collections.abc import Collection, Sequence
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
@@ -102,7 +102,7 @@ class ModelComparison:
     differences: tuple[JointDifference, ...]
     missing: tuple[str, ...] = ()
     tolerance: float = 0.01
-    configurations: int = field(default=0)
+    configurations: int = 0
 
     @property
     def same(self) -> bool:
@@ -169,6 +169,7 @@ def compare_models(
     dt: float = 1e-3,
     compensated: bool = True,
     joint_map: dict[str, str] | None = None,
+    held: Collection[str] = (),
     seed: int = 0,
 ) -> ModelComparison:
     """Compare the controller's model with a plant, joint by joint (see the module docstring).
@@ -186,6 +187,8 @@ def compare_models(
             with ``"friction"``, its default): only then is a damping the plant lacks
             dangerous.
         joint_map: ``{model_joint: plant_joint}`` where their names differ.
+        held: joints of the plant that the model lacks on purpose (the plant holds them
+            still: the model's locked joints): not reported missing.
         seed: the seed of the configurations drawn.
 
     Returns:
@@ -211,15 +214,14 @@ def compare_models(
     plant_names = set(p.names[1:])
     missing = [f"the plant lacks {n!r}" for n in names if joint_map.get(n, n) not in plant_names]
     mapped = {joint_map.get(n, n) for n in names}
-    missing += [f"the model lacks {n!r}" for n in p.names[1:] if n not in mapped]
+    missing += [f"the model lacks {n!r}" for n in p.names[1:] if n not in mapped and n not in held]
     shared = [n for n in names if joint_map.get(n, n) in plant_names]
     qs = _configurations(nominal, configurations, seed)
     rows = _dynamics_rows(m, p, shared, joint_map, qs)
-    inertia, gravity, scale_m, scale_g = rows
+    inertia, gravity, scale_m, scale_g, M0 = rows
     differences: list[JointDifference] = []
     index = {n: i for i, n in enumerate(shared)}
     dm, dp = _per_joint(m, shared, None), _per_joint(p, shared, joint_map)
-    M0 = pin.crba(m, m.createData(), qs[0])
     values = {}
     for quantity in ("damping", "coulomb", "armature", "effort_limit"):
         values[quantity] = (dm[quantity], dp[quantity])
@@ -235,18 +237,11 @@ def compare_models(
             rel = _relative(a, b)
             if rel <= tolerance:
                 continue
-            dangerous, why = False, ""
+            why = ""
             if quantity == "damping" and compensated and a > b:
                 v = m.joints[m.getJointId(name)].idx_v
-                ratio = (a - b) * dt / float(M0[v, v]) if M0[v, v] > 0 else math.inf
-                if ratio >= DANGER_RATIO:
-                    dangerous = True
-                    why = (
-                        f"the controller compensates {a - b:.3g} N m s/rad the plant does not "
-                        f"have: a negative damping of (c_m - c_p) T / M_jj = {ratio:.3g} per "
-                        "period, which diverges within a few periods"
-                    )
-            differences.append(JointDifference(name, quantity, a, b, rel, dangerous, why))
+                why = _negative_damping(a - b, float(M0[v, v]), dt)
+            differences.append(JointDifference(name, quantity, a, b, rel, bool(why), why))
     return ModelComparison(
         model=nominal.name,
         plant=other.name if other.source != nominal.source else f"{other.name} (plant)",
@@ -258,6 +253,21 @@ def compare_models(
         missing=tuple(missing),
         tolerance=float(tolerance),
         configurations=len(qs),
+    )
+
+
+def _negative_damping(excess: float, inertia: float, dt: float) -> str:
+    """Why a compensated damping ``excess`` the plant lacks is dangerous, or "" if it is not.
+
+    It is where ``excess · dt / inertia`` reaches :data:`DANGER_RATIO`.
+    """
+    ratio = excess * dt / inertia if inertia > 0 else math.inf
+    if ratio < DANGER_RATIO:
+        return ""
+    return (
+        f"the controller compensates {excess:.3g} N m s/rad the plant does not have: a "
+        f"negative damping of (c_m - c_p) T / M_jj = {ratio:.3g} per period, which diverges "
+        "within a few periods"
     )
 
 
@@ -302,18 +312,25 @@ def _plant_configuration(
 
 def _dynamics_rows(
     m: pin.Model, p: pin.Model, shared: list[str], joint_map: dict[str, str], qs: list[np.ndarray]
-) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    """Per shared joint: M's row and gravity's relative differences, and their model scales."""
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Per shared joint, M's row and gravity's relative differences; their scales; M(qs[0]).
+
+    The scales are the model's largest |M| entry of each row and its largest gravity torque
+    (at least 1 N m); the last is the model's whole M at the first configuration.
+    """
     dm, dp = m.createData(), p.createData()
     vm = [m.joints[m.getJointId(n)].idx_v for n in shared]
     vp = [p.joints[p.getJointId(joint_map.get(n, n))].idx_v for n in shared]
     k = len(shared)
     worst_m, worst_g = np.zeros(k), np.zeros(k)
     scale_m, scale_g = np.zeros(k), np.zeros(k)
+    first = None
     for q in qs:
         qp = _plant_configuration(m, p, q, joint_map)
         Mm = pin.crba(m, dm, q)
         Mm = np.triu(Mm) + np.triu(Mm, 1).T
+        if first is None:
+            first = Mm
         Mp = pin.crba(p, dp, qp)
         Mp = np.triu(Mp) + np.triu(Mp, 1).T
         gm = pin.computeGeneralizedGravity(m, dm, q)[vm]
@@ -325,7 +342,7 @@ def _dynamics_rows(
         scale_g = np.maximum(scale_g, np.abs(gm))
     inertia = worst_m / np.where(scale_m > 0, scale_m, 1.0)
     gravity = worst_g / np.maximum(scale_g, 1.0)
-    return inertia, gravity, scale_m, np.maximum(scale_g, 1.0)
+    return inertia, gravity, scale_m, np.maximum(scale_g, 1.0), first
 
 
 def _per_joint(

@@ -44,11 +44,19 @@ _UNSUPPORTED_JOINTS = {"ball": "a ball joint (3 DoFs)"}
 
 
 def is_mjcf(text: str) -> bool:
-    """Whether ``text`` is an MJCF document (its root element is ``<mujoco>``)."""
+    """Whether ``text`` is an MJCF document (its root element is ``<mujoco>``).
+
+    Only the root's start tag is read: the loader (URDF or MJCF) parses the document after.
+    """
+    parser = ET.XMLPullParser(events=("start",))
     try:
-        return ET.fromstring(text).tag == "mujoco"
+        for position in range(0, len(text), 4096):  # until the first element starts
+            parser.feed(text[position : position + 4096])
+            for _, element in parser.read_events():
+                return element.tag == "mujoco"
     except ET.ParseError:
-        return text.lstrip().lstrip("\ufeff").startswith("<mujoco")
+        pass
+    return text.lstrip().lstrip("\ufeff").startswith("<mujoco")
 
 
 def load_mjcf(path: Path, text: str) -> Robot:

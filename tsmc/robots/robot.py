@@ -345,7 +345,11 @@ def load_robot(
     robot = _load(source, package_dirs, mimic)
     if armature is not None:
         robot = _with_armature(robot, armature)
-    if locked is not None and (isinstance(locked, str) or len(list(locked))):
+    if isinstance(locked, str):
+        locked = [locked]
+    elif locked is not None and not isinstance(locked, Mapping):
+        locked = list(locked)  # (once: an iterator is read by the test below and by the lock)
+    if locked:
         robot = lock_joints(robot, locked)
     elif armature is None and isinstance(source, Robot):
         return robot  # checked when it was loaded

@@ -54,8 +54,8 @@ def check(scenario: Scenario, controller: TSMCController, q0: np.ndarray, dt: fl
         dt=dt,
         compensated=bool(getattr(controller.actuation, "friction", False)),
         joint_map=dict(scenario.joint_map or {}),
+        held={dict(scenario.joint_map or {}).get(n, n) for n in robot.locked},
     )
-    comparison = _without_locked(comparison, robot)
     if comparison.dangers:
         warn(_warning(comparison), TsmcWarning)
     return comparison.summary()
@@ -70,13 +70,6 @@ def _along_reference(scenario: Scenario, robot: Robot, q0: np.ndarray) -> list[n
             if qd.shape == (robot.nq,) and np.isfinite(qd).all():
                 qs.append(qd)
     return qs
-
-
-def _without_locked(comparison: ModelComparison, robot: Robot) -> ModelComparison:
-    """The comparison without the joints the model has locked (the plant holds them)."""
-    locked = {repr(name) for name in robot.locked}
-    missing = tuple(m for m in comparison.missing if m.rsplit(" ", 1)[-1] not in locked)
-    return dataclasses.replace(comparison, missing=missing)
 
 
 def _warning(comparison: ModelComparison) -> str:

@@ -21,6 +21,7 @@ from .result import SimulationResult, jsonable
 
 if TYPE_CHECKING:
     from ..control.controller import TSMCController
+    from ..robots.robot import Robot
     from .scenario import Scenario
 
 __all__ = ["RECORDED_OPTIONS", "Recorder", "result_of"]
@@ -143,27 +144,26 @@ class Recorder:
             qd, dqd, ddqd = self.reference
             cut.update(qd=qd[:n].copy(), dqd=dqd[:n].copy(), ddqd=ddqd[:n].copy())
         controller = self._controller
-        cut["e"] = true_error(controller.robot.model, controller.outputs, cut["q"], cut["qd"])
+        cut["e"] = true_error(controller.robot, controller.outputs, cut["q"], cut["qd"])
         # t_k = k dt, the very numbers the loop computed
         cut.update(t=np.arange(n) * self.dt, singular=self.singular[:n].copy())
         cut["switched"] = None if self.switched is None else self.switched[:n].copy()
         return SimulationResult(**meta, **cut, guard_events=self._controller.guard_events)
 
 
-def true_error(model: pin.Model, outputs: np.ndarray, q: np.ndarray, qd: np.ndarray) -> np.ndarray:
+def true_error(robot: Robot, outputs: np.ndarray, q: np.ndarray, qd: np.ndarray) -> np.ndarray:
     r"""The plant's tracking error :math:`q \ominus q_d` per output, one row per sample.
 
-    ``q - qd`` on a vector space (the very float operations the controller's step does, so a
-    run with ideal sensors records the error the controller saw, bit for bit), else
-    ``pin.difference(qd, q)`` row by row.
+    ``q - qd`` where the robot's configuration space is a vector space
+    (:attr:`Robot.is_euclidean`, the controller's own test: the very float operations its
+    step does, so a run with ideal sensors records the error the controller saw, bit for
+    bit), else ``pin.difference(qd, q)`` row by row.
     """
-    if model.nq == model.nv and all(
-        model.joints[j].nq == model.joints[j].nv for j in range(1, model.njoints)
-    ):
+    if robot.is_euclidean:
         return (q - qd)[:, outputs]
     rows = np.empty((len(q), len(outputs)))
     for k in range(len(q)):
-        rows[k] = pin.difference(model, qd[k], q[k])[outputs]
+        rows[k] = pin.difference(robot.model, qd[k], q[k])[outputs]
     return rows
 
 

@@ -132,9 +132,6 @@ class Sensors:
         self.integrate = integrate
         self.velocity, self.dt = velocity, dt
         self.model = model
-        self.euclidean = model.nq == model.nv and all(
-            model.joints[j].nq == model.joints[j].nv for j in range(1, model.njoints)
-        )
         self._previous: np.ndarray | None = None  # the last reading (velocity by difference)
         if velocity == "difference":
             self.read = self._read_difference  # type: ignore[method-assign]
@@ -208,6 +205,5 @@ class Sensors:
         previous, self._previous = self._previous, q_meas
         if previous is None:
             return q_meas, np.zeros(self.nv)
-        if self.euclidean:
-            return q_meas, (q_meas - previous) / self.dt
+        # (on a revolute or prismatic joint pin.difference is q_k - q_{k-1} exactly)
         return q_meas, pin.difference(self.model, previous, q_meas) / self.dt
