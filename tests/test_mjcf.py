@@ -69,8 +69,9 @@ def test_an_mjcf_joints_parameters_are_read_as_the_file_says():
     np.testing.assert_array_equal(robot.armature, [0.02, 0.02, 0.02, 0.0])
     np.testing.assert_array_equal(robot.lower_limits, [-3.0, -2.5, -1.5, 0.0])
     np.testing.assert_array_equal(robot.upper_limits, [3.0, 2.5, 1.5, 0.04])
-    # motors: shoulder 1.2 x gear 50; elbow 1 x 20 capped by forcerange 15; the wrist's has
-    # no range (unlimited); the finger has no motor
+    # motors: shoulder 1.2 x gear 50; elbow 1 x 20 capped by forcerange 0.75 x 20 (MuJoCo
+    # clamps the force before the gear); the wrist's has no range (unlimited); the finger has
+    # no motor
     np.testing.assert_array_equal(robot.effort_limit, [60.0, 15.0, math.inf, math.inf])
     assert robot.mjcf == str(ARM.resolve()) and robot.urdf is None
 

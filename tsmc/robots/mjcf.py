@@ -7,8 +7,9 @@ equal MuJoCo's to rounding, armature included: tests/test_mjcf.py). What Pinocch
 take from an MJCF, tsmc reads itself:
 
 * **effort limits** from the file's ``<motor>`` actuators: ``max|ctrlrange| × |gear|`` where
-  the control is limited, capped by ``forcerange`` where the force is, and by the joint's
-  ``actuatorfrcrange``; a joint without a limited motor has none (inf). With MuJoCo installed
+  the control is limited, capped by ``max|forcerange| × |gear|`` where the force is (MuJoCo
+  clamps the actuator's force before the gear) and by the joint's ``actuatorfrcrange``; a
+  joint without a limited motor has none (inf). With MuJoCo installed
   (``pin-tsmc[mujoco]``) they are read from MuJoCo's compiled model (defaults classes and
   includes resolved exactly); without it, from the XML's own attributes and its top-level
   ``<default>``.
@@ -36,6 +37,8 @@ import pinocchio as pin
 from ..exceptions import FloatingBaseError, MJCFError, MJCFWarning, warn
 
 if TYPE_CHECKING:
+    import mujoco as mj
+
     from .robot import Robot
 
 __all__ = ["is_mjcf", "load_mjcf"]
@@ -175,17 +178,33 @@ def _limits_from_mujoco(path: Path) -> dict[str, float] | None:
         if int(model.actuator_biastype[a]) != int(mujoco.mjtBias.mjBIAS_NONE):
             continue  # a position or velocity servo: not a torque (the plant says so)
         joint = int(model.actuator_trnid[a, 0])
-        gear = abs(float(model.actuator_gear[a, 0]))
-        limit = math.inf
-        if model.actuator_ctrllimited[a]:
-            limit = gear * float(np.abs(model.actuator_ctrlrange[a]).max())
-        if model.actuator_forcelimited[a]:
-            limit = min(limit, float(np.abs(model.actuator_forcerange[a]).max()))
-        if hasattr(model, "jnt_actfrclimited") and model.jnt_actfrclimited[joint]:
-            limit = min(limit, float(np.abs(model.jnt_actfrcrange[joint]).max()))
+        limit = max(abs(bound) for bound in motor_bounds(model, a))
         name = mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_JOINT, joint)
         out[name] = out.get(name, 0.0) + limit
     return out
+
+
+def motor_bounds(model: mj.MjModel, a: int) -> tuple[float, float]:
+    """The least and greatest generalized force of motor ``a`` on its joint [N m or N].
+
+    MuJoCo's order: the control clamped at ``ctrlrange``, times the gain, is the actuator's
+    force, clamped at ``forcerange`` (in the actuator's units, before the gear); times the
+    gear it is the joint's, clamped at the joint's ``actuatorfrcrange``.
+    """
+    gain, gear = float(model.actuator_gainprm[a, 0]), float(model.actuator_gear[a, 0])
+    lo, hi = -math.inf, math.inf
+    if model.actuator_ctrllimited[a]:
+        c0, c1 = (float(x) for x in model.actuator_ctrlrange[a])
+        lo, hi = sorted((gain * c0, gain * c1))
+    if model.actuator_forcelimited[a]:
+        f0, f1 = (float(x) for x in model.actuator_forcerange[a])
+        lo, hi = max(lo, f0), min(hi, f1)
+    lo, hi = sorted((gear * lo, gear * hi)) if gear else (0.0, 0.0)
+    joint = int(model.actuator_trnid[a, 0])
+    if model.jnt_actfrclimited[joint]:
+        j0, j1 = (float(x) for x in model.jnt_actfrcrange[joint])
+        lo, hi = max(lo, j0), min(hi, j1)
+    return lo, hi
 
 
 def _limits_from_xml(root: ET.Element) -> dict[str, float]:
@@ -200,7 +219,7 @@ def _limits_from_xml(root: ET.Element) -> dict[str, float]:
             continue
         gear = abs(float(attributes.get("gear", "1").split()[0]))
         limit = math.inf
-        for key, scale in (("ctrl", gear), ("force", 1.0)):
+        for key, scale in (("ctrl", gear), ("force", gear)):  # (forcerange: before the gear)
             bounds = attributes.get(f"{key}range")
             limited = attributes.get(f"{key}limited", "auto")
             if bounds and limited in ("true", "auto"):

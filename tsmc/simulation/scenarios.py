@@ -339,9 +339,10 @@ def robot_tracking(
         if joint.nq == joint.nv:
             lo = model.lowerPositionLimit[iq : iq + joint.nq]
             hi = model.upperPositionLimit[iq : iq + joint.nq]
-            wide = ~np.isfinite(hi - lo) | (hi - lo > 2 * math.pi)
-            center[iq : iq + joint.nq] = np.where(wide, 0.0, (lo + hi) / 2)
-            amplitude[iv : iv + joint.nv] = np.where(wide, 0.3, np.minimum(0.3, (hi - lo) / 4))
+            with np.errstate(invalid="ignore", over="ignore"):  # (an unlimited joint: ±inf)
+                wide = ~np.isfinite(hi - lo) | (hi - lo > 2 * math.pi)
+                center[iq : iq + joint.nq] = np.where(wide, 0.0, (lo + hi) / 2)
+                amplitude[iv : iv + joint.nv] = np.where(wide, 0.3, np.minimum(0.3, (hi - lo) / 4))
         else:
             amplitude[iv : iv + joint.nv] = 0.3
     middle = center

@@ -28,7 +28,7 @@
   </worldbody>
   <actuator>
     <motor name="m_shoulder" joint="shoulder" gear="50" ctrlrange="-1.2 1.2" ctrllimited="true"/>
-    <motor name="m_elbow" joint="elbow" gear="20" ctrlrange="-1 1" forcerange="-15 15"/>
+    <motor name="m_elbow" joint="elbow" gear="20" ctrlrange="-1 1" forcerange="-0.75 0.75"/>
     <motor name="m_wrist" joint="wrist" gear="2"/>
   </actuator>
 </mujoco>

@@ -8,10 +8,12 @@ to the MJCF's). Between the two, :class:`JointMap` converts states (a continuous
 
 What the plant applies (:class:`MujocoPlant`):
 
-* the actuator torque of the controller as ``qfrc_applied`` on the mapped DoFs, held over the
-  control period (zero-order hold), clipped at the URDF effort limits if the scenario says
-  ``torque_limit`` (as tsmc's own plant does; MJCF actuators are disabled, so a user's
-  position servos do not fight the controller);
+* the actuator torque of the controller, held over the control period (zero-order hold),
+  clipped at the robot's effort limits if the scenario says ``torque_limit`` (as tsmc's own
+  plant does): through the MJCF's ``<motor>`` on a joint that has one (``ctrl = τ / gear``,
+  clamped where MuJoCo clamps the motor, :mod:`.motors`), as ``qfrc_applied`` elsewhere. A
+  position or velocity servo on a controlled joint is an error naming it; an actuator that
+  moves no controlled joint (a locked gripper's) is switched off;
 * the URDF's viscous friction as ``dof_damping``, integrated implicitly by ``implicitfast`` so
   that a light wrist with URDF damping needs no tiny steps; its Coulomb friction as
   ``dof_frictionloss``, MuJoCo's dry-friction constraint, solved with each step: a joint at
@@ -46,6 +48,7 @@ import pinocchio as pin
 from ...exceptions import InvalidInputError, InvalidModelError, MissingExtraError
 from .base import Plant as BasePlant
 from .base import actuator_limits, link_scales
+from .motors import Motors, route
 from .rk4 import RK4Plant
 from .steps import warn_stiff_joints
 
@@ -420,6 +423,10 @@ class MujocoPlant(BasePlant):
         self.map = JointMap(nominal.model, model, joint_map, held=held)
         self.nominal = nominal.model  # for integrate (the controller's coordinates)
         nv = nominal.model.nv
+        names = [""] * nv
+        for j in range(1, nominal.model.njoints):
+            names[nominal.model.joints[j].idx_v] = nominal.model.names[j]
+        self.motors: Motors = route(mujoco, model, self.map.dof, names)
         dof = self.map.dof
         if not from_mjcf:  # the URDF's friction and armature, as tsmc's plant has them
             # MuJoCo imports a <mimic> as a joint equality; tsmc's robot has its mimic joints
@@ -449,7 +456,9 @@ class MujocoPlant(BasePlant):
                 model.jnt_stiffness[jid] = stiffness[i]
                 model.qpos_spring[model.jnt_qposadr[jid]] = 0.0
         flags = mujoco.mjtDisableBit
-        model.opt.disableflags |= int(flags.mjDSBL_CONTACT) | int(flags.mjDSBL_ACTUATION)
+        model.opt.disableflags |= int(flags.mjDSBL_CONTACT)
+        if not self.motors.any:  # (the actuators that act on no controlled joint are off)
+            model.opt.disableflags |= int(flags.mjDSBL_ACTUATION)
         # No automatic reset on a bad state: the run ends as diverged on the state itself,
         # which a reset would replace by the initial one (a plausible state, silently).
         model.opt.disableflags |= int(flags.mjDSBL_AUTORESET)
@@ -463,6 +472,8 @@ class MujocoPlant(BasePlant):
         self.max_speed = scenario.max_speed
         self.limit = actuator_limits(nominal, actuated) if scenario.torque_limit else None
         self._tau = np.zeros(nv)
+        # The torque that goes as qfrc_applied: all of it, or what no motor carries.
+        self._direct = np.zeros(nv) if self.motors.any else self._tau
         self._force = np.zeros(model.nv)
         self._step = mujoco.mj_step
         self._arrays = (self.data.qpos, self.data.qvel, self.data.qfrc_applied)  # (views)
@@ -529,13 +540,23 @@ class MujocoPlant(BasePlant):
     def hold(self, tau_act: np.ndarray, clip: bool = True) -> np.ndarray:
         """Hold the generalized actuator force ``tau_act`` (nv,) over the next :meth:`advance`.
 
-        Clipped at the effort limits if the plant has them (and ``clip``).
+        Clipped at the effort limits if the plant has them (and ``clip``). On a joint an MJCF
+        motor drives, the torque becomes the motor's ``ctrl`` and is clipped where MuJoCo
+        clamps the motor (``ctrlrange`` × gear, ``forcerange``, ``actuatorfrcrange``), always:
+        the torque returned is the one MuJoCo applies.
         """
         tau = self._tau
         tau[:] = tau_act
         if clip and self.limit is not None:
             act = self.actuated
             tau[act] = np.clip(tau[act], -self.limit, self.limit)
+        motors = self.motors
+        if motors.any:
+            np.clip(tau, motors.lower, motors.upper, out=tau)
+            self.data.ctrl[motors.ids] = tau[motors.dofs] / motors.per_ctrl
+            direct = self._direct
+            direct[:] = tau
+            direct[motors.dofs] = 0.0
         return tau
 
     def advance(self, t: float, dt: float, substeps: int) -> tuple[np.ndarray, np.ndarray, bool]:
@@ -551,7 +572,7 @@ class MujocoPlant(BasePlant):
         h = dt / substeps
         if h != self._h:
             model.opt.timestep = self._h = h
-        disturbance, tau = self.disturbance, self._tau
+        disturbance, tau = self.disturbance, self._direct
         qpos, qvel, applied = self._arrays
         if self.map.identity:  # MuJoCo's own arrays, no conversion
             if disturbance is None:
