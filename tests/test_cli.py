@@ -948,6 +948,19 @@ BAD_ARGUMENTS = {
     "lock without robot": (["run", "--lock", "j"], ["--lock", "only with --robot"]),
     "lock without a value": (["run", "--robot", "ur5", "--lock", "j="], ["--lock", "JOINT=VALUE"]),
     "lock with a word": (["run", "--robot", "ur5", "--lock", "j=open"], ["--lock", "a number"]),
+    "joint map without an MJCF": (["run", "--joint-map", "a=b"], ["--joint-map", "with --mjcf"]),
+    "joint map without a target": (["run", "--joint-map", "a="], ["JOINT=MJCF_JOINT or 'order'"]),
+    "missing MJCF": (["run", "--mjcf", "nowhere.xml"], ["--mjcf", "no such MJCF file"]),
+    "MJCF on tsmc's plant": (
+        [
+            "run",
+            "--mjcf",
+            str(Path(__file__).parent / "data" / "mjcf" / "arm2_motors.xml"),
+            "--plant",
+            "pinocchio",
+        ],
+        ["--mjcf", "not --plant pinocchio"],
+    ),
     "unknown ESO order": (["run", "--eso-order", "5"], ["--eso-order", "expected 3 or 4"]),
     "unknown geometry": (["run", "--geometry", "wire"], ["auto", "visual", "collision"]),
     "unknown command": (["fly"], ["run", "robots", "scenarios", "laws", "snapshot"]),
@@ -1074,6 +1087,24 @@ def test_run_locks_a_robots_joints_and_names_a_joint_it_lacks(tmp_path, capsys):
     assert "tsmc: error: locked: the robot has no joint 'thumb'; its joints: shoulder" in err
 
 
+def test_run_drives_a_robot_on_another_mjcf_its_joints_mapped_by_order(tmp_path, capsys):
+    pytest.importorskip("mujoco")
+    mjcf = Path(__file__).parent / "data" / "mjcf" / "robosuite_panda.xml"
+    out = tmp_path / "out"
+    fingers = ["--lock", "panda_finger_joint1", "--lock", "panda_finger_joint2"]
+    argv = ["run", "--robot", "panda", *fingers, "--mjcf", str(mjcf), "--joint-map", "order"]
+    code, _, err = cli([*argv, *QUICK, "--out", str(out)], capsys)
+    assert code == 0, err
+    metrics = json.loads((out / "metrics.json").read_text())
+    assert metrics["plant"] == f"mujoco:{mjcf}"
+    assert any(d["quantity"] == "inertia" for d in metrics["model_check"]["differences"])
+    # without the fingers locked, 9 joints do not map to robosuite's 7 by order
+    code, _, err = cli(["run", "--robot", "panda", "--mjcf", str(mjcf), "--joint-map", "order",
+                        *QUICK], capsys)  # fmt: skip
+    assert code == 2
+    assert "order maps 9 joints of panda to 7 of" in err
+
+
 def test_run_help_names_the_options(capsys):
     code, stdout, _ = cli(["run", "--help"], capsys)
     assert code == 0
@@ -1093,6 +1124,8 @@ def test_run_help_names_the_options(capsys):
         "--velocity-filter",
         "--levant-lipschitz",
         "--lock",
+        "--mjcf",
+        "--joint-map",
         "--geometry",
         "--replay",
         "--no-snapshot",

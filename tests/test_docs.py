@@ -63,6 +63,16 @@ def test_sensing_script_writes_the_report_and_its_figures(tmp_path):
         assert (tmp_path / "figures" / f"sensing_front_{law}.png").stat().st_size > 10_000
 
 
+def test_models_script_writes_the_report(tmp_path):
+    pytest.importorskip("mujoco")
+    generate("models.py", tmp_path)
+    report = (tmp_path / "models.md").read_text()
+    assert "## The model–plant check, and how to read it" in report
+    assert "in order, that is {'panda_joint1': 'joint1'," in report
+    assert "| `theorem2` | " in report and "| dangers: joint7 damping | yes |" in report
+    assert "**no**" not in report  # every target met, even on the quick runs
+
+
 def test_robustness_script_writes_the_report_and_its_figures(tmp_path):
     # The script runs its studies through tsmc.sweep: the sweep extra (runs.parquet needs pyarrow).
     pytest.importorskip("pandas")

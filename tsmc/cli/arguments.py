@@ -73,6 +73,16 @@ def robot(value: str) -> str:
     )
 
 
+def mjcf_file(value: str) -> Path:
+    """The path of an MJCF file that exists (``--mjcf``)."""
+    path = Path(value).expanduser()
+    if not path.is_file():
+        raise argparse.ArgumentTypeError(
+            f"{'not a file' if path.exists() else 'no such MJCF file'}: {value}"
+        )
+    return path
+
+
 def folder(value: str) -> Path:
     """The path of a folder that exists (``--package-dir``)."""
     path = Path(value).expanduser()
@@ -81,6 +91,16 @@ def folder(value: str) -> Path:
             f"{'not a folder' if path.exists() else 'no such folder'}: {value}"
         )
     return path
+
+
+def joint_pair(value: str) -> tuple[str, str]:
+    """``JOINT=MJCF_JOINT`` of ``--joint-map``, or ``order`` (as ``("order", "")``)."""
+    if value.strip() == "order":
+        return "order", ""
+    name, sep, target = (part.strip() for part in value.partition("="))
+    if not (name and sep and target):
+        raise argparse.ArgumentTypeError(f"expected JOINT=MJCF_JOINT or 'order', got {value!r}")
+    return name, target
 
 
 def locked_joint(value: str) -> tuple[str, float | None]:

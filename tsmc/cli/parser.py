@@ -132,9 +132,9 @@ def _add_task(run: argparse.ArgumentParser) -> None:
     run.add_argument(
         "--robot",
         type=arguments.robot,
-        metavar="NAME|URDF",
+        metavar="NAME|FILE",
         help="run a default tracking task (tsmc.robot_tracking) on this robot instead of a "
-        "scenario: a name (see: tsmc robots) or the path of a URDF file",
+        "scenario: a name (see: tsmc robots) or the path of a URDF or MJCF file",
     )
     run.add_argument(
         "--plant",
@@ -161,6 +161,22 @@ def _add_task(run: argparse.ArgumentParser) -> None:
         metavar="DIR",
         help="with --robot: a folder where the URDF's package:// meshes resolve, searched "
         "before the URDF's ancestors, ROS_PACKAGE_PATH and example-robot-data's (repeatable)",
+    )
+    run.add_argument(
+        "--mjcf",
+        type=arguments.mjcf_file,
+        metavar="FILE",
+        help="the MuJoCo plant's MJCF (implies --plant mujoco): another model of the robot, "
+        "its joints mapped by name or by --joint-map",
+    )
+    run.add_argument(
+        "--joint-map",
+        action="append",
+        type=arguments.joint_pair,
+        default=[],
+        metavar="JOINT=MJCF_JOINT|order",
+        help="with --mjcf: the MJCF's joint of a robot joint (repeatable), or 'order': the "
+        "robot's joints to the MJCF's in order",
     )
     run.add_argument(
         "--lock",
@@ -328,7 +344,7 @@ def _add_snapshot(commands: argparse._SubParsersAction) -> None:
     snap.add_argument(
         "--robot",
         type=arguments.robot,
-        metavar="NAME|URDF",
+        metavar="NAME|FILE",
         help="the robot to draw (default: the one the result records; give it if that file "
         "has moved)",
     )

@@ -108,12 +108,36 @@ def _task(args: argparse.Namespace, parser: argparse.ArgumentParser) -> Scenario
         sc = scenario(args.scenario or DEFAULT_SCENARIO)
     if args.plant is not None:
         sc = sc.with_options(plant=args.plant)
+    if args.mjcf is not None or args.joint_map:
+        sc = _mjcf_plant(args, parser, sc)
     if args.substeps is not None:
         sc = sc.with_options(substeps=args.substeps)
     drives = {name: getattr(args, name) for name in DRIVE_OPTIONS if hasattr(args, name)}
     if drives:
         sc = sc.with_options(**drives)
     return sc
+
+
+def _mjcf_plant(args: argparse.Namespace, parser: argparse.ArgumentParser, sc: Scenario):
+    """The scenario on the MuJoCo plant of ``--mjcf``, its joints mapped by ``--joint-map``."""
+    if args.mjcf is None:
+        parser.error("argument --joint-map: only with --mjcf")
+    if args.plant == "pinocchio":
+        parser.error("argument --mjcf: the MJCF is a MuJoCo plant, not --plant pinocchio")
+    pairs = dict(args.joint_map)
+    if "order" in pairs:
+        if len(pairs) > 1:
+            parser.error("argument --joint-map: 'order' or JOINT=MJCF_JOINT pairs, not both")
+        robot = sc.robot
+        theirs = [n for n in load_robot(args.mjcf).model.names[1:] if n not in robot.locked]
+        ours = list(robot.model.names[1:])
+        if len(theirs) != len(ours):
+            parser.error(
+                f"argument --joint-map: order maps {len(ours)} joints of {robot.name} to "
+                f"{len(theirs)} of {args.mjcf} ({', '.join(theirs)}): give JOINT=MJCF_JOINT"
+            )
+        pairs = dict(zip(ours, theirs, strict=True))
+    return sc.with_options(plant="mujoco", mjcf=str(args.mjcf), joint_map=pairs or None)
 
 
 def _options(args: argparse.Namespace, parser: argparse.ArgumentParser) -> dict:

@@ -24,6 +24,7 @@ from __future__ import annotations
 import math
 from collections.abc import Collection, Sequence
 from dataclasses import dataclass
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -244,7 +245,7 @@ def compare_models(
             differences.append(JointDifference(name, quantity, a, b, rel, bool(why), why))
     return ModelComparison(
         model=nominal.name,
-        plant=other.name if other.source != nominal.source else f"{other.name} (plant)",
+        plant=_plant_name(nominal, other),
         joints=tuple(shared),
         inertia=inertia,
         gravity=gravity,
@@ -254,6 +255,15 @@ def compare_models(
         tolerance=float(tolerance),
         configurations=len(qs),
     )
+
+
+def _plant_name(nominal: Any, other: Any) -> str:
+    """The plant's name in the report: its own, with its file when the model's name is the same."""
+    source = other.source
+    named_file = isinstance(source, str) and source.lower().endswith((".xml", ".urdf"))
+    if other.name == nominal.name and source != nominal.source and named_file:
+        return f"{other.name} from {Path(source).name}"
+    return other.name
 
 
 def _negative_damping(excess: float, inertia: float, dt: float) -> str:

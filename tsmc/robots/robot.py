@@ -206,6 +206,17 @@ class Robot:
         """A new Pinocchio ``data`` for this model."""
         return self.model.createData()
 
+    def to_urdf(self, name: str | None = None) -> str:
+        """The URDF text of this model: an MJCF robot for the tools that read URDFs only.
+
+        Joints, inertias, ranges, effort limits, damping and Coulomb friction as the model has
+        them (:func:`tsmc.robots.urdf_export.urdf_of`); ``load_robot(robot.to_urdf(),
+        armature=robot.armature)`` is the same model (URDF has no armature).
+        """
+        from .urdf_export import urdf_of
+
+        return urdf_of(self, name)
+
     def neutral(self) -> np.ndarray:
         """The neutral configuration (zero angles; (1, 0) for continuous joints)."""
         return pin.neutral(self.model)

@@ -265,7 +265,7 @@ class JointMap:
                 raise InvalidInputError(
                     "joint_map",
                     f"joint {name!r} has no MuJoCo joint {target!r}"
-                    + ("" if name in joint_map else " (give joint_map={urdf_name: mjcf_name})"),
+                    + ("" if name in joint_map else _map_hint(mujoco, model, mj_model, held)),
                 )
             kind = int(mj_model.jnt_type[jid])
             prismatic = "Prismatic" in joint.shortname() or joint.shortname()[-2:-1] == "P"
@@ -328,6 +328,19 @@ class JointMap:
             circ = self.circular
             q[self.q_index[circ] + 1] = np.sin(angle[circ])
         return q, qvel[self.dof].copy()
+
+
+def _map_hint(mujoco, model: pin.Model, mj_model: mj.MjModel, held: Collection[str]) -> str:
+    """How to map the joints: the form, and the map by order when the counts agree."""
+    names = [model.names[j] for j in range(1, model.njoints)]
+    theirs = [
+        mujoco.mj_id2name(mj_model, mujoco.mjtObj.mjOBJ_JOINT, k) for k in range(mj_model.njnt)
+    ]
+    theirs = [n for n in theirs if n and n not in held]
+    if len(theirs) != len(names):
+        return f" (give joint_map={{robot_joint: mujoco_joint}}; MuJoCo's: {', '.join(theirs)})"
+    pairs = ", ".join(f"{a!r}: {b!r}" for a, b in zip(names, theirs, strict=True))
+    return f" (give joint_map={{robot_joint: mujoco_joint}}; in order, that is {{{pairs}}})"
 
 
 # --- the plant ---------------------------------------------------------------------------------
