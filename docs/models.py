@@ -516,9 +516,11 @@ LIMITS = """\
   **tendons and equality constraints** in a model MJCF are a `tsmc.MJCFWarning` naming them:
   Pinocchio's model does not have them, so the controller does not know them (in a MuJoCo
   plant they act).
-* The check of an MJCF plant compares the file as it is: a scenario's `mass_scale`,
-  `link_mass_scale` or payload on an MJCF plant are applied to the plant but not yet to the
-  check's copy of it.
+* The check's copy of an MJCF plant carries the scenario's `mass_scale`, `link_mass_scale`
+  and payload as MuJoCo's plant does (the link scales and the payload's joint named through
+  the `joint_map`): its M and gravity equal MuJoCo's to 1e-9
+  (`tests/test_third_party_mjcf.py`). What it compares is the dynamics Pinocchio models;
+  contacts, tendons and equality constraints of the plant are not in it.
 * Contacts are off in the plant, and joint limits unless `Scenario.joint_limits`.
 """
 

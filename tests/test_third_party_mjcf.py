@@ -27,6 +27,10 @@ FINGERS = ["panda_finger_joint1", "panda_finger_joint2"]
 BY_ORDER = {f"panda_joint{i}": f"joint{i}" for i in range(1, 8)}
 
 
+def symmetric(M: np.ndarray) -> np.ndarray:
+    return np.triu(M) + np.triu(M, 1).T
+
+
 @pytest.mark.parametrize("path", [PANDA, XARM7, DATA / "arm2_motors.xml"], ids=lambda p: p.stem)
 def test_the_urdf_of_an_mjcf_robot_is_the_same_model(path):
     robot = load_robot(path)
@@ -140,3 +144,31 @@ def test_robosuites_xarm7_under_the_urdfs_damping_names_the_wrist_before_the_run
     assert not result.ok
     dangers = [d for d in result.model_check["differences"] if d["dangerous"]]
     assert [(d["joint"], d["quantity"]) for d in dangers] == [("joint7", "damping")]
+
+
+@pytest.mark.parametrize(
+    "mismatch",
+    [{"mass_scale": 1.2}, {"link_mass_scale": {"panda_link4": 1.5, "panda_link7": 0.5}},
+     {"payload": tsmc.Payload(mass=1.5, position=(0.0, 0.0, 0.1))}],
+    ids=["mass_scale", "link_mass_scale", "payload"],
+)  # fmt: skip
+def test_the_check_sees_an_mjcf_plant_as_mujoco_builds_it(panda_on_robosuite, mismatch):
+    pytest.importorskip("mujoco")
+    import mujoco
+
+    from tsmc.simulation.model_check import plant_robot
+    from tsmc.simulation.plants.mujoco import MujocoPlant
+
+    sc = panda_on_robosuite.with_options(**mismatch)
+    robot = sc.robot
+    checked = plant_robot(sc, robot).model  # what the check compares the model with
+    plant = MujocoPlant(sc, robot, np.arange(7))  # what MuJoCo steps
+    data, mj = checked.createData(), plant.data
+    for q in np.random.default_rng(5).uniform(-1.0, 1.0, (4, 7)):
+        q[3] = -1.5  # (joint 4's range is negative)
+        plant.start(q, np.zeros(7))
+        M = np.zeros((7, 7))
+        mujoco.mj_fullM(plant.model, mj, M)
+        np.testing.assert_allclose(symmetric(pin.crba(checked, data, q)), M, atol=1e-9)
+        np.testing.assert_allclose(pin.computeGeneralizedGravity(checked, data, q),
+                                   mj.qfrc_bias, atol=1e-9)  # fmt: skip

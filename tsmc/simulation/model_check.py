@@ -20,6 +20,7 @@ import numpy as np
 from ..exceptions import TsmcWarning, warn
 from ..robots.comparison import ModelComparison, compare_models
 from ..robots.robot import Robot, load_robot
+from .plants.base import link_scales, moving_bodies
 from .plants.rk4 import _mismatched
 
 if TYPE_CHECKING:
@@ -33,7 +34,7 @@ def plant_robot(scenario: Scenario, robot: Robot) -> Robot:
     """The plant's model as a robot: what the scenario's plant integrates (see the module)."""
     if scenario.plant == "mujoco" and scenario.mjcf is not None:
         plant = load_robot(scenario.mjcf)
-        model = plant.model.copy()
+        model = _mismatched(plant.model, _in_plant_names(scenario, robot, plant))
     else:
         plant = robot
         model = _mismatched(robot.model, scenario)
@@ -41,6 +42,27 @@ def plant_robot(scenario: Scenario, robot: Robot) -> Robot:
         model.damping = np.zeros(model.nv)
         model.friction = np.zeros(model.nv)
     return dataclasses.replace(plant, model=model)
+
+
+def _in_plant_names(scenario: Scenario, robot: Robot, plant: Robot) -> Scenario:
+    """The scenario's link scales and payload named as the MJCF plant names its bodies.
+
+    The MuJoCo plant applies them to the bodies of the robot joints' mapped joints
+    (``Scenario.joint_map``); so does the check's copy of the plant's model.
+    """
+    joint_map = dict(scenario.joint_map or {})
+    model, theirs = robot.model, plant.model
+    bodies = moving_bodies(theirs)
+    scales = {}
+    for j, factor in link_scales(model, scenario.link_mass_scale).items():
+        target = joint_map.get(model.names[j], model.names[j])
+        if theirs.existJointName(target):
+            scales[bodies[theirs.getJointId(target) - 1]] = factor
+    payload = scenario.payload
+    if payload is not None:
+        name = model.names[model.njoints - 1] if payload.joint is None else payload.joint
+        payload = dataclasses.replace(payload, joint=joint_map.get(name, name))
+    return dataclasses.replace(scenario, link_mass_scale=scales or None, payload=payload)
 
 
 def check(scenario: Scenario, controller: TSMCController, q0: np.ndarray, dt: float) -> dict:
