@@ -1,0 +1,252 @@
+r"""Frame tasks: the tool's position or pose as the controlled coordinates (issue 27, part 1).
+
+A :class:`FrameTask` names one frame of the robot and what of it is controlled; it gives the
+pieces a task-space controller needs, all in Pinocchio's ``LOCAL_WORLD_ALIGNED`` convention
+(the frame's origin, the world's axes — what most users mean by "the tool's velocity"):
+
+* the **error** :math:`e`: for a position, :math:`p - p_d` (3,) [m]; for a pose, the position
+  error and the rotation error :math:`\log_3(R R_d^\top) = R_d \log_3(R_d^\top R)` (6,)
+  [m, rad], the rotational part of :math:`\log_6(X_d^{-1}X)` expressed in the world's axes.
+  (The translational part of :math:`\log_6` mixes in the rotation through :math:`V(\theta)^{-1}`;
+  :math:`p - p_d` is what ``LOCAL_WORLD_ALIGNED`` velocities differentiate exactly.)
+* the **Jacobian** :math:`J` (3 or 6, nv), so that :math:`\dot e = J\dot q - \dot x_d` (exactly
+  for the position; for the rotation to first order in the error,
+  :math:`\frac{d}{dt}\log_3 E = J_l^{-1}(\log_3 E)(\omega - E\,\omega_d) = \omega - \omega_d +
+  O(|e|)`);
+* the **drift** :math:`\dot J \dot q`: Pinocchio's classical frame acceleration at
+  :math:`\ddot q = 0`, not a finite difference;
+* :func:`damped_inverse`, the damped least-squares inverse of :math:`J` (Nakamura & Hanafusa
+  1986; Wampler 1986) with the damping of Maciejewski & Klein / Chiaverini: zero while the
+  smallest singular value :math:`\sigma_{min}` stays above ``threshold``, rising to
+  ``max_damping`` as it goes to zero, and the null-space projector of the undamped rank;
+* :meth:`FrameTask.joint_acceleration`: :math:`\ddot q = J^{+}(a_x - \dot J\dot q) + N\ddot
+  q_0` for a task acceleration :math:`a_x` and a posture acceleration :math:`\ddot q_0` (a PD
+  to a rest configuration, :meth:`FrameTask.posture_acceleration`).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+import pinocchio as pin
+
+from ..exceptions import InvalidInputError
+from ..robots.robot import Robot, load_robot
+
+__all__ = ["KINDS", "DampedInverse", "FrameTask", "damped_inverse"]
+
+KINDS = {"position": 3, "pose": 6}
+"""The task kinds and their dimensions."""
+
+_LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
+
+
+@dataclass(frozen=True)
+class DampedInverse:
+    r"""The damped least-squares inverse of a task Jacobian, and what it cost.
+
+    Attributes:
+        pinv: :math:`J^{+} = V\,\mathrm{diag}(\sigma_i / (\sigma_i^2 + \lambda^2))\,U^\top`
+            (nv, m).
+        null: :math:`N = I - V_r V_r^\top`, the projector on the null space of J's rank r
+            (nv, nv), undamped: a posture moves nothing the task sees.
+        damping: :math:`\lambda`, 0 away from a singularity [same units as σ].
+        sigma_min: the smallest singular value of J.
+    """
+
+    pinv: np.ndarray
+    null: np.ndarray
+    damping: float
+    sigma_min: float
+
+
+def damped_inverse(
+    J: np.ndarray, threshold: float = 0.05, max_damping: float = 0.05, rank_tol: float = 1e-9
+) -> DampedInverse:
+    r""":math:`J^{+}` with a damping that acts only near a singularity.
+
+    :math:`\lambda^2 = (1 - (\sigma_{min}/\varepsilon)^2)\,\lambda_{max}^2` when
+    :math:`\sigma_{min} < \varepsilon` (``threshold``), else 0 — so away from singularities
+    :math:`J^{+}` is the exact pseudo-inverse and :math:`J J^{+} = I`.
+
+    Args:
+        J: the task Jacobian (m, nv), m ≤ nv expected (a redundant or square arm).
+        threshold: ε, the singular value below which the damping starts.
+        max_damping: :math:`\lambda_{max}`, the damping at a singularity.
+        rank_tol: singular values below ``rank_tol · σ_max`` count as zero for the null space.
+
+    Raises:
+        InvalidInputError: (``threshold``, ``max_damping``) not finite ≥ 0.
+    """
+    for name, value in (("threshold", threshold), ("max_damping", max_damping)):
+        if not (isinstance(value, int | float) and math.isfinite(value) and value >= 0):
+            raise InvalidInputError(name, f"expected a finite number >= 0, got {value!r}")
+    U, sigma, Vt = np.linalg.svd(J, full_matrices=True)
+    m, nv = J.shape
+    smallest = float(sigma[-1]) if len(sigma) == min(m, nv) and m <= nv else 0.0
+    lam2 = 0.0
+    if threshold > 0 and smallest < threshold:
+        lam2 = (1.0 - (smallest / threshold) ** 2) * max_damping**2
+    scale = sigma / (sigma**2 + lam2) if lam2 > 0 else np.where(sigma > 0, 1.0 / sigma, 0.0)
+    r = len(sigma)
+    pinv = Vt[:r].T @ (scale[:, None] * U[:, :r].T)
+    rank = int(np.sum(sigma > rank_tol * max(float(sigma[0]), 1e-300))) if r else 0
+    Vr = Vt[:rank].T
+    null = np.eye(nv) - Vr @ Vr.T
+    return DampedInverse(pinv=pinv, null=null, damping=math.sqrt(lam2), sigma_min=smallest)
+
+
+class FrameTask:
+    """The position or the pose of one frame of a robot, as the controlled coordinates.
+
+    Args:
+        robot: a :class:`tsmc.Robot` or anything :func:`tsmc.load_robot` takes.
+        frame: the frame's name; default the tool frame on the last joint (a name with
+            ``tcp``, ``tool``, ``end_effector``, ``ee`` or ``hand``), else its last link.
+        kind: ``"position"`` (3 coordinates, m) or ``"pose"`` (6: m, then rad).
+
+    Raises:
+        InvalidInputError: (``frame``) a name the robot does not have (its frames listed);
+            (``kind``) not one of :data:`KINDS`.
+    """
+
+    def __init__(self, robot: Robot | str, frame: str | None = None, kind: str = "position"):
+        self.robot = load_robot(robot)
+        model = self.robot.model
+        if kind not in KINDS:
+            raise InvalidInputError("kind", f"expected 'position' or 'pose', got {kind!r}")
+        self.kind, self.dim = kind, KINDS[kind]
+        self.frame = _default_frame(model) if frame is None else frame
+        if not isinstance(self.frame, str) or not model.existFrame(self.frame):
+            names = [f.name for f in model.frames if f.type == pin.FrameType.BODY]
+            raise InvalidInputError(
+                "frame",
+                f"{robot_name(self.robot)} has no frame {self.frame!r}; its links: "
+                + ", ".join(names),
+            )
+        self.frame_id = model.getFrameId(self.frame)
+        self._data = model.createData()
+
+    def __repr__(self) -> str:
+        return f"FrameTask({self.robot.name!r}, frame={self.frame!r}, kind={self.kind!r})"
+
+    # --- geometry -------------------------------------------------------------------------
+
+    def placement(self, q: np.ndarray) -> pin.SE3:
+        """The frame's placement in the world at ``q`` (a copy)."""
+        model, data = self.robot.model, self._data
+        pin.framesForwardKinematics(model, data, q)
+        return pin.SE3(data.oMf[self.frame_id])
+
+    def position(self, q: np.ndarray) -> np.ndarray:
+        """The frame's origin in the world at ``q`` [m] (3,)."""
+        return self.placement(q).translation.copy()
+
+    def error(self, q: np.ndarray, target: np.ndarray | pin.SE3) -> np.ndarray:
+        """:math:`e` at ``q`` against ``target`` (a position (3,), or a pose: ``pin.SE3``/4×4)."""
+        X = self.placement(q)
+        if self.kind == "position":
+            return X.translation - as_position(target)
+        Xd = as_pose(target)
+        rotation = pin.log3(X.rotation @ Xd.rotation.T)
+        return np.concatenate([X.translation - Xd.translation, rotation])
+
+    def jacobian(self, q: np.ndarray) -> np.ndarray:
+        """:math:`J` (``dim``, nv), ``LOCAL_WORLD_ALIGNED``: linear rows first."""
+        model, data = self.robot.model, self._data
+        J = pin.computeFrameJacobian(model, data, q, self.frame_id, _LWA)
+        return J[: self.dim].copy()
+
+    def drift(self, q: np.ndarray, dq: np.ndarray) -> np.ndarray:
+        r""":math:`\dot J\dot q` (``dim``,): the classical frame acceleration at q̈ = 0."""
+        model, data = self.robot.model, self._data
+        pin.forwardKinematics(model, data, q, dq, np.zeros(model.nv))
+        pin.updateFramePlacements(model, data)
+        a = pin.getFrameClassicalAcceleration(model, data, self.frame_id, _LWA)
+        return a.vector[: self.dim].copy()
+
+    # --- from a task acceleration to the joints' ------------------------------------------
+
+    def posture_acceleration(
+        self, q: np.ndarray, dq: np.ndarray, rest: np.ndarray, kp: float, kd: float
+    ) -> np.ndarray:
+        r""":math:`\ddot q_0 = k_p (q_{rest} \ominus q) - k_d \dot q`, the posture's PD."""
+        return kp * pin.difference(self.robot.model, q, rest) - kd * np.asarray(dq, float)
+
+    def joint_acceleration(
+        self,
+        q: np.ndarray,
+        dq: np.ndarray,
+        a_x: np.ndarray,
+        qdd0: np.ndarray | None = None,
+        *,
+        threshold: float = 0.05,
+        max_damping: float = 0.05,
+    ) -> tuple[np.ndarray, DampedInverse]:
+        r""":math:`\ddot q = J^{+}(a_x - \dot J\dot q) + N\ddot q_0`, and the inverse it used."""
+        inverse = damped_inverse(self.jacobian(q), threshold, max_damping)
+        qdd = inverse.pinv @ (np.asarray(a_x, float) - self.drift(q, dq))
+        if qdd0 is not None:
+            qdd = qdd + inverse.null @ np.asarray(qdd0, float)
+        return qdd, inverse
+
+
+TOOL_WORDS = ("tcp", "tool", "end_effector", "ee", "hand")
+"""Words of a tool frame's name, in the order the default frame prefers them."""
+
+
+def _default_frame(model: pin.Model) -> str:
+    """The tool frame on the last joint (by :data:`TOOL_WORDS`), else its last link frame."""
+    last = model.njoints - 1
+    frames = [f for f in model.frames if f.parentJoint == last]
+    bodies = [f for f in frames if f.type == pin.FrameType.BODY] or frames
+    for word in TOOL_WORDS:
+        named = [f for f in bodies if word in f.name.lower()]
+        if named:
+            return named[-1].name
+    return bodies[-1].name
+
+
+def robot_name(robot: Robot) -> str:
+    return robot.name or "the robot"
+
+
+def as_position(target) -> np.ndarray:
+    """A position target (3,), or an error naming ``xd``."""
+    if isinstance(target, pin.SE3) or np.shape(target) == (4, 4):
+        raise InvalidInputError("xd", "a position task takes a position (3,), got a pose")
+    try:
+        x = np.asarray(target, dtype=float)
+    except (TypeError, ValueError):
+        raise InvalidInputError("xd", f"expected a position (3,), got {target!r}") from None
+    if x.shape != (3,):
+        raise InvalidInputError("xd", f"expected a position (3,), got shape {x.shape}")
+    if not np.all(np.isfinite(x)):
+        raise InvalidInputError("xd", f"expected finite numbers, got {x}")
+    return x
+
+
+def as_pose(target) -> pin.SE3:
+    """A pose target: a ``pin.SE3`` or a homogeneous 4×4, its rotation orthonormal."""
+    if isinstance(target, pin.SE3):
+        R, p = target.rotation, target.translation
+    else:
+        try:
+            T = np.asarray(target, dtype=float)
+        except (TypeError, ValueError):
+            raise InvalidInputError("xd", f"expected a pose, got {target!r}") from None
+        if T.shape != (4, 4):
+            raise InvalidInputError(
+                "xd", f"a pose task takes a pin.SE3 or a 4x4 matrix, got shape {T.shape}"
+            )
+        R, p = T[:3, :3], T[:3, 3]
+    if not (np.all(np.isfinite(R)) and np.all(np.isfinite(p))):
+        raise InvalidInputError("xd", "the pose has a non-finite entry")
+    deviation = float(np.abs(R.T @ R - np.eye(3)).max())
+    if deviation > 1e-6 or np.linalg.det(R) < 0:
+        raise InvalidInputError(
+            "xd", f"the pose's rotation is not orthonormal (|RᵀR − I| = {deviation:.2g})"
+        )
+    return pin.SE3(np.array(R), np.array(p))
