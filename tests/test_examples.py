@@ -27,6 +27,7 @@ def run(script: str, *args: str) -> str:
 def test_every_example_is_covered_by_a_test():
     tested = {"quickstart.py", "paper_example1.py", "paper_example2.py", "realtime_loop.py"}
     tested |= {"reference_robots.py", "custom_law.py", "mujoco_plant.py", "encoders_only.py"}
+    tested |= {"task_space.py"}
     assert {p.name for p in EXAMPLES.glob("*.py")} == tested
 
 
@@ -147,3 +148,10 @@ def test_mujoco_example_compares_the_engines_and_tracks_in_its_own_loop():
         out,
     ).groups()
     assert int(samples) == 2001 and float(error) < 1e-3
+
+
+def test_task_space_example_tracks_the_circle_within_the_bounds_it_promises():
+    out = run("task_space.py", "--seconds", "3")
+    position = float(re.search(r"position error\| over t >= 2 s: (\S+) m", out).group(1))
+    orientation = float(re.search(r"orientation error\| over t >= 2 s: (\S+) rad", out).group(1))
+    assert position < 1e-5 and orientation < 1e-4  # measured 7.0e-6 m, 2.6e-6 rad

@@ -177,7 +177,7 @@ def test_every_error_and_gains_dataclass_imports_from_tsmc_though_not_in_all():
         assert getattr(tsmc, name) is getattr(laws, name)
     assert {"TsmcError", "TsmcWarning", "InvalidInputError"} <= set(tsmc.__all__)
     assert "URDFError" not in tsmc.__all__ and "URDFError" in dir(tsmc)
-    assert len(tsmc.__all__) < 40  # what a user reaches for (63 names before)
+    assert len(tsmc.__all__) < 44  # what a user reaches for (63 names before; task space: 2)
 
 
 def test_the_mujoco_module_keeps_its_old_path():

@@ -24,6 +24,8 @@ from .control.pieces import (
     Sign,
     SuperTwisting,
 )
+from .control.task import FrameTask
+from .control.task_controller import TaskSpaceController
 from .exceptions import InvalidGainError, InvalidInputError, TsmcError, TsmcWarning
 from .robots.comparison import ModelComparison, compare_models
 from .robots.forces import JointSpring
@@ -73,6 +75,7 @@ __all__ = [
     "AdaptiveGain",
     "ComputedTorqueLaw",
     "ControllerState",
+    "FrameTask",
     "InvalidGainError",
     "InvalidInputError",
     "JointSinusoid",
@@ -92,6 +95,7 @@ __all__ = [
     "Study",
     "SuperTwisting",
     "TSMCController",
+    "TaskSpaceController",
     "TsmcError",
     "TsmcWarning",
     "__version__",

@@ -106,18 +106,37 @@ class FrameTask:
         frame: the frame's name; default the tool frame on the last joint (a name with
             ``tcp``, ``tool``, ``end_effector``, ``ee`` or ``hand``), else its last link.
         kind: ``"position"`` (3 coordinates, m) or ``"pose"`` (6: m, then rad).
+        axes: for a position task, the world axes controlled (``"xz"`` for an arm in the xz
+            plane, whose position Jacobian has rank 2); default all three. Targets stay
+            positions (3,); their other coordinates are not used.
 
     Raises:
         InvalidInputError: (``frame``) a name the robot does not have (its frames listed);
-            (``kind``) not one of :data:`KINDS`.
+            (``kind``) not one of :data:`KINDS`; (``axes``) not a selection of ``"xyz"``.
     """
 
-    def __init__(self, robot: Robot | str, frame: str | None = None, kind: str = "position"):
+    def __init__(
+        self,
+        robot: Robot | str,
+        frame: str | None = None,
+        kind: str = "position",
+        axes: str | None = None,
+    ):
         self.robot = load_robot(robot)
         model = self.robot.model
         if kind not in KINDS:
             raise InvalidInputError("kind", f"expected 'position' or 'pose', got {kind!r}")
         self.kind, self.dim = kind, KINDS[kind]
+        self.rows = np.arange(self.dim)
+        if axes is not None:
+            valid = isinstance(axes, str) and axes and len(set(axes)) == len(axes)
+            if kind != "position" or not valid or not set(axes) <= set("xyz"):
+                raise InvalidInputError(
+                    "axes", f"expected distinct letters of 'xyz' for a position task, got {axes!r}"
+                )
+            self.rows = np.array(sorted("xyz".index(a) for a in axes))
+            self.dim = len(self.rows)
+        self.axes = axes
         self.frame = _default_frame(model) if frame is None else frame
         if not isinstance(self.frame, str) or not model.existFrame(self.frame):
             names = [f.name for f in model.frames if f.type == pin.FrameType.BODY]
@@ -130,7 +149,8 @@ class FrameTask:
         self._data = model.createData()
 
     def __repr__(self) -> str:
-        return f"FrameTask({self.robot.name!r}, frame={self.frame!r}, kind={self.kind!r})"
+        axes = "" if self.axes is None else f", axes={self.axes!r}"
+        return f"FrameTask({self.robot.name!r}, frame={self.frame!r}, kind={self.kind!r}{axes})"
 
     # --- geometry -------------------------------------------------------------------------
 
@@ -146,18 +166,22 @@ class FrameTask:
 
     def error(self, q: np.ndarray, target: np.ndarray | pin.SE3) -> np.ndarray:
         """:math:`e` at ``q`` against ``target`` (a position (3,), or a pose: ``pin.SE3``/4×4)."""
+        target = as_position(target) if self.kind == "position" else as_pose(target)
+        return self.checked_error(q, target)
+
+    def checked_error(self, q: np.ndarray, target: np.ndarray | pin.SE3) -> np.ndarray:
+        """:meth:`error` of a target :func:`as_position` or :func:`as_pose` has checked."""
         X = self.placement(q)
         if self.kind == "position":
-            return X.translation - as_position(target)
-        Xd = as_pose(target)
-        rotation = pin.log3(X.rotation @ Xd.rotation.T)
-        return np.concatenate([X.translation - Xd.translation, rotation])
+            return (X.translation - target)[self.rows]
+        rotation = pin.log3(X.rotation @ target.rotation.T)
+        return np.concatenate([X.translation - target.translation, rotation])
 
     def jacobian(self, q: np.ndarray) -> np.ndarray:
         """:math:`J` (``dim``, nv), ``LOCAL_WORLD_ALIGNED``: linear rows first."""
         model, data = self.robot.model, self._data
         J = pin.computeFrameJacobian(model, data, q, self.frame_id, _LWA)
-        return J[: self.dim].copy()
+        return J[self.rows]
 
     def drift(self, q: np.ndarray, dq: np.ndarray) -> np.ndarray:
         r""":math:`\dot J\dot q` (``dim``,): the classical frame acceleration at q̈ = 0."""
@@ -165,7 +189,7 @@ class FrameTask:
         pin.forwardKinematics(model, data, q, dq, np.zeros(model.nv))
         pin.updateFramePlacements(model, data)
         a = pin.getFrameClassicalAcceleration(model, data, self.frame_id, _LWA)
-        return a.vector[: self.dim].copy()
+        return a.vector[self.rows]
 
     # --- from a task acceleration to the joints' ------------------------------------------
 

@@ -1,0 +1,260 @@
+r"""The laws of the paper on a frame task: the tool follows a path (issue 27, part 2).
+
+:class:`TaskSpaceController` runs the same per-coordinate step as :class:`tsmc.TSMCController`
+— every law, explicit or implicit, with time-delay estimation — on the coordinates of a
+:class:`tsmc.control.task.FrameTask` instead of the joints:
+
+1. the task error :math:`e` and :math:`\dot e = J\dot q - \dot x_d` (``LOCAL_WORLD_ALIGNED``);
+2. the step: :math:`s = \dot e + \lambda e` per coordinate and the task acceleration
+   :math:`a_x = \ddot x_d - \lambda\dot e - \hat d - w` (the law's reaching term w, TDE's
+   :math:`\hat d`);
+3. :math:`\ddot q = J^{+}(a_x - \dot J\dot q) + N\ddot q_0`, :math:`J^{+}` the damped
+   least-squares inverse (exact away from singularities), :math:`\ddot q_0` the posture's PD
+   in the null space N (Khatib's operational space, resolved at the acceleration level);
+4. one ``pin.rnea`` with the known terms, plus the known joint friction.
+
+What the joint controller has and this one does not yet: effort and rate limits, delay, the
+ESO and the differentiator, an underactuated map, ``known_forces``, friction fed forward from
+the reference (there is no joint reference): each is an error naming it.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+import pinocchio as pin
+
+from ..exceptions import InvalidInputError
+from ..robots.robot import Robot, load_robot
+from . import step
+from .actuation import FullyActuated
+from .controller import ControllerState, TSMCController, _check_dt, _vector
+from .step import friction_torque
+from .task import DampedInverse, FrameTask, as_pose, as_position, damped_inverse
+
+__all__ = ["TaskSpaceController", "TaskState"]
+
+_UNSUPPORTED = {
+    "actuated": None,
+    "outputs": None,
+    "saturate": False,
+    "effort_limit": None,
+    "rate_limit": None,
+    "delay": 0,
+    "velocity_filter": None,
+    "known_forces": None,
+    "coulomb_from": "measured",
+    "viscous_from": "measured",
+}
+"""Joint-controller options a task controller does not take yet, with their only value."""
+
+
+@dataclass(frozen=True)
+class TaskState(ControllerState):
+    r""":class:`tsmc.ControllerState` of the task coordinates, and the task's own.
+
+    ``s``, ``e``, ``v`` (the task acceleration :math:`a_x`), ``dhat``, ``disturbance`` are per
+    task coordinate [m or rad, /s, /s²].
+
+    Attributes:
+        sigma_min: the smallest singular value of J at the last step.
+        damping: the damped least-squares λ of the last step (0 away from a singularity).
+        posture_error: :math:`q_{rest} \ominus q` at the last step (nv,) [rad].
+    """
+
+    sigma_min: float = math.nan
+    damping: float = 0.0
+    posture_error: np.ndarray | None = None
+
+
+class _TaskActuation(FullyActuated):
+    """Every joint actuated, the task's coordinates as the outputs; friction kept aside."""
+
+    def __init__(self, robot: Robot, known: frozenset[str], dim: int) -> None:
+        super().__init__(robot.model, robot.damping, robot.friction, known)
+        self.outputs = np.arange(dim)
+        # The step adds joint friction per output, and the outputs are task coordinates:
+        # the controller adds it itself (TaskSpaceController._friction_torque).
+        self.joint_viscous, self.joint_dry = self.viscous, self.dry
+        self.viscous = self.dry = self.friction = False
+
+
+class TaskSpaceController(TSMCController):
+    r"""A sliding-mode law on the position or pose of one frame of the robot.
+
+    Args:
+        robot: a :class:`tsmc.Robot` or anything :func:`tsmc.load_robot` takes.
+        task: a :class:`~tsmc.control.task.FrameTask` of this robot, or a frame's name (its
+            position task).
+        law: as for :class:`tsmc.TSMCController` (default ``"barrier"``); its gains per task
+            coordinate (λ in 1/s, ...).
+        posture: the rest configuration the null space is pulled to (nq,); default the
+            configuration of the first :meth:`compute` (the arm keeps the posture it started
+            in).
+        posture_kp: the posture PD's stiffness [1/s²].
+        posture_kd: its damping [1/s].
+        singular_threshold: the singular value of J below which the damping starts.
+        max_damping: the damping λ_max at a singularity.
+        **options: the joint controller's ``known``, ``dt``, ``discretization``,
+            ``estimator`` (``"tde"``), ``tde_tau``, ``backend``, ``printed_lambda``, and the
+            law's gains.
+
+    Raises:
+        InvalidInputError: a task of another robot, bad posture gains, or an option the task
+            controller does not take yet (named).
+    """
+
+    def __init__(
+        self,
+        robot: Robot | str,
+        task: FrameTask | str,
+        law: Any = "barrier",
+        *,
+        posture: np.ndarray | None = None,
+        posture_kp: float = 25.0,
+        posture_kd: float = 10.0,
+        singular_threshold: float = 0.05,
+        max_damping: float = 0.05,
+        **options: Any,
+    ) -> None:
+        robot = load_robot(robot)
+        task = FrameTask(robot, task) if isinstance(task, str) else task
+        if not isinstance(task, FrameTask):
+            raise InvalidInputError("task", f"expected a FrameTask or a frame name, got {task!r}")
+        if task.robot.model.nv != robot.model.nv or task.robot.name != robot.name:
+            raise InvalidInputError(
+                "task", f"the task is on {task.robot.name}, the controller on {robot.name}"
+            )
+        for name, only in _UNSUPPORTED.items():
+            if name in options and options[name] != only:
+                raise InvalidInputError(
+                    name, "a task-space controller does not take it yet (issue 27's next part)"
+                )
+        if options.get("estimator") == "eso":
+            raise InvalidInputError(
+                "estimator", "a task-space controller takes estimator='tde' or None (not yet 'eso')"
+            )
+        for name, value in (("posture_kp", posture_kp), ("posture_kd", posture_kd)):
+            if not (isinstance(value, int | float) and math.isfinite(value) and value >= 0):
+                raise InvalidInputError(name, f"expected a finite gain >= 0, got {value!r}")
+        self.task = task
+        super().__init__(robot, law, **options)
+        self.posture_kp, self.posture_kd = float(posture_kp), float(posture_kd)
+        self.singular_threshold, self.max_damping = singular_threshold, max_damping
+        self._posture_given = posture is not None
+        self.posture = None if posture is None else _vector("posture", posture, self._nq)
+        self._dim = task.dim
+        self._zeros_task = np.zeros(task.dim)
+        self._inverse: DampedInverse | None = None
+        self._posture_error = np.zeros(self._nv)
+        self._friction_out = np.zeros(self._nv)
+
+    def _actuation(self, actuated, outputs, tol) -> FullyActuated:  # (refused: see __init__)
+        return _TaskActuation(self.robot, self.known, self.task.dim)
+
+    # --- the hot path -----------------------------------------------------------------------
+
+    def compute(  # type: ignore[override]
+        self,
+        q: np.ndarray,
+        dq: np.ndarray,
+        xd: np.ndarray | pin.SE3,
+        dxd: np.ndarray | None = None,
+        ddxd: np.ndarray | None = None,
+        dt: float | None = None,
+    ) -> np.ndarray:
+        r"""One control step: the joint torques that move the frame along the target.
+
+        Args:
+            q: measured configuration (nq,) [rad].
+            dq: measured velocity (nv,) [rad/s].
+            xd: the target: a position (3,) [m], or a pose (``pin.SE3`` or a 4×4).
+            dxd: its velocity, (3,) or spatial (6,: linear, then angular) in
+                ``LOCAL_WORLD_ALIGNED`` [m/s, rad/s]; default zero.
+            ddxd: its acceleration, the same shape [m/s², rad/s²]; default zero.
+            dt: the period since the previous step [s]; default the controller's ``dt``.
+
+        Returns:
+            The joint torques (nv,) [N m]. A new array.
+
+        Raises:
+            InvalidInputError: a wrong shape, a NaN/inf, a pose where a position is expected
+                (or the reverse), a rotation that is not orthonormal: naming the argument.
+        """
+        task = self.task
+        q = _vector("q", q, self._nq)
+        dq = _vector("dq", dq, self._nv)
+        dim = self._dim
+        dxd = self._zeros_task if dxd is None else _vector("dxd", dxd, dim)
+        ddxd = self._zeros_task if ddxd is None else _vector("ddxd", ddxd, dim)
+        dt = self.dt if dt is None else _check_dt(dt)
+        target = as_position(xd) if task.kind == "position" else as_pose(xd)
+        e = task.checked_error(q, target)
+        J = task.jacobian(q)
+        law_step = self._step
+        status, a_x = law_step.run(e, J @ dq, self._zeros_task, dxd, ddxd, dt)
+        held = 0
+        if not status & step.NON_FINITE:
+            if self.posture is None:
+                self.posture = q.copy()
+            self._posture_error = pin.difference(self._model, q, self.posture)
+            qdd0 = self.posture_kp * self._posture_error - self.posture_kd * dq
+            inverse = damped_inverse(J, self.singular_threshold, self.max_damping)
+            self._inverse = inverse
+            qdd = inverse.pinv @ (a_x - task.drift(q, dq)) + inverse.null @ qdd0
+            u = self.actuation.rnea(q, dq, qdd)
+            u += self._friction_torque(dq)
+            held = law_step.finish(u, self._limits, 0, dt)
+        if status & step.NON_FINITE or held < 0:
+            names = {"q": q, "dq": dq, "dxd": dxd, "ddxd": ddxd}
+            bad = [name for name, value in names.items() if not np.all(np.isfinite(value))]
+            raise InvalidInputError(
+                bad[0] if bad else "xd",
+                "expected finite numbers" + ("" if bad else ": the target or the step is not"),
+            )
+        law_step.commit(status, dt, self._t)
+        self._fresh = False
+        self._t += dt
+        self._steps += 1
+        return u
+
+    def _friction_torque(self, dq: np.ndarray) -> np.ndarray:
+        """The known joint friction at the measured velocity (zero if not known)."""
+        out, actuation = self._friction_out, self.actuation
+        viscous, dry = actuation.joint_viscous, actuation.joint_dry
+        if not (viscous or dry):
+            return out
+        for i in range(self._nv):
+            out[i] = friction_torque(
+                dq[i], dq[i], actuation.damping[i], actuation.coulomb[i], viscous, dry
+            )
+        return out
+
+    @property
+    def state(self) -> TaskState:
+        """A snapshot (copies) after the last step: the task's coordinates and J's conditioning."""
+        base = super().state
+        inverse = self._inverse
+        return TaskState(
+            **{f: getattr(base, f) for f in ControllerState.__dataclass_fields__},
+            sigma_min=math.nan if inverse is None else inverse.sigma_min,
+            damping=0.0 if inverse is None else inverse.damping,
+            posture_error=self._posture_error.copy(),
+        )
+
+    def reset(self) -> None:
+        """Back to a fresh controller (same gains; the posture taken again if not given)."""
+        super().reset()
+        if not self._posture_given:
+            self.posture = None
+        self._inverse = None
+
+    def __repr__(self) -> str:
+        return (
+            f"TaskSpaceController(robot={self.robot.name!r}, task={self.task!r}, "
+            f"law={self.law_name!r}, discretization={self.discretization!r}, "
+            f"estimator={self.estimator!r})"
+        )
