@@ -179,6 +179,35 @@ def test_the_posture_moves_nothing_the_task_sees_and_converges_in_the_null_space
     assert in_null_space(runs[0.0], -1) > start
 
 
+@pytest.mark.parametrize("estimator", [None, "tde"])
+def test_pulled_beyond_its_reach_the_arm_stretches_damped_and_bounded(panda, estimator):
+    task = FrameTask(panda)  # the hand's position
+    controller = TaskSpaceController(panda, task, "theorem2", discretization="implicit",
+                                     estimator=estimator)  # fmt: skip
+    plant, substeps = RK4Plant.for_run(tsmc.robot_tracking(panda), panda, np.arange(7),
+                                       q0=READY, dt=1e-3, substeps=None,
+                                       backend=controller.backend)  # fmt: skip
+    plant.start(READY, np.zeros(7))
+    q, dq = READY.copy(), np.zeros(7)
+    start = task.position(READY)
+    out = np.array([1.0, 0.0, 0.3]) / np.linalg.norm([1.0, 0.0, 0.3])
+    speed, damping, sigma = 0.0, 0.0, math.inf
+    for k in range(5000):  # 0.25 m/s outward for 3 s (0.75 m: beyond reach), then held
+        t = k * 1e-3
+        xd, dxd = start + 0.25 * min(t, 3.0) * out, 0.25 * out * (t < 3.0)
+        u = controller.compute(q, dq, xd, dxd)
+        plant.hold(u)
+        q, dq, bad = plant.advance(t, 1e-3, substeps)
+        assert not bad and np.all(np.isfinite(u)), f"diverged at {t:.3f} s"
+        speed = max(speed, float(np.abs(dq).max()))
+        damping = max(damping, controller.state.damping)
+        sigma = min(sigma, controller.state.sigma_min)
+    assert sigma < 0.01 and damping > 0.19  # it reached the singularity, and said so
+    assert speed < 15.0  # rad/s (measured 6.0 without TDE, 9.1 with)
+    assert np.linalg.norm(task.position(q) - xd) < 0.2  # stretched toward it (0.15 m short)
+    assert controller.state.disturbance is None or np.abs(controller.state.disturbance).max() < 1
+
+
 @pytest.mark.skipif(not tsmc.control.step.available(), reason="numba not installed")
 def test_both_backends_agree_step_by_step(panda):
     task = FrameTask(panda, kind="pose")

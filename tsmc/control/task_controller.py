@@ -96,8 +96,13 @@ class TaskSpaceController(TSMCController):
             in).
         posture_kp: the posture PD's stiffness [1/s²].
         posture_kd: its damping [1/s].
-        singular_threshold: the singular value of J below which the damping starts.
-        max_damping: the damping λ_max at a singularity.
+        singular_threshold: the singular value of J below which the damping starts (the
+            panda's pose task has σ_min ≈ 0.22 about its ready configuration, 0.0038
+            stretched out) [m or rad per rad].
+        max_damping: the damping λ_max at a singularity. The defaults (0.2, 0.2) keep the
+            panda's joints below 10 rad/s while its hand is pulled 0.75 m out, beyond its
+            reach; at (0.05, 0.05) or (0.1, 0.1) they whip at 75–300 rad/s there
+            (tests/test_task_controller.py).
         **options: the joint controller's ``known``, ``dt``, ``discretization``,
             ``estimator`` (``"tde"``), ``tde_tau``, ``backend``, ``printed_lambda``, and the
             law's gains.
@@ -116,8 +121,8 @@ class TaskSpaceController(TSMCController):
         posture: np.ndarray | None = None,
         posture_kp: float = 25.0,
         posture_kd: float = 10.0,
-        singular_threshold: float = 0.05,
-        max_damping: float = 0.05,
+        singular_threshold: float = 0.2,
+        max_damping: float = 0.2,
         **options: Any,
     ) -> None:
         robot = load_robot(robot)
@@ -204,7 +209,11 @@ class TaskSpaceController(TSMCController):
             qdd0 = self.posture_kp * self._posture_error - self.posture_kd * dq
             inverse = damped_inverse(J, self.singular_threshold, self.max_damping)
             self._inverse = inverse
-            qdd = inverse.pinv @ (a_x - task.drift(q, dq)) + inverse.null @ qdd0
+            wanted = a_x - task.drift(q, dq)
+            qdd = inverse.pinv @ wanted
+            if inverse.damping > 0.0:
+                self._damped(J @ qdd - wanted)
+            qdd += inverse.null @ qdd0
             u = self.actuation.rnea(q, dq, qdd)
             u += self._friction_torque(dq)
             held = law_step.finish(u, self._limits, 0, dt)
@@ -220,6 +229,18 @@ class TaskSpaceController(TSMCController):
         self._t += dt
         self._steps += 1
         return u
+
+    def _damped(self, dv: np.ndarray) -> None:
+        r"""Near a singularity the damped inverse realises :math:`a_x + \Delta a` only.
+
+        Like a command held at a limit (:meth:`TSMCController._held`): the step is told what
+        was applied (TDE's r and its estimate then do not wind up on an acceleration the arm
+        cannot make) and every task coordinate counts as held (the adaptation's conditional
+        integration stops: D̂ does not grow on an error the arm cannot reduce).
+        """
+        self._step.hold_all()
+        if self._tracks_applied:
+            self._step.applied(dv)
 
     def _friction_torque(self, dq: np.ndarray) -> np.ndarray:
         """The known joint friction at the measured velocity (zero if not known)."""
