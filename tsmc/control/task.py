@@ -41,6 +41,7 @@ KINDS = {"position": 3, "pose": 6}
 """The task kinds and their dimensions."""
 
 _LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
+_EYE3 = np.eye(3)
 
 
 @dataclass(frozen=True)
@@ -83,19 +84,36 @@ def damped_inverse(
     for name, value in (("threshold", threshold), ("max_damping", max_damping)):
         if not (isinstance(value, int | float) and math.isfinite(value) and value >= 0):
             raise InvalidInputError(name, f"expected a finite number >= 0, got {value!r}")
-    U, sigma, Vt = np.linalg.svd(J, full_matrices=True)
     m, nv = J.shape
-    smallest = float(sigma[-1]) if len(sigma) == min(m, nv) and m <= nv else 0.0
-    lam2 = 0.0
-    if threshold > 0 and smallest < threshold:
-        lam2 = (1.0 - (smallest / threshold) ** 2) * max_damping**2
-    scale = sigma / (sigma**2 + lam2) if lam2 > 0 else np.where(sigma > 0, 1.0 / sigma, 0.0)
-    r = len(sigma)
-    pinv = Vt[:r].T @ (scale[:, None] * U[:, :r].T)
-    rank = int(np.sum(sigma > rank_tol * max(float(sigma[0]), 1e-300))) if r else 0
+    if m <= nv:  # J Jᵀ's eigenvalues are the σ²: one small symmetric solve, no SVD
+        A = J @ J.T
+        sigma2 = np.linalg.eigvalsh(A)
+        if sigma2[0] > (rank_tol * max(math.sqrt(max(sigma2[-1], 0.0)), 1e-300)) ** 2:
+            smallest = math.sqrt(sigma2[0])
+            lam2 = _damping2(smallest, threshold, max_damping)
+            X = np.linalg.solve(A, J)  # (J Jᵀ)⁻¹ J: the undamped null space's projector
+            null = np.eye(nv) - J.T @ X
+            pinv = X.T if lam2 == 0.0 else np.linalg.solve(A + lam2 * np.eye(m), J).T
+            return DampedInverse(pinv=pinv, null=null, damping=math.sqrt(lam2), sigma_min=smallest)
+    U, sigma, Vt = np.linalg.svd(J, full_matrices=False)  # (rank-deficient, or m > nv)
+    smallest = float(sigma[-1]) if len(sigma) == m and m <= nv else 0.0
+    lam2 = _damping2(smallest, threshold, max_damping)
+    if lam2 > 0:
+        scale = sigma / (sigma**2 + lam2)
+    else:  # (an exact zero singular value, undamped: no gain along it)
+        scale = np.divide(1.0, sigma, out=np.zeros_like(sigma), where=sigma > 0)
+    pinv = Vt.T @ (scale[:, None] * U.T)
+    rank = int(np.sum(sigma > rank_tol * max(float(sigma[0]), 1e-300))) if len(sigma) else 0
     Vr = Vt[:rank].T
     null = np.eye(nv) - Vr @ Vr.T
     return DampedInverse(pinv=pinv, null=null, damping=math.sqrt(lam2), sigma_min=smallest)
+
+
+def _damping2(smallest: float, threshold: float, max_damping: float) -> float:
+    """λ²: zero above the threshold, rising to λ_max² as σ_min goes to zero."""
+    if threshold > 0 and smallest < threshold:
+        return (1.0 - (smallest / threshold) ** 2) * max_damping**2
+    return 0.0
 
 
 class FrameTask:
@@ -268,9 +286,15 @@ def as_pose(target) -> pin.SE3:
         R, p = T[:3, :3], T[:3, 3]
     if not (np.all(np.isfinite(R)) and np.all(np.isfinite(p))):
         raise InvalidInputError("xd", "the pose has a non-finite entry")
-    deviation = float(np.abs(R.T @ R - np.eye(3)).max())
-    if deviation > 1e-6 or np.linalg.det(R) < 0:
+    deviation = float(np.abs(R.T @ R - _EYE3).max())
+    if deviation > 1e-6 or _det3(R) < 0:
         raise InvalidInputError(
             "xd", f"the pose's rotation is not orthonormal (|RᵀR − I| = {deviation:.2g})"
         )
     return pin.SE3(np.array(R), np.array(p))
+
+
+def _det3(R: np.ndarray) -> float:
+    """The determinant of a 3×3 (a sixth of np.linalg.det's cost on one this small)."""
+    a, b, c, d, e, f, g, h, i = R.ravel().tolist()
+    return a * (e * i - f * h) - b * (d * i - f * g) + c * (d * h - e * g)
