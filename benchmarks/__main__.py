@@ -156,6 +156,18 @@ def main() -> None:
                 t2, barrier = sensing["theorem2", name, form], sensing["barrier", name, form]
                 out.append(f"| {name} | `{form}` | {t2.cell()} | {barrier.cell()} |")
     out.append("")
+    task = latency.task_space(number=number, repeat=repeat, backend=backends[0])
+    out.append(
+        "### TaskSpaceController.compute() / one pin.rnea on the panda (issue 27): implicit + "
+        f"TDE, the hand's position or pose, backend `{backends[0]}` (median [10–90 %]; the "
+        "issue's target for a pose task: 6x)"
+    )
+    out.append("")
+    out.append("| law | position | pose |")
+    out.append("|---|---|---|")
+    for law in dict.fromkeys(law for law, _ in task):
+        out.append(f"| `{law}` | {task[law, 'position'].cell()} | {task[law, 'pose'].cell()} |")
+    out.append("")
     ua = latency.underactuated(laws, number, repeat)
     out.append("### compute() / one pin.rnea, underactuated pendulum (PFL) (median [10–90 %])")
     out.append("")

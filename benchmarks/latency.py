@@ -192,6 +192,38 @@ def sensing(
     return table
 
 
+TASK_COMPUTE = "controller.compute(q, dq, xd, dxd, ddxd, dt)"
+"""The task-space call: the measured state and the frame's target, velocity, acceleration."""
+
+READY = np.array([0.0, -np.pi / 4, 0.0, -3 * np.pi / 4, 0.0, np.pi / 2, np.pi / 4])
+"""The panda's ready configuration (its hand's pose task well conditioned, σ_min 0.22)."""
+
+
+def task_space(
+    laws=("theorem2", "barrier"), number=2000, repeat=15, backend="numba"
+) -> dict[tuple[str, str], Ratio]:
+    """``{(law, kind): Ratio}``: TaskSpaceController.compute() on the panda, over one rnea.
+
+    The panda with its fingers locked, the hand's position or pose, implicit + TDE (issue 27's
+    target: at most 6x one rnea for a pose task).
+    """
+    robot = tsmc.load_robot("panda", locked=["panda_finger_joint1", "panda_finger_joint2"])
+    table = {}
+    for law in laws:
+        for kind in ("position", "pose"):
+            task = tsmc.FrameTask(robot, kind=kind)
+            controller = tsmc.TaskSpaceController(
+                robot, task, law, discretization="implicit", estimator="tde", backend=backend
+            )
+            dim = task.dim
+            target = task.placement(READY) if kind == "pose" else task.position(READY)
+            x = (READY, np.full(robot.nv, 0.1), READY, np.zeros(robot.nv), np.zeros(robot.nv))
+            names = namespace(controller, robot, x)
+            names.update(xd=target, dxd=np.full(dim, 0.01), ddxd=np.zeros(dim))
+            table[law, kind] = ratio(TASK_COMPUTE, RNEA, number, repeat, names)
+    return table
+
+
 POOL = 64
 """States a ``"new state every call"`` round cycles through."""
 

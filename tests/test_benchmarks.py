@@ -196,6 +196,12 @@ def test_sensing_table_has_a_ratio_per_law_estimator_and_call():
     assert all(isinstance(r, timing.Ratio) and r.median > 0 for r in table.values())
 
 
+def test_task_space_table_has_a_ratio_per_law_and_kind():
+    table = latency.task_space(laws=("theorem2",), number=20, repeat=3, backend="python")
+    assert set(table) == {("theorem2", "position"), ("theorem2", "pose")}
+    assert all(isinstance(r, timing.Ratio) and r.median > 0 for r in table.values())
+
+
 def test_discretization_table_has_a_ratio_per_law_discretization_and_backend():
     table = latency.discretized("mobayen2021_3dof", ("theorem2",), 20, 2, tuple(BACKENDS))
     assert set(table) == {("theorem2", d, b) for d in latency.DISCRETIZATIONS for b in BACKENDS}
