@@ -28,6 +28,7 @@ NAMES = (
     "paper-pendulum-upright",
     "panda-tracking",
     "panda-hardware",
+    "panda-cartesian",
 )
 LAM, EPS = 8.0, 0.2  # Example 1: λ as printed, ε ours (tsmc.scenarios.PAPER_3DOF_GAINS)
 PAPER_DHAT = np.array([0.4338, 0.9665, 0.4142])  # Example 1's reported final D̂ (t = 20 s)

@@ -32,6 +32,7 @@ from .robots.forces import JointSpring
 from .robots.robot import REFERENCE_ROBOTS, Robot, available_robots, load_robot
 from .simulation import Payload, Scenario, SimulationResult, simulate
 from .simulation.scenarios import SCENARIOS, robot_tracking, scenario
+from .simulation.task_scenarios import frame_tracking
 from .simulation.trajectories import JointSinusoid
 from .studies import Study, load_spec, sweep  # (pandas, pyarrow, dask: imported when called)
 
@@ -101,6 +102,7 @@ __all__ = [
     "__version__",
     "available_robots",
     "compare_models",
+    "frame_tracking",
     "load_robot",
     "load_spec",
     "robot_tracking",

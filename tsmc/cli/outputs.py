@@ -125,7 +125,10 @@ def _metrics(sc: Scenario, results: Mapping[str, SimulationResult], options: dic
         "tsmc_version": __version__,
         "plant": first.plant,
         "tracking_tol": first.tracking_tol,
-        "units": metric_units(first),
+        "units": {
+            **metric_units(first),
+            **({"path_error": "m", "orientation_error": "rad"} if first.task else {}),
+        },
         "units_per_joint": {
             "outputs": dict(zip(first.output_names, first.output_units, strict=False)),
             "inputs": dict(zip(first.input_names, first.input_units, strict=False)),
@@ -137,6 +140,8 @@ def _metrics(sc: Scenario, results: Mapping[str, SimulationResult], options: dic
         "rate_limits": _per_input(first, first.rate_limit),
         # the model-plant check before the runs: what differs, per joint (and what is dangerous)
         "model_check": first.model_check,
+        # a task-space run's frame, kind and axes (its errors in m and rad), or None
+        "task": first.task,
         "laws": {law: _law_metrics(result) for law, result in results.items()},
     }
 
@@ -191,6 +196,11 @@ def _law_metrics(result: SimulationResult) -> dict:
         "peak_abs_u": summary["peak_abs_u"],
         "guard_events": summary["guard_events"],
         "singular_steps": summary["singular_steps"],
+        **(
+            {"path_error": summary["path_error"], "orientation_error": summary["orientation_error"]}
+            if result.task
+            else {}
+        ),
         "gains": result.gains,
         "controller_options": result.controller_options,
     }

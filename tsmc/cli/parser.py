@@ -179,6 +179,18 @@ def _add_task(run: argparse.ArgumentParser) -> None:
         "robot's joints to the MJCF's in order",
     )
     run.add_argument(
+        "--frame",
+        metavar="FRAME",
+        help="with --robot: a task-space run instead (tsmc.frame_tracking): FRAME on a small "
+        "circle, its errors in m and rad; 'tool' for the default frame (the tool on the last "
+        "joint)",
+    )
+    run.add_argument(
+        "--task-kind",
+        choices=("position", "pose"),
+        help="with --frame: control the frame's position (default) or its pose",
+    )
+    run.add_argument(
         "--lock",
         action="append",
         type=arguments.locked_joint,

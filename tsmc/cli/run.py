@@ -20,6 +20,7 @@ from ..exceptions import InvalidGainError, TsmcError
 from ..robots.robot import load_robot
 from ..simulation.loop import controller_option_names
 from ..simulation.scenarios import robot_tracking, scenario
+from ..simulation.task_scenarios import frame_tracking
 from . import outputs, simulating
 from .parser import (
     CONTROLLER_FLAGS,
@@ -96,6 +97,10 @@ def _task(args: argparse.Namespace, parser: argparse.ArgumentParser) -> Scenario
         parser.error("argument --package-dir: only with --robot")
     if args.lock and not args.robot:
         parser.error("argument --lock: only with --robot")
+    if args.frame and not args.robot:
+        parser.error("argument --frame: only with --robot (a named scenario has its own task)")
+    if args.task_kind and not args.frame:
+        parser.error("argument --task-kind: only with --frame")
     if args.robot:
         robot = load_robot(
             args.robot,
@@ -103,7 +108,11 @@ def _task(args: argparse.Namespace, parser: argparse.ArgumentParser) -> Scenario
             armature=args.armature,
             locked=dict(args.lock) or None,
         )
-        sc = robot_tracking(robot)
+        if args.frame:
+            frame = None if args.frame == "tool" else args.frame
+            sc = frame_tracking(robot, frame, kind=args.task_kind or "position")
+        else:
+            sc = robot_tracking(robot)
     else:
         sc = scenario(args.scenario or DEFAULT_SCENARIO)
     if args.plant is not None:

@@ -98,7 +98,14 @@ def print_table(
     engine = next(iter(results.values())).plant if results else "pinocchio"
     if engine != "pinocchio":  # (the default plant goes unsaid, as the default options do)
         title += f", plant {engine}"
-    print(f"\n{title}; metrics over t >= {window:g} s (worst joint)")
+    first = next(iter(results.values()), None)
+    task = first.task if first is not None else None
+    worst = (
+        f"worst coordinate of {task['frame']}'s {task['kind']}: m for x, y, z, rad for rx, ry, rz"
+        if task
+        else "worst joint"
+    )
+    print(f"\n{title}; metrics over t >= {window:g} s ({worst})")
     width = max([12, *(len(r.verdict_label()) for r in results.values())])
     header = (
         f"{'law':18s} {'verdict':{width}s} {'max|e|':>9s} {'RMS e':>9s} {'settle':>7s} "
@@ -109,7 +116,6 @@ def print_table(
     print("-" * len(header))
     for law, r in results.items():
         print(_row(law, r, width))
-    first = next(iter(results.values()), None)
     if first is not None:
         print(
             f"verdict: tracking if max|e| <= {first.tracking_tol:g} over the window; "

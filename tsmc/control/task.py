@@ -32,16 +32,16 @@ from dataclasses import dataclass
 import numpy as np
 import pinocchio as pin
 
+from ..compiling import Once, njit_tree
 from ..exceptions import InvalidInputError
 from ..robots.robot import Robot, load_robot
 
-__all__ = ["KINDS", "DampedInverse", "FrameTask", "damped_inverse"]
+__all__ = ["KINDS", "DampedInverse", "FrameTask", "damped_inverse", "resolve"]
 
 KINDS = {"position": 3, "pose": 6}
 """The task kinds and their dimensions."""
 
 _LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
-_EYE3 = np.eye(3)
 
 
 @dataclass(frozen=True)
@@ -109,6 +109,70 @@ def damped_inverse(
     return DampedInverse(pinv=pinv, null=null, damping=math.sqrt(lam2), sigma_min=smallest)
 
 
+def resolve(
+    J: np.ndarray,
+    JT: np.ndarray,
+    wanted: np.ndarray,
+    qdd0: np.ndarray,
+    threshold: float,
+    max_damping: float,
+    out: np.ndarray,
+    shortfall: np.ndarray,
+) -> tuple[float, float]:
+    r""":math:`\ddot q = J^{+} w + N\ddot q_0` into ``out``, by :math:`A = J J^\top` (no SVD).
+
+    Undamped (σ_min ≥ ``threshold``) it is one solve,
+    :math:`\ddot q = \ddot q_0 + J^\top A^{-1}(w - J\ddot q_0)`; damped,
+    :math:`J^\top (A + \lambda^2 I)^{-1} w + \ddot q_0 - J^\top A^{-1} J \ddot q_0`, and
+    ``shortfall`` gets :math:`J\ddot q - w`, what the task does not get. The same as
+    :func:`damped_inverse`'s (tests/test_task.py); written in the subset numba compiles.
+
+    Args:
+        J: the task Jacobian (m, nv), C-contiguous.
+        JT: its transpose, C-contiguous.
+        wanted: :math:`w = a_x - \dot J\dot q` (m,).
+        qdd0: the posture's acceleration (nv,).
+        threshold: as for :func:`damped_inverse`.
+        max_damping: as for :func:`damped_inverse`.
+        out: (nv,), written.
+        shortfall: (m,), written (zeros when undamped).
+
+    Returns:
+        ``(σ_min, λ)``; σ_min = -1 where J has not full row rank (``out`` is not written: the
+        caller takes :func:`damped_inverse`'s SVD instead).
+    """
+    A = J @ JT
+    w = np.linalg.eigvalsh(A)
+    if not w[0] > 1e-18 * w[-1]:
+        return -1.0, 0.0
+    smallest = math.sqrt(w[0])
+    lam2 = 0.0
+    if threshold > 0.0 and smallest < threshold:
+        lam2 = (1.0 - (smallest / threshold) ** 2) * max_damping**2
+    if lam2 == 0.0:
+        out[:] = qdd0 + JT @ np.linalg.solve(A, wanted - J @ qdd0)
+        shortfall[:] = 0.0
+    else:
+        task = JT @ np.linalg.solve(A + lam2 * np.eye(len(wanted)), wanted)
+        out[:] = task + qdd0 - JT @ np.linalg.solve(A, J @ qdd0)
+        shortfall[:] = J @ task - wanted
+    return smallest, math.sqrt(lam2)
+
+
+def _compile_resolve():
+    import numba
+
+    matrix, vector = numba.float64[:, ::1], numba.float64[::1]
+    signature = numba.types.UniTuple(numba.float64, 2)(
+        matrix, matrix, vector, vector, numba.float64, numba.float64, vector, vector
+    )
+    return njit_tree(resolve, signature)
+
+
+compiled_resolve = Once(_compile_resolve)
+""":func:`resolve` compiled by numba (on first use)."""
+
+
 def _damping2(smallest: float, threshold: float, max_damping: float) -> float:
     """λ²: zero above the threshold, rising to λ_max² as σ_min goes to zero."""
     if threshold > 0 and smallest < threshold:
@@ -165,6 +229,7 @@ class FrameTask:
             )
         self.frame_id = model.getFrameId(self.frame)
         self._data = model.createData()
+        self._zero_v = np.zeros(model.nv)
 
     def __repr__(self) -> str:
         axes = "" if self.axes is None else f", axes={self.axes!r}"
@@ -194,6 +259,62 @@ class FrameTask:
             return (X.translation - target)[self.rows]
         rotation = pin.log3(X.rotation @ target.rotation.T)
         return np.concatenate([X.translation - target.translation, rotation])
+
+    def kinematics(
+        self, q: np.ndarray, dq: np.ndarray
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        r"""``(R, p, J, J̇q̇)`` at ``(q, q̇)`` in three Pinocchio passes (the controller's step).
+
+        The frame's rotation and position, the Jacobian (:meth:`jacobian`) and the drift
+        (:meth:`drift`), each a new array.
+        """
+        model, data, fid = self.robot.model, self._data, self.frame_id
+        pin.forwardKinematics(model, data, q, dq, self._zero_v)
+        X = pin.updateFramePlacement(model, data, fid)
+        R, p = X.rotation, X.translation  # (copies)
+        drift = pin.getFrameClassicalAcceleration(model, data, fid, _LWA).vector[self.rows]
+        J = pin.computeFrameJacobian(model, data, q, fid, _LWA)[self.rows]
+        return R, p, J, drift
+
+    def error_at(self, R: np.ndarray, p: np.ndarray, target) -> np.ndarray:
+        """:meth:`error` from the frame's ``R``, ``p`` and a checked target."""
+        if self.kind == "position":
+            return (p - target)[self.rows]
+        rotation = pin.log3(R @ target.rotation.T)
+        return np.concatenate([p - target.translation, rotation])
+
+    @property
+    def coordinate_names(self) -> tuple[str, ...]:
+        """The task coordinates' names: x, y, z (the axes chosen), then rx, ry, rz for a pose."""
+        names = ("x", "y", "z", "rx", "ry", "rz")
+        return tuple(names[i] for i in self.rows)
+
+    @property
+    def coordinate_units(self) -> tuple[str, ...]:
+        """Their units: m, then rad."""
+        return tuple("m" if i < 3 else "rad" for i in self.rows)
+
+    @property
+    def target_size(self) -> int:
+        """The numbers of a target row (:meth:`target_row`): 3, or 6 for a pose."""
+        return 3 if self.kind == "position" else 6
+
+    def target_row(self, target) -> np.ndarray:
+        """A target as numbers: a position (3,), or a pose's position and rotation vector (6,)."""
+        if self.kind == "position":
+            return np.asarray(target, dtype=float)
+        return np.concatenate([target.translation, pin.log3(target.rotation)])
+
+    def rate_row(self, value: np.ndarray) -> np.ndarray:
+        """A target's velocity or acceleration as the task's coordinates (its axes' of a (3,))."""
+        value = np.asarray(value, dtype=float)
+        return value[self.rows] if self.axes is not None and value.shape == (3,) else value
+
+    def target_of_row(self, row: np.ndarray):
+        """The target of a :meth:`target_row`."""
+        if self.kind == "position":
+            return np.asarray(row, dtype=float)
+        return pin.SE3(pin.exp3(np.asarray(row[3:], float)), np.asarray(row[:3], float))
 
     def jacobian(self, q: np.ndarray) -> np.ndarray:
         """:math:`J` (``dim``, nv), ``LOCAL_WORLD_ALIGNED``: linear rows first."""
@@ -271,7 +392,11 @@ def as_position(target) -> np.ndarray:
 
 
 def as_pose(target) -> pin.SE3:
-    """A pose target: a ``pin.SE3`` or a homogeneous 4×4, its rotation orthonormal."""
+    """A pose target: a ``pin.SE3`` or a homogeneous 4×4, its rotation orthonormal.
+
+    The checks run on the 12 numbers as Python floats (a few µs; NumPy's reductions on arrays
+    this small cost several times more): finite, |RᵀR − I| ≤ 1e-6, det R > 0.
+    """
     if isinstance(target, pin.SE3):
         R, p = target.rotation, target.translation
     else:
@@ -284,17 +409,19 @@ def as_pose(target) -> pin.SE3:
                 "xd", f"a pose task takes a pin.SE3 or a 4x4 matrix, got shape {T.shape}"
             )
         R, p = T[:3, :3], T[:3, 3]
-    if not (np.all(np.isfinite(R)) and np.all(np.isfinite(p))):
+        target = None
+    a, b, c, d, e, f, g, h, i = values = R.ravel().tolist()
+    if not math.isfinite(sum(values) + sum(p.tolist())):
         raise InvalidInputError("xd", "the pose has a non-finite entry")
-    deviation = float(np.abs(R.T @ R - _EYE3).max())
-    if deviation > 1e-6 or _det3(R) < 0:
+    columns = ((a, d, g), (b, e, h), (c, f, i))
+    deviation = max(
+        abs(sum(x * y for x, y in zip(columns[m], columns[n], strict=True)) - (m == n))
+        for m in range(3)
+        for n in range(m, 3)
+    )
+    det = a * (e * i - f * h) - b * (d * i - f * g) + c * (d * h - e * g)
+    if deviation > 1e-6 or det < 0:
         raise InvalidInputError(
             "xd", f"the pose's rotation is not orthonormal (|RᵀR − I| = {deviation:.2g})"
         )
-    return pin.SE3(np.array(R), np.array(p))
-
-
-def _det3(R: np.ndarray) -> float:
-    """The determinant of a 3×3 (a sixth of np.linalg.det's cost on one this small)."""
-    a, b, c, d, e, f, g, h, i = R.ravel().tolist()
-    return a * (e * i - f * h) - b * (d * i - f * g) + c * (d * h - e * g)
+    return target if target is not None else pin.SE3(np.array(R), np.array(p))

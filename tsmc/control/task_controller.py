@@ -32,8 +32,7 @@ from ..robots.robot import Robot, load_robot
 from . import step
 from .actuation import FullyActuated
 from .controller import ControllerState, TSMCController, _check_dt, _vector
-from .step import friction_torque
-from .task import DampedInverse, FrameTask, as_pose, as_position, damped_inverse
+from .task import FrameTask, as_pose, as_position, compiled_resolve, damped_inverse, resolve
 
 __all__ = ["TaskSpaceController", "TaskState"]
 
@@ -46,7 +45,6 @@ _UNSUPPORTED = {
     "delay": 0,
     "velocity_filter": None,
     "known_forces": None,
-    "coulomb_from": "measured",
     "viscous_from": "measured",
 }
 """Joint-controller options a task controller does not take yet, with their only value."""
@@ -153,9 +151,12 @@ class TaskSpaceController(TSMCController):
         self.posture = None if posture is None else _vector("posture", posture, self._nq)
         self._dim = task.dim
         self._zeros_task = np.zeros(task.dim)
-        self._inverse: DampedInverse | None = None
+        self._sigma_min, self._damping = math.nan, 0.0
         self._posture_error = np.zeros(self._nv)
-        self._friction_out = np.zeros(self._nv)
+        self._qdd, self._shortfall = np.zeros(self._nv), np.zeros(task.dim)
+        actuation = self.actuation
+        self._joint_friction = actuation.joint_viscous or actuation.joint_dry
+        self._resolve = resolve if self.backend != "numba" else compiled_resolve()
 
     def _actuation(self, actuated, outputs, tol) -> FullyActuated:  # (refused: see __init__)
         return _TaskActuation(self.robot, self.known, self.task.dim)
@@ -178,7 +179,8 @@ class TaskSpaceController(TSMCController):
             dq: measured velocity (nv,) [rad/s].
             xd: the target: a position (3,) [m], or a pose (``pin.SE3`` or a 4×4).
             dxd: its velocity, (3,) or spatial (6,: linear, then angular) in
-                ``LOCAL_WORLD_ALIGNED`` [m/s, rad/s]; default zero.
+                ``LOCAL_WORLD_ALIGNED`` [m/s, rad/s] (a task on chosen axes: those, or all
+                three); default zero.
             ddxd: its acceleration, the same shape [m/s², rad/s²]; default zero.
             dt: the period since the previous step [s]; default the controller's ``dt``.
 
@@ -192,30 +194,26 @@ class TaskSpaceController(TSMCController):
         task = self.task
         q = _vector("q", q, self._nq)
         dq = _vector("dq", dq, self._nv)
-        dim = self._dim
-        dxd = self._zeros_task if dxd is None else _vector("dxd", dxd, dim)
-        ddxd = self._zeros_task if ddxd is None else _vector("ddxd", ddxd, dim)
+        dxd = self._zeros_task if dxd is None else self._rate("dxd", dxd)
+        ddxd = self._zeros_task if ddxd is None else self._rate("ddxd", ddxd)
         dt = self.dt if dt is None else _check_dt(dt)
         target = as_position(xd) if task.kind == "position" else as_pose(xd)
-        e = task.checked_error(q, target)
-        J = task.jacobian(q)
+        R, p, J, drift = task.kinematics(q, dq)
+        e = task.error_at(R, p, target)
         law_step = self._step
         status, a_x = law_step.run(e, J @ dq, self._zeros_task, dxd, ddxd, dt)
         held = 0
         if not status & step.NON_FINITE:
             if self.posture is None:
                 self.posture = q.copy()
-            self._posture_error = pin.difference(self._model, q, self.posture)
+            if self._euclidean:
+                self._posture_error = self.posture - q
+            else:
+                self._posture_error = pin.difference(self._model, q, self.posture)
             qdd0 = self.posture_kp * self._posture_error - self.posture_kd * dq
-            inverse = damped_inverse(J, self.singular_threshold, self.max_damping)
-            self._inverse = inverse
-            wanted = a_x - task.drift(q, dq)
-            qdd = inverse.pinv @ wanted
-            if inverse.damping > 0.0:
-                self._damped(J @ qdd - wanted)
-            qdd += inverse.null @ qdd0
-            u = self.actuation.rnea(q, dq, qdd)
-            u += self._friction_torque(dq)
+            u = self.actuation.rnea(q, dq, self._resolved(J, np.subtract(a_x, drift), qdd0))
+            if self._joint_friction:
+                u += self._friction_torque(dq, J, dxd)
             held = law_step.finish(u, self._limits, 0, dt)
         if status & step.NON_FINITE or held < 0:
             names = {"q": q, "dq": dq, "dxd": dxd, "ddxd": ddxd}
@@ -230,6 +228,30 @@ class TaskSpaceController(TSMCController):
         self._steps += 1
         return u
 
+    def _rate(self, name: str, value: Any) -> np.ndarray:
+        """A target velocity or acceleration: (dim,), or (3,) of a task on chosen axes."""
+        task = self.task
+        if task.axes is not None and np.shape(value) == (3,):
+            return _vector(name, value, 3)[task.rows]
+        return _vector(name, value, self._dim)
+
+    def _resolved(self, J: np.ndarray, wanted: np.ndarray, qdd0: np.ndarray) -> np.ndarray:
+        r""":math:`\ddot q = J^{+} w + N\ddot q_0` (:func:`tsmc.control.task.resolve`)."""
+        qdd, shortfall = self._qdd, self._shortfall
+        JT = np.ascontiguousarray(J.T)
+        sigma, damping = self._resolve(
+            J, JT, wanted, qdd0, self.singular_threshold, self.max_damping, qdd, shortfall
+        )
+        if sigma < 0.0:  # J without full row rank: the SVD
+            inverse = damped_inverse(J, self.singular_threshold, self.max_damping)
+            sigma, damping = inverse.sigma_min, inverse.damping
+            qdd[:] = inverse.pinv @ wanted + inverse.null @ qdd0
+            shortfall[:] = J @ (inverse.pinv @ wanted) - wanted
+        self._sigma_min, self._damping = sigma, damping
+        if damping > 0.0:
+            self._damped(shortfall)
+        return qdd
+
     def _damped(self, dv: np.ndarray) -> None:
         r"""Near a singularity the damped inverse realises :math:`a_x + \Delta a` only.
 
@@ -242,27 +264,33 @@ class TaskSpaceController(TSMCController):
         if self._tracks_applied:
             self._step.applied(dv)
 
-    def _friction_torque(self, dq: np.ndarray) -> np.ndarray:
-        """The known joint friction at the measured velocity (zero if not known)."""
-        out, actuation = self._friction_out, self.actuation
-        viscous, dry = actuation.joint_viscous, actuation.joint_dry
-        if not (viscous or dry):
-            return out
-        for i in range(self._nv):
-            out[i] = friction_torque(
-                dq[i], dq[i], actuation.damping[i], actuation.coulomb[i], viscous, dry
-            )
+    def _friction_torque(self, dq: np.ndarray, J: np.ndarray, dxd: np.ndarray) -> np.ndarray:
+        r"""The known joint friction: :math:`F_d\dot q + F_s\,\mathrm{sgn}(\cdot)`.
+
+        The Coulomb term's sign is the measured q̇'s, or with ``coulomb_from="reference"`` the
+        joint velocity the target asks for, :math:`J^{+}\dot x_d` (a joint at rest under a
+        moving tool does not flip its Coulomb torque with the noise of q̇).
+        """
+        actuation = self.actuation
+        out = actuation.damping * dq if actuation.joint_viscous else np.zeros(self._nv)
+        if actuation.joint_dry:
+            if self.coulomb_from == "reference":
+                direction = J.T @ np.linalg.lstsq(J @ J.T, dxd, rcond=1e-12)[0]
+                # a joint the target does not move (to rounding) has sgn 0, not rounding's sign
+                direction[np.abs(direction) < 1e-9 * (np.abs(direction).max() + 1e-300)] = 0.0
+            else:
+                direction = dq
+            out += actuation.coulomb * np.sign(direction)
         return out
 
     @property
     def state(self) -> TaskState:
         """A snapshot (copies) after the last step: the task's coordinates and J's conditioning."""
         base = super().state
-        inverse = self._inverse
         return TaskState(
             **{f: getattr(base, f) for f in ControllerState.__dataclass_fields__},
-            sigma_min=math.nan if inverse is None else inverse.sigma_min,
-            damping=0.0 if inverse is None else inverse.damping,
+            sigma_min=self._sigma_min,
+            damping=self._damping,
             posture_error=self._posture_error.copy(),
         )
 
@@ -271,7 +299,7 @@ class TaskSpaceController(TSMCController):
         super().reset()
         if not self._posture_given:
             self.posture = None
-        self._inverse = None
+        self._sigma_min, self._damping = math.nan, 0.0
 
     def __repr__(self) -> str:
         return (

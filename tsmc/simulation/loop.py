@@ -279,7 +279,14 @@ class _Loop:
         self.sensors, self.timing, self.max_speed = sensors, timing, scenario.max_speed
         self.drives = drives
         self.kappa = _input_gain(scenario, controller.n_inputs)
-        self.reference = scenario.reference or _Hold(q0.copy(), model.nv)
+        task = getattr(controller, "task", None)
+        if scenario.reference is not None:
+            self.reference = scenario.reference
+        elif task is not None:  # hold the frame where it starts
+            start = task.placement(q0) if task.kind == "pose" else task.position(q0)
+            self.reference = _Hold(start, task.dim)
+        else:
+            self.reference = _Hold(q0.copy(), model.nv)
         n_out, n_in = controller.n_outputs, controller.n_inputs
         samples = _sampled(self.reference, timing)
         self.recorder = Recorder(

@@ -152,7 +152,8 @@ def hf_fraction(
 
     On :func:`spectrum` (the window's mean removed, a Hann taper), the one-sided
     :math:`\sum_{f > f_c} |U(f)|^2 / \sum_{f > 0} |U(f)|^2`. 0 for a smooth control, close
-    to 1 for sampling-rate chattering; NaN for a constant signal (no energy at all), and for a
+    to 1 for sampling-rate chattering; NaN for a constant signal (no energy at all, or a
+    variation below 1e-10 of the control's largest value: rounding's), and for a
     signal sampled at twice the cutoff or less (no frequency above it: at 100 Hz and below, the
     50 Hz measure cannot tell chattering, and a verdict does not judge it).
 
@@ -169,8 +170,10 @@ def hf_fraction(
     power = amplitude**2
     total = power[freqs > 0].sum(axis=0)
     high = power[freqs > cutoff].sum(axis=0)
-    # A constant has no energy; its mean-removed float residue (one ulp) must not count.
-    moving = np.ptp(uw, axis=0) > 0
+    # A constant has no energy; its float residue (a few ulps of a torque computed anew each
+    # period: an unloaded wrist a task does not move, at 1e-13 N m) must not count. The scale
+    # is the whole control's: an input that varies by less than 1e-10 of the largest is still.
+    moving = np.ptp(uw, axis=0) > 1e-10 * (np.abs(uw).max() if uw.size else 0.0)
     with np.errstate(invalid="ignore", divide="ignore"):
         return np.where(moving & (total > 0), high / np.where(total > 0, total, 1.0), np.nan)
 

@@ -31,6 +31,33 @@ SIMULATE_SETS = {
 """Keyword arguments of TSMCController that simulate sets itself, and why."""
 
 
+TASK_OPTIONS = ("posture", "posture_kp", "posture_kd", "singular_threshold", "max_damping")
+"""The task-space controller's own options (a scenario with ``frame``)."""
+
+
+def _task_controller(
+    scenario: Scenario, law: str | Law, dt: float, options: dict, gains: dict
+) -> TSMCController:
+    """The TaskSpaceController of a task scenario (``Scenario.frame``)."""
+    from ..control.task import FrameTask
+    from ..control.task_controller import TaskSpaceController
+
+    for name in ("actuated", "outputs"):
+        if getattr(scenario, name) is not None:
+            raise InvalidInputError(name, "a task scenario (frame=) drives every joint")
+    robot = load_robot(scenario.robot)
+    task = FrameTask(robot, scenario.frame, scenario.task_kind, scenario.task_axes)
+    return TaskSpaceController(
+        robot,
+        task,
+        law,
+        known=scenario.known,
+        dt=dt,
+        **options,
+        **{**scenario.gains_for(law), **gains},
+    )
+
+
 def controller_option_names() -> tuple[str, ...]:
     """The options :func:`simulate` passes on to :class:`tsmc.TSMCController`.
 
@@ -58,7 +85,7 @@ def _split_options(
             raise InvalidInputError(
                 "controller_options", f"{name!r} is not an option here: {SIMULATE_SETS[name]}"
             )
-    names = controller_option_names()
+    names = controller_option_names() + (TASK_OPTIONS if scenario.frame is not None else ())
     options, gains = {}, {}
     for name, value in given.items():
         if name in SIMULATE_SETS:
@@ -107,6 +134,8 @@ def run_controller(
     """
     if controller is None:
         options, gains = _split_options(law, options, scenario)
+        if scenario.frame is not None:
+            return _task_controller(scenario, law, dt, options, gains)
         return TSMCController(
             load_robot(scenario.robot),
             law,

@@ -21,6 +21,7 @@ from .result import SimulationResult, jsonable
 
 if TYPE_CHECKING:
     from ..control.controller import TSMCController
+    from ..control.task import FrameTask
     from ..robots.robot import Robot
     from .scenario import Scenario
 
@@ -95,7 +96,10 @@ class Recorder:
         self.estimated = getattr(controller, "estimates_state", False)
         if self.estimated:
             sizes["e_estimated"] = n_out
-        if reference is None:
+        self.task = getattr(controller, "task", None)  # a task-space run's FrameTask
+        if self.task is not None:  # the frame's target, its velocity and acceleration
+            sizes.update(qd=self.task.target_size, dqd=n_out, ddqd=n_out)
+        elif reference is None:
             sizes.update(qd=nq, dqd=nv, ddqd=nv)
         self.columns, end = {}, 0
         for name, size in sizes.items():  # the order of a sample in record()
@@ -124,7 +128,10 @@ class Recorder:
             sample += (controller.dhat,)
         if self.estimated:
             sample += (controller.e_estimated,)
-        if self.reference is None:
+        if self.task is not None:
+            task = self.task
+            sample += (task.target_row(qd), task.rate_row(dqd), task.rate_row(ddqd))
+        elif self.reference is None:
             sample += (qd, dqd, ddqd)
         np.concatenate(sample, out=self.rows[k])
         if self.switched is not None:
@@ -144,7 +151,10 @@ class Recorder:
             qd, dqd, ddqd = self.reference
             cut.update(qd=qd[:n].copy(), dqd=dqd[:n].copy(), ddqd=ddqd[:n].copy())
         controller = self._controller
-        cut["e"] = true_error(controller.robot, controller.outputs, cut["q"], cut["qd"])
+        if self.task is not None:
+            cut["e"] = task_error(self.task, cut["q"], cut["qd"])
+        else:
+            cut["e"] = true_error(controller.robot, controller.outputs, cut["q"], cut["qd"])
         # t_k = k dt, the very numbers the loop computed
         cut.update(t=np.arange(n) * self.dt, singular=self.singular[:n].copy())
         cut["switched"] = None if self.switched is None else self.switched[:n].copy()
@@ -164,6 +174,14 @@ def true_error(robot: Robot, outputs: np.ndarray, q: np.ndarray, qd: np.ndarray)
     rows = np.empty((len(q), len(outputs)))
     for k in range(len(q)):
         rows[k] = pin.difference(robot.model, qd[k], q[k])[outputs]
+    return rows
+
+
+def task_error(task: FrameTask, q: np.ndarray, targets: np.ndarray) -> np.ndarray:
+    """The plant's task error per sample: the frame at q against the target of that row."""
+    rows = np.empty((len(q), task.dim))
+    for k in range(len(q)):
+        rows[k] = task.error(q[k], task.target_of_row(targets[k]))
     return rows
 
 
@@ -203,11 +221,17 @@ def result_of(
             against.
     """
     model = controller.robot.model
+    task = getattr(controller, "task", None)
+    outputs = (
+        tuple(dof_name(model, i) for i in controller.outputs)
+        if task is None
+        else task.coordinate_names
+    )
     return recorder.result(
         scenario=scenario.name,
         law=controller.law_name,
         robot=controller.robot.name,
-        output_names=tuple(dof_name(model, i) for i in controller.outputs),
+        output_names=outputs,
         input_names=tuple(dof_name(model, i) for i in controller.actuated),
         control_rate=rate,
         window_start=scenario.window_start,
@@ -220,9 +244,20 @@ def result_of(
         plant=plant,
         delay=int(delay),
         rate_limit=() if rate_limit is None else tuple(float(x) for x in rate_limit),
-        **_controller_metadata(controller),
+        **{**_controller_metadata(controller), **_task_metadata(task)},
         **_scenario_metadata(scenario, controller, kappa),
     )
+
+
+def _task_metadata(task: FrameTask | None) -> dict[str, Any]:
+    """A task-space run's frame and kind; its outputs' units (m, rad) and no joint indices."""
+    if task is None:
+        return {}
+    return {
+        "task": {"frame": task.frame, "kind": task.kind, "axes": task.axes},
+        "output_q_indices": (None,) * task.dim,
+        "output_units": task.coordinate_units,
+    }
 
 
 def _controller_metadata(controller: TSMCController) -> dict[str, Any]:

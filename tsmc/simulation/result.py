@@ -105,6 +105,10 @@ class SimulationResult:
             (:meth:`rate_ratio`); inf where the input has none; empty if the scenario has none.
         locked: the robot's locked joints and their values (``Robot.locked``): a replay
             reloads the robot with them.
+        task: a task-space run's ``{"frame", "kind", "axes"}`` (``Scenario.frame``), or None.
+            Its outputs are then the task coordinates (x, y, z [m], rx, ry, rz [rad]), ``e``
+            the frame's error, ``qd`` the target per sample (a position, or a position and a
+            rotation vector), ``dqd`` and ``ddqd`` its velocity and acceleration.
         model_check: the model–plant check before the run
             (:mod:`tsmc.simulation.model_check`): ``same``, ``missing`` joints and the
             ``differences`` per joint and quantity (each with ``dangerous`` and ``why``), or
@@ -171,6 +175,7 @@ class SimulationResult:
     friction_dominated: tuple[str, ...] = ()
     model_check: dict[str, Any] | None = None
     locked: dict[str, float] = field(default_factory=dict)
+    task: dict[str, Any] | None = None
 
     _METADATA: ClassVar[tuple[str, ...]] = (
         "gains",
@@ -201,6 +206,7 @@ class SimulationResult:
         "friction_dominated",
         "model_check",
         "locked",
+        "task",
     )
 
     @property
@@ -434,6 +440,29 @@ class SimulationResult:
         r"""The last :math:`\hat D` per output, or None for laws without adaptation."""
         return None if self.dhat is None or len(self.dhat) == 0 else self.dhat[-1].copy()
 
+    def path_error(self, window_start: float | None = None) -> float:
+        """A task-space run's largest distance of the frame from its target, |p − p_d| [m].
+
+        Over the controlled axes (a task on chosen axes: in their subspace); NaN for a
+        joint-space run or an empty window.
+        """
+        rows = [i for i, name in enumerate(self.output_names) if name in ("x", "y", "z")]
+        if not self.task or not rows:
+            return math.nan
+        window = self.t >= self._start(window_start)
+        if not window.any():
+            return math.nan
+        return float(np.linalg.norm(self.e[window][:, rows], axis=1).max())
+
+    def orientation_error(self, window_start: float | None = None) -> float:
+        """A pose task's largest orientation error, the angle of log₃(R R_dᵀ) [rad] (else NaN)."""
+        if not self.task or self.task.get("kind") != "pose":
+            return math.nan
+        window = self.t >= self._start(window_start)
+        if not window.any():
+            return math.nan
+        return float(np.linalg.norm(self.e[window][:, -3:], axis=1).max())
+
     def summary(self) -> dict[str, Any]:
         """The measures as a JSON-ready dict (NaN becomes None)."""
 
@@ -469,6 +498,8 @@ class SimulationResult:
             if self.guard_events is None
             else [int(x) for x in self.guard_events],
             "singular_steps": int(np.count_nonzero(self.singular)),
+            "path_error": clean(self.path_error()),
+            "orientation_error": clean(self.orientation_error()),
         }
 
     # --- export -----------------------------------------------------------------------------

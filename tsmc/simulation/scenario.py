@@ -66,6 +66,13 @@ class Scenario:
             :func:`controller_option_names`); those given to :func:`simulate` override them.
         actuated: actuated joint names (underactuated robots), with ``outputs``.
         outputs: controlled joint names (underactuated robots), with ``actuated``.
+        frame: a frame of the robot: the run is a task-space one
+            (:class:`tsmc.TaskSpaceController` on ``tsmc.FrameTask(robot, frame, task_kind,
+            task_axes)``), its ``reference`` the frame's target ``t -> (x_d, ẋ_d, ẍ_d)`` (a
+            position (3,) or a ``pin.SE3``; velocities in ``LOCAL_WORLD_ALIGNED``), its
+            metrics in m and rad. None: a joint-space run.
+        task_kind: ``"position"`` or ``"pose"``, with ``frame``.
+        task_axes: the world axes of a position task (``"xz"``), with ``frame``; None: all.
         disturbance: external generalized force ``(t, q, dq) -> (nv,)`` on the plant [N m],
             evaluated at every RK4 stage; ``q`` and ``dq`` are read-only views of the stage's
             state, valid during the call (copy them to keep them).
@@ -156,6 +163,9 @@ class Scenario:
     controller_options: Mapping[str, Any] = field(default_factory=dict)
     actuated: tuple[str, ...] | None = None
     outputs: tuple[str, ...] | None = None
+    frame: str | None = None
+    task_kind: str = "position"
+    task_axes: str | None = None
     disturbance: Disturbance | None = None
     friction: bool = True
     stiffness: np.ndarray | None = None

@@ -470,8 +470,16 @@ SCENARIOS: dict[str, Callable[[], Scenario]] = {
     "paper-pendulum-upright": _pendulum_upright,
     "panda-tracking": _panda_tracking,
     "panda-hardware": _panda_hardware,
+    "panda-cartesian": lambda: _task_scenarios().panda_cartesian(),
 }
 """Every named scenario, by name: a function that builds it."""
+
+
+def _task_scenarios():
+    """:mod:`tsmc.simulation.task_scenarios` (imported when used: it imports this module)."""
+    from . import task_scenarios
+
+    return task_scenarios
 
 
 def scenario(name: str) -> Scenario:

@@ -1,6 +1,9 @@
 r"""Reference trajectories: callables ``t -> (qd, dqd, ddqd)``.
 
-A reference gives, at time t, a configuration (nq,) and its velocity and acceleration (nv,).
+A reference gives, at time t, a configuration (nq,) and its velocity and acceleration (nv,);
+a task scenario's (``Scenario.frame``), the frame's target — a position (3,) or a pose
+(``pin.SE3``) — and its velocity and acceleration in ``LOCAL_WORLD_ALIGNED`` (3, or 6:
+linear, then angular), as :class:`FrameCircle` does.
 Configurations are built with ``pin.integrate`` so that they stay valid on robots with
 continuous joints (nq != nv).
 
@@ -20,7 +23,7 @@ import pinocchio as pin
 
 from ..robots.robot import Robot
 
-__all__ = ["JointSinusoid"]
+__all__ = ["FrameCircle", "JointSinusoid"]
 
 
 @dataclass(frozen=True, eq=False)
@@ -85,3 +88,55 @@ class JointSinusoid:
     @cached_property
     def _vector_space(self) -> bool:
         return Robot(name="", model=self.model, source="").is_euclidean
+
+
+@dataclass(frozen=True, eq=False)
+class FrameCircle:
+    r"""A frame's target on a circle at constant speed, its orientation held.
+
+    .. math:: p_d(t) = c + r(\cos(\omega t + \varphi)\,u + \sin(\omega t + \varphi)\,w),
+              \quad \omega = 2\pi f
+
+    with u, w the circle's plane (orthonormal), and its derivatives; with ``rotation`` a pose
+    (``pin.SE3`` of that rotation), spatial velocity and acceleration (6,) with zero angular
+    parts, else a position (3,).
+
+    Attributes:
+        center: c [m] (3,).
+        radius: r [m].
+        frequency: f [Hz].
+        u: the first axis of the plane (3,); default x.
+        w: the second (3,), orthogonal to u; default y (a horizontal circle).
+        phase: φ [rad]; default 0: the circle starts at c + r u (see :meth:`through`).
+        rotation: the held orientation (3, 3), or None for a position target.
+    """
+
+    center: np.ndarray
+    radius: float
+    frequency: float
+    u: np.ndarray = (1.0, 0.0, 0.0)
+    w: np.ndarray = (0.0, 1.0, 0.0)
+    phase: float = 0.0
+    rotation: np.ndarray | None = None
+
+    def __call__(self, t: float):
+        """The target at time ``t`` [s]: ``(p_d or X_d, ẋ_d, ẍ_d)``."""
+        omega = 2.0 * np.pi * self.frequency
+        angle = omega * t + self.phase
+        c, s = np.cos(angle), np.sin(angle)
+        u, w = np.asarray(self.u, float), np.asarray(self.w, float)
+        r = self.radius
+        p = np.asarray(self.center, float) + r * (c * u + s * w)
+        v = r * omega * (-s * u + c * w)
+        a = -(omega**2) * r * (c * u + s * w)
+        if self.rotation is None:
+            return p, v, a
+        zero = np.zeros(3)
+        return pin.SE3(np.asarray(self.rotation, float), p), np.r_[v, zero], np.r_[a, zero]
+
+    @classmethod
+    def through(cls, start: np.ndarray, radius: float, frequency: float, **kwargs) -> FrameCircle:
+        """The circle that starts (t = 0) at ``start`` going along w, its centre at start − r u."""
+        u = np.asarray(kwargs.get("u", (1.0, 0.0, 0.0)), float)
+        center = np.asarray(start, float) - radius * u
+        return cls(center=center, radius=radius, frequency=frequency, **kwargs)

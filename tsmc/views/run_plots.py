@@ -57,7 +57,8 @@ def plot_tracking(result: SimulationResult) -> Figure:
     """
     names = result.output_names
     units = _output_units(result)
-    fig, blocks = _panels(result, names, "joint positions and tracking errors", (1.5, 1.1))
+    what = "task coordinates' errors" if result.task else "joint positions and tracking errors"
+    fig, blocks = _panels(result, names, what, (1.5, 1.1))
     q_index = result.output_q_indices or [None] * len(names)
     tolerance = f"tracking tolerance {result.tracking_tol:g} {_unit_of_all(units)}"
     for i, ((ax, ax_e), name, unit, j) in enumerate(
@@ -328,7 +329,8 @@ def save_figures(result: SimulationResult, directory: str | Path, prefix: str = 
     """Write the figures of ``result`` as PNG files; return their paths.
 
     ``{prefix}_tracking.png``, ``_sliding.png``, ``_control.png`` and, for a law that adapts,
-    ``_adaptation.png`` (``prefix`` default: ``{scenario}_{law}``).
+    ``_adaptation.png``; for a task-space run, ``_path.png`` (``prefix`` default:
+    ``{scenario}_{law}``).
     """
     directory = Path(directory)
     directory.mkdir(parents=True, exist_ok=True)
@@ -336,6 +338,10 @@ def save_figures(result: SimulationResult, directory: str | Path, prefix: str = 
     kinds = [("tracking", plot_tracking), ("sliding", plot_sliding), ("control", plot_control)]
     if result.dhat is not None:
         kinds.append(("adaptation", plot_adaptation))
+    if result.task:
+        from .task_plots import plot_path
+
+        kinds.append(("path", plot_path))
     paths = []
     for kind, plot in kinds:
         path = directory / f"{stem}_{kind}.png"

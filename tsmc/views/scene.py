@@ -187,8 +187,19 @@ def _tool_frame(model: pin.Model) -> int:
 
 
 def _tool_paths(model: pin.Model, result: SimulationResult) -> dict[str, np.ndarray]:
-    """The tool frame's positions along the run, ``actual`` and ``reference``, (N, 3) [m]."""
+    """The tool frame's positions along the run, ``actual`` and ``reference``, (N, 3) [m].
+
+    A task-space run traces its task's frame, and its target (the first three numbers of each
+    target row: the position) as the reference.
+    """
     data = model.createData()
+    if result.task:
+        frame = model.getFrameId(result.task["frame"])
+        actual = np.empty((len(result.q), 3))
+        for i, q in enumerate(result.q):
+            pin.framesForwardKinematics(model, data, q)
+            actual[i] = data.oMf[frame].translation
+        return {"actual": actual, "reference": np.array(result.qd[:, :3])}
     frame = _tool_frame(model)
     traces = {}
     for name, q_all in (("actual", result.q), ("reference", result.qd)):
@@ -287,7 +298,7 @@ def _record_scene(
     recorder = _SceneRecorder()
     viewer = meshcat.Visualizer(window=recorder)
     actors = [("robot", _ROBOT_COLOR, result.q)]
-    if ghost:
+    if ghost and not result.task:  # (a task's reference is a path: traced, not a robot)
         actors.append(("reference", _GHOST_COLOR, _ghost_configurations(result, model)))
     drawers = [_drawer(viewer, name, color, model, geom_model, loader) for name, color, _ in actors]
     motions = [q_all for _, _, q_all in actors]
@@ -305,7 +316,7 @@ def _record_scene(
                 traces["actual"],
                 traces["reference"],
                 _joint_points(model, result.q),
-                _joint_points(model, result.qd),
+                *([] if result.task else [_joint_points(model, result.qd)]),
             ]
         )
     )
