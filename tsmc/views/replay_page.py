@@ -46,12 +46,27 @@ def _caption(result: SimulationResult, geometry: str, ghost: bool) -> str:
         + ("" if result.plant == "pinocchio" else f", plant {html.escape(result.plant)}"),
         f"verdict: <b>{html.escape(result.verdict_text())}</b>",
         f"max |e| {window}: {error}",
+        *(_task_lines(result) if result.task else []),
         f"effort: {_effort(result)}",
         "robot in its own colours; black line: its tool path; red line: the reference's"
-        + ("; translucent blue: the reference pose" if ghost else ""),
+        if not result.task
+        else f"robot in its own colours; black line: {html.escape(result.task['frame'])}'s "
+        "path; red line: its target's",
+    ]
+    if ghost and not result.task:  # (a task's reference is a path: no reference pose)
+        parts[-1] += "; translucent blue: the reference pose"
+    parts += [
         f"geometry: {geometry}",
     ]
     return "<br>".join(parts)
+
+
+def _task_lines(result: SimulationResult) -> list[str]:
+    """A task run's path error (and orientation error), over the window."""
+    lines = [f"path error after {result.window_start:g} s: {result.path_error():.3g} m"]
+    if result.task.get("kind") == "pose":
+        lines[0] += f", orientation {result.orientation_error():.3g} rad"
+    return lines
 
 
 _NO_LIMIT = 1e300
