@@ -63,6 +63,15 @@ def test_sensing_script_writes_the_report_and_its_figures(tmp_path):
         assert (tmp_path / "figures" / f"sensing_front_{law}.png").stat().st_size > 10_000
 
 
+@pytest.mark.slow
+def test_task_space_script_writes_the_report(tmp_path):
+    generate("task_space.py", tmp_path)
+    report = (tmp_path / "task_space.md").read_text()
+    assert "## Near a singularity: the circle moved to the edge of the workspace" in report
+    assert "| `theorem2` | " in report and "| 0.5 (default) | 0 |" in report
+    assert "panda-cartesian, 1 kHz, `theorem2` implicit + TDE" in report
+
+
 def test_models_script_writes_the_report(tmp_path):
     pytest.importorskip("mujoco")
     generate("models.py", tmp_path)

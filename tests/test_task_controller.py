@@ -202,9 +202,9 @@ def test_pulled_beyond_its_reach_the_arm_stretches_damped_and_bounded(panda, est
         speed = max(speed, float(np.abs(dq).max()))
         damping = max(damping, controller.state.damping)
         sigma = min(sigma, controller.state.sigma_min)
-    assert sigma < 0.01 and damping > 0.19  # it reached the singularity, and said so
-    assert speed < 15.0  # rad/s (measured 6.0 without TDE, 9.1 with)
-    assert np.linalg.norm(task.position(q) - xd) < 0.2  # stretched toward it (0.15 m short)
+    assert sigma < 0.01 and damping > 0.4  # it reached the singularity, and said so
+    assert speed < 15.0  # rad/s
+    assert np.linalg.norm(task.position(q) - xd) < 0.25  # stretched toward it (0.15–0.22 short)
     assert controller.state.disturbance is None or np.abs(controller.state.disturbance).max() < 1
 
 

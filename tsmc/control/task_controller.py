@@ -97,10 +97,13 @@ class TaskSpaceController(TSMCController):
         singular_threshold: the singular value of J below which the damping starts (the
             panda's pose task has σ_min ≈ 0.22 about its ready configuration, 0.0038
             stretched out) [m or rad per rad].
-        max_damping: the damping λ_max at a singularity. The defaults (0.2, 0.2) keep the
-            panda's joints below 10 rad/s while its hand is pulled 0.75 m out, beyond its
-            reach; at (0.05, 0.05) or (0.1, 0.1) they whip at 75–300 rad/s there
-            (tests/test_task_controller.py).
+        max_damping: the damping λ_max at a singularity. The defaults (0.2, 0.5) keep the
+            panda's joints below 10 rad/s while its hand's position is pulled 0.75 m out,
+            beyond its reach, and below 4 rad/s while its pose follows a circle moved past
+            its reach (λ_max 0.2: 148 rad/s there); at (0.05, 0.05) or (0.1, 0.1) the
+            first whips at 75–300 rad/s (tests/test_task_controller.py,
+            docs/task_space.md). Damping withholds what the tool lags by: at 0.2 m out,
+            1.4e-3 m with λ_max 0.5, 1.5e-4 with 0.2.
         **options: the joint controller's ``known``, ``dt``, ``discretization``,
             ``estimator`` (``"tde"``), ``tde_tau``, ``backend``, ``printed_lambda``, and the
             law's gains.
@@ -120,7 +123,7 @@ class TaskSpaceController(TSMCController):
         posture_kp: float = 25.0,
         posture_kd: float = 10.0,
         singular_threshold: float = 0.2,
-        max_damping: float = 0.2,
+        max_damping: float = 0.5,
         **options: Any,
     ) -> None:
         robot = load_robot(robot)
