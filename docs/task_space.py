@@ -368,9 +368,10 @@ The joint controller on the same arm costs 3.2× one rnea (docs/benchmarks.md).
 """
 
 LIMITS = """\
-* Effort and rate limits, the computation delay, the extended-state observer and the
-  differentiator are not yet taken in task space (each is an error naming it): the held-command
-  mechanism they need is in place (the singularity uses it).
+* Effort and rate limits are taken (`saturate=True`, `effort_limit=`, `rate_limit=`: on the
+  joint torques, what they withhold, J M⁻¹Δu, back to the step;
+  tests/test_task_simulation.py). The computation delay, the extended-state observer and the
+  differentiator are not yet (each is an error naming it).
 * The light-wristed arms whose joint damping is faster than the period (z1, xarm7, talos_arm:
   docs/hardware.md) chatter in task space as they do in joint space.
 * `compute()`'s cost (above).

@@ -245,7 +245,7 @@ def test_bad_input_is_an_error_that_names_it(panda, kind, args, message):
 @pytest.mark.parametrize(
     ("options", "message"),
     [
-        ({"saturate": True}, r"^saturate: a task-space controller does not take it yet"),
+        ({"viscous_from": "auto"}, r"^viscous_from: a task-space controller does not take it"),
         ({"delay": 1}, r"^delay: a task-space controller does not take it yet"),
         ({"estimator": "eso"}, r"^estimator: .*not yet 'eso'"),
         ({"posture_kp": -1.0}, r"^posture_kp: expected a finite gain >= 0"),

@@ -37,6 +37,19 @@ def test_panda_cartesian_tracks_within_the_issues_bounds(cartesian, law):
     assert result.within_limits
 
 
+def test_limits_hold_the_joint_torques_and_the_tool_still_tracks(cartesian):
+    limit = np.array([87.0, 87.0, 30.0, 87.0, 12.0, 12.0, 12.0])  # joint 3 binds at the start
+    sc = cartesian.with_options(torque_limit=True)
+    saturated = simulate(sc, "theorem2", saturate=True, effort_limit=limit)
+    assert saturated.ok and saturated.within_limits
+    assert np.all(np.abs(saturated.u) <= limit + 1e-9)  # commanded, not only applied
+    assert np.abs(saturated.u[:, 2]).max() == pytest.approx(30.0)  # (it did bind)
+    rated = simulate(sc, "theorem2", rate_limit=1000.0)
+    assert np.abs(np.diff(rated.u, axis=0)).max() <= 1000.0 * 1e-3 * (1 + 1e-9)
+    for result in (saturated, rated):  # no windup: the same accuracy once past the start
+        assert result.path_error() < 1e-5 and result.orientation_error() < 1e-4
+
+
 def test_the_recorded_error_is_the_frames_against_the_reference(cartesian):
     result = simulate(cartesian.with_options(duration=0.5), "theorem2")
     task = tsmc.FrameTask(cartesian.robot, "panda_hand_tcp", kind="pose")

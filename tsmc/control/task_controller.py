@@ -13,9 +13,11 @@ r"""The laws of the paper on a frame task: the tool follows a path (issue 27, pa
    in the null space N (Khatib's operational space, resolved at the acceleration level);
 4. one ``pin.rnea`` with the known terms, plus the known joint friction.
 
-What the joint controller has and this one does not yet: effort and rate limits, delay, the
-ESO and the differentiator, an underactuated map, ``known_forces``, friction fed forward from
-the reference (there is no joint reference): each is an error naming it.
+Effort and rate limits (``saturate``, ``effort_limit``, ``rate_limit``) act on the joint
+torques as in the joint controller, and what a limit withholds, :math:`J M^{-1}\Delta u`, goes
+back to the step (no windup). What the joint controller has and this one does not yet: the
+computation delay, the ESO and the differentiator, an underactuated map, ``known_forces``,
+``viscous_from`` other than measured: each is an error naming it.
 """
 
 from __future__ import annotations
@@ -29,7 +31,7 @@ import pinocchio as pin
 
 from ..exceptions import InvalidInputError
 from ..robots.robot import Robot, load_robot
-from . import step
+from . import limits, step
 from .actuation import FullyActuated
 from .controller import ControllerState, TSMCController, _check_dt, _vector
 from .task import FrameTask, as_pose, as_position, compiled_resolve, damped_inverse, resolve
@@ -39,9 +41,6 @@ __all__ = ["TaskSpaceController", "TaskState"]
 _UNSUPPORTED = {
     "actuated": None,
     "outputs": None,
-    "saturate": False,
-    "effort_limit": None,
-    "rate_limit": None,
     "delay": 0,
     "velocity_filter": None,
     "known_forces": None,
@@ -204,6 +203,8 @@ class TaskSpaceController(TSMCController):
         R, p, J, drift = task.kinematics(q, dq)
         e = task.error_at(R, p, target)
         law_step = self._step
+        if self._fresh and self._rate_limited_any:
+            self._first_command(q, dq)
         status, a_x = law_step.run(e, J @ dq, self._zeros_task, dxd, ddxd, dt)
         held = 0
         if not status & step.NON_FINITE:
@@ -217,7 +218,8 @@ class TaskSpaceController(TSMCController):
             u = self.actuation.rnea(q, dq, self._resolved(J, np.subtract(a_x, drift), qdd0))
             if self._joint_friction:
                 u += self._friction_torque(dq, J, dxd)
-            held = law_step.finish(u, self._limits, 0, dt)
+            # the limits alone (no PER_OUTPUT: inputs are joints, outputs task coordinates)
+            held = law_step.finish(u, self._limits, self._finish_mode & limits.LIMITED, dt)
         if status & step.NON_FINITE or held < 0:
             names = {"q": q, "dq": dq, "dxd": dxd, "ddxd": ddxd}
             bad = [name for name, value in names.items() if not np.all(np.isfinite(value))]
@@ -225,6 +227,8 @@ class TaskSpaceController(TSMCController):
                 bad[0] if bad else "xd",
                 "expected finite numbers" + ("" if bad else ": the target or the step is not"),
             )
+        if held:
+            self._held_in_task(q, J)
         law_step.commit(status, dt, self._t)
         self._fresh = False
         self._t += dt
@@ -254,6 +258,38 @@ class TaskSpaceController(TSMCController):
         if damping > 0.0:
             self._damped(shortfall)
         return qdd
+
+    def _held_in_task(self, q: np.ndarray, J: np.ndarray) -> None:
+        r"""A torque held at a limit: the task acceleration it withholds goes back to the step.
+
+        :math:`\Delta a = J M^{-1}\Delta u` (Δu: applied − commanded, from the limits' block):
+        TDE and the commands remember what was applied, and every task coordinate counts as
+        held (the adaptation's conditional integration: no windup), as
+        :meth:`TSMCController._held` does for joints.
+        """
+        self._step.hold_all()
+        if not self._tracks_applied:
+            return
+        delta = np.array(self._limits[limits.DELTA])
+        model, data = self.actuation.model, self.actuation.data
+        pin.crba(model, data, q)
+        pin.cholesky.decompose(model, data)
+        self._step.applied(J @ pin.cholesky.solve(model, data, delta))
+
+    def holding_torque(self, q: Any, dq: Any) -> np.ndarray:
+        """The joint torque of a zero task acceleration and no posture: n_k + the joint friction.
+
+        What the drives are taken to apply before the first command (its rate limit counts
+        from it), clipped at the effort limits with ``saturate=True``.
+        """
+        u = super().holding_torque(q, dq)
+        dq = np.asarray(dq, dtype=float)
+        if self._joint_friction:
+            J = self.task.jacobian(np.asarray(q, dtype=float))
+            u = u + self._friction_torque(dq, J, np.zeros(self._dim))
+        if self.saturate:
+            u = np.clip(u, -self._effort_limit, self._effort_limit)
+        return u
 
     def _damped(self, dv: np.ndarray) -> None:
         r"""Near a singularity the damped inverse realises :math:`a_x + \Delta a` only.
