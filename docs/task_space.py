@@ -370,8 +370,10 @@ The joint controller on the same arm costs 3.2× one rnea (docs/benchmarks.md).
 LIMITS = """\
 * Effort and rate limits are taken (`saturate=True`, `effort_limit=`, `rate_limit=`: on the
   joint torques, what they withhold, J M⁻¹Δu, back to the step;
-  tests/test_task_simulation.py). The computation delay, the extended-state observer and the
-  differentiator are not yet (each is an error naming it).
+  tests/test_task_simulation.py), and so is a computation delay (`delay=1` on panda-cartesian:
+  1.9e-6 m and 2.2e-5 rad told, 6.4e-4 m chattering untold). The extended-state observer and
+  the differentiator are not yet (each is an error naming it): they estimate the task's
+  velocity, and a redundant arm's joint velocity is not determined by it.
 * The light-wristed arms whose joint damping is faster than the period (z1, xarm7, talos_arm:
   docs/hardware.md) chatter in task space as they do in joint space.
 * `compute()`'s cost (above).

@@ -246,7 +246,7 @@ def test_bad_input_is_an_error_that_names_it(panda, kind, args, message):
     ("options", "message"),
     [
         ({"viscous_from": "auto"}, r"^viscous_from: a task-space controller does not take it"),
-        ({"delay": 1}, r"^delay: a task-space controller does not take it yet"),
+        ({"velocity_filter": "levant"}, r"^velocity_filter: a task-space controller does not"),
         ({"estimator": "eso"}, r"^estimator: .*not yet 'eso'"),
         ({"posture_kp": -1.0}, r"^posture_kp: expected a finite gain >= 0"),
         ({"task": FrameTask(load_robot("ur5"))}, r"^task: the task is on ur5"),

@@ -50,6 +50,15 @@ def test_limits_hold_the_joint_torques_and_the_tool_still_tracks(cartesian):
         assert result.path_error() < 1e-5 and result.orientation_error() < 1e-4
 
 
+def test_a_delayed_drive_is_predicted_over_the_task_accelerations_in_flight(cartesian):
+    sc = cartesian.with_options(delay=1)
+    told = simulate(sc, "theorem2", delay=1)
+    untold = simulate(sc, "theorem2")
+    assert told.path_error() < 1e-5 and told.orientation_error() < 1e-4  # 1.9e-6 m, 2.2e-5 rad
+    assert told.hf_fraction_worst() < 1e-3
+    assert untold.path_error() > 100 * told.path_error()  # 6.4e-4 m, chattering (HF 1)
+
+
 def test_the_recorded_error_is_the_frames_against_the_reference(cartesian):
     result = simulate(cartesian.with_options(duration=0.5), "theorem2")
     task = tsmc.FrameTask(cartesian.robot, "panda_hand_tcp", kind="pose")

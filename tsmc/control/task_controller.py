@@ -15,9 +15,11 @@ r"""The laws of the paper on a frame task: the tool follows a path (issue 27, pa
 
 Effort and rate limits (``saturate``, ``effort_limit``, ``rate_limit``) act on the joint
 torques as in the joint controller, and what a limit withholds, :math:`J M^{-1}\Delta u`, goes
-back to the step (no windup). What the joint controller has and this one does not yet: the
-computation delay, the ESO and the differentiator, an underactuated map, ``known_forces``,
-``viscous_from`` other than measured: each is an error naming it.
+back to the step (no windup); a computation ``delay`` is predicted over the task accelerations
+in flight, as the joint controller predicts over its commands. What the joint controller has
+and this one does not yet: the ESO and the differentiator (a redundant arm's joint velocity is
+not the task's), an underactuated map, ``known_forces``, ``viscous_from`` other than measured:
+each is an error naming it.
 """
 
 from __future__ import annotations
@@ -41,7 +43,6 @@ __all__ = ["TaskSpaceController", "TaskState"]
 _UNSUPPORTED = {
     "actuated": None,
     "outputs": None,
-    "delay": 0,
     "velocity_filter": None,
     "known_forces": None,
     "viscous_from": "measured",
