@@ -23,6 +23,7 @@ __all__ = [
     "CONTINUOUS_THEN_REVOLUTE",
     "HANGING_ROD",
     "ONE_JOINT",
+    "PLANAR_TOOL",
     "TETRAHEDRON_STL",
     "TINY",
     "TOOL_ARM",
@@ -375,3 +376,31 @@ TINY = {
 def robot(name: str) -> tsmc.Robot:
     """``tsmc.load_robot`` once per session: a robot of :data:`TINY`, else any robot name."""
     return tsmc.load_robot(TINY.get(name, name))
+
+
+PLANAR_TOOL = """<?xml version="1.0"?>
+<robot name="planar2">
+  <link name="base"/>
+  <link name="l1">
+    <inertial><origin xyz="0.3 0 0"/><mass value="2"/>
+      <inertia ixx="0.01" ixy="0" ixz="0" iyy="0.06" iyz="0" izz="0.06"/></inertial>
+  </link>
+  <link name="l2">
+    <inertial><origin xyz="0.2 0 0"/><mass value="1"/>
+      <inertia ixx="0.01" ixy="0" ixz="0" iyy="0.02" iyz="0" izz="0.02"/></inertial>
+  </link>
+  <link name="tip"/>
+  <joint name="j1" type="revolute">
+    <parent link="base"/><child link="l1"/><axis xyz="0 1 0"/>
+    <limit lower="-5" upper="5" effort="100" velocity="10"/>
+  </joint>
+  <joint name="j2" type="revolute">
+    <parent link="l1"/><child link="l2"/><origin xyz="0.6 0 0"/><axis xyz="0 1 0"/>
+    <limit lower="-5" upper="5" effort="100" velocity="10"/>
+  </joint>
+  <joint name="tool" type="fixed">
+    <parent link="l2"/><child link="tip"/><origin xyz="0.4 0 0"/>
+  </joint>
+</robot>
+"""
+"""A two-link arm in the xz plane with its tool at the tip: J of the tip's (x, z) is 2x2."""

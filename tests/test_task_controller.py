@@ -16,39 +16,12 @@ import pinocchio as pin
 import pytest
 
 import tsmc
-from robots import XZ
+from robots import PLANAR_TOOL, XZ
 from tsmc import InvalidInputError, load_robot
 from tsmc.control.task import FrameTask
 from tsmc.control.task_controller import TaskSpaceController
 from tsmc.simulation import scenarios
 from tsmc.simulation.plants.rk4 import RK4Plant
-
-PLANAR = """<?xml version="1.0"?>
-<robot name="planar2">
-  <link name="base"/>
-  <link name="l1">
-    <inertial><origin xyz="0.3 0 0"/><mass value="2"/>
-      <inertia ixx="0.01" ixy="0" ixz="0" iyy="0.06" iyz="0" izz="0.06"/></inertial>
-  </link>
-  <link name="l2">
-    <inertial><origin xyz="0.2 0 0"/><mass value="1"/>
-      <inertia ixx="0.01" ixy="0" ixz="0" iyy="0.02" iyz="0" izz="0.02"/></inertial>
-  </link>
-  <link name="tip"/>
-  <joint name="j1" type="revolute">
-    <parent link="base"/><child link="l1"/><axis xyz="0 1 0"/>
-    <limit lower="-5" upper="5" effort="100" velocity="10"/>
-  </joint>
-  <joint name="j2" type="revolute">
-    <parent link="l1"/><child link="l2"/><origin xyz="0.6 0 0"/><axis xyz="0 1 0"/>
-    <limit lower="-5" upper="5" effort="100" velocity="10"/>
-  </joint>
-  <joint name="tool" type="fixed">
-    <parent link="l2"/><child link="tip"/><origin xyz="0.4 0 0"/>
-  </joint>
-</robot>
-"""
-"""A two-link arm in the xz plane with its tool at the tip: J of the tip's (x, z) is 2x2."""
 
 FINGERS = ["panda_finger_joint1", "panda_finger_joint2"]
 READY = np.array([0.0, -math.pi / 4, 0.0, -3 * math.pi / 4, 0.0, math.pi / 2, math.pi / 4])
@@ -62,7 +35,7 @@ FORMS = {
 @pytest.mark.parametrize("form", FORMS)
 @pytest.mark.parametrize("law", ["theorem2", "barrier", "smc", "super_twisting", "continuous"])
 def test_with_a_square_jacobian_it_is_the_joint_controller_mapped_through_j(law, form):
-    arm = load_robot(PLANAR)
+    arm = load_robot(PLANAR_TOOL)
     task = FrameTask(arm, "tip", axes="xz")
     options = FORMS[form]
     known = {"coriolis", "gravity"}
