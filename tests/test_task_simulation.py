@@ -106,6 +106,24 @@ def test_bad_frame_tracking_arguments_name_themselves(call, message):
         call()
 
 
+@pytest.mark.parametrize(
+    ("change", "message"),
+    [
+        (lambda sc: {"reference": tsmc.robot_tracking(sc.robot).reference},
+         r"^reference: a task scenario \(frame='panda_hand_tcp'\) takes t -> \(x_d, dx_d, "
+         r"ddx_d\) with x_d a pose"),
+        (lambda sc: {"reference": lambda t: (sc.reference(t)[0], [0, 0, 0], [0, 0, 0])},
+         r"^reference: a task scenario's velocity and acceleration have 6 coordinates"),
+        (lambda sc: {"task_kind": "orientation"}, r"^task_kind: expected 'position' or 'pose'"),
+        (lambda sc: {"task_axes": "xw"}, r"^task_axes: expected distinct letters of 'xyz'"),
+        (lambda sc: {"frame": "hand"}, r"^frame: panda has no frame 'hand'; its links: "),
+    ],
+)  # fmt: skip
+def test_a_bad_task_scenario_is_an_error_before_the_run(cartesian, change, message):
+    with pytest.raises(InvalidInputError, match=message):
+        simulate(cartesian.with_options(duration=0.05, **change(cartesian)), "theorem2")
+
+
 def test_a_task_scenario_drives_every_joint(cartesian):
     sc = cartesian.with_options(actuated=("panda_joint1",), outputs=("panda_joint1",))
     with pytest.raises(InvalidInputError, match=r"^actuated: a task scenario \(frame=\)"):

@@ -12,6 +12,8 @@ import inspect
 from collections.abc import Mapping
 from typing import TYPE_CHECKING, Any
 
+import numpy as np
+
 from ..control.controller import TSMCController
 from ..control.laws import REGISTRY, Law, gain_names
 from ..exceptions import InvalidGainError, InvalidInputError
@@ -46,7 +48,13 @@ def _task_controller(
         if getattr(scenario, name) is not None:
             raise InvalidInputError(name, "a task scenario (frame=) drives every joint")
     robot = load_robot(scenario.robot)
-    task = FrameTask(robot, scenario.frame, scenario.task_kind, scenario.task_axes)
+    try:
+        task = FrameTask(robot, scenario.frame, scenario.task_kind, scenario.task_axes)
+    except InvalidInputError as exc:  # named as the scenario names them
+        field = {"kind": "task_kind", "axes": "task_axes"}.get(exc.argument, exc.argument)
+        raise InvalidInputError(field, str(exc).split(": ", 1)[1]) from None
+    if scenario.reference is not None:
+        _check_task_reference(scenario.reference, task)
     return TaskSpaceController(
         robot,
         task,
@@ -56,6 +64,31 @@ def _task_controller(
         **options,
         **{**scenario.gains_for(law), **gains},
     )
+
+
+def _check_task_reference(reference: Any, task: Any) -> None:
+    """A task scenario's reference at t = 0 is the frame's target, or an error naming it."""
+    from ..control.task import as_pose, as_position
+
+    what = "a position (3,)" if task.kind == "position" else "a pose (pin.SE3 or 4x4)"
+    rates = {task.dim} | ({3} if task.axes is not None else set())
+    try:
+        target, velocity, acceleration = reference(0.0)
+        (as_position if task.kind == "position" else as_pose)(target)
+        shapes = {np.shape(velocity)[0] if np.ndim(velocity) == 1 else -1,
+                  np.shape(acceleration)[0] if np.ndim(acceleration) == 1 else -1}  # fmt: skip
+    except (InvalidInputError, TypeError, ValueError) as exc:
+        raise InvalidInputError(
+            "reference",
+            f"a task scenario (frame={task.frame!r}) takes t -> (x_d, dx_d, ddx_d) with x_d "
+            f"{what}: {exc}",
+        ) from None
+    if not shapes <= rates:
+        raise InvalidInputError(
+            "reference",
+            f"a task scenario's velocity and acceleration have {task.dim} coordinates "
+            f"({', '.join(task.coordinate_names)}), got {sorted(shapes)}",
+        )
 
 
 def controller_option_names() -> tuple[str, ...]:
