@@ -230,3 +230,13 @@ def test_what_a_task_controller_does_not_take_is_named(panda, options, message):
     options = {"task": "panda_hand_tcp", **options}
     with pytest.raises(InvalidInputError, match=message):
         TaskSpaceController(panda, law="theorem2", **options)
+
+
+def test_the_holding_torque_adds_the_joint_friction_before_the_effort_limit():
+    cartesian = load_robot(XZ)  # M = diag(2, 0.5), gravity 0.5 × 9.81 on z, its own friction
+    task = FrameTask(cartesian, "slider", axes="xz")
+    controller = TaskSpaceController(cartesian, task, "theorem2", saturate=True,
+                                     effort_limit=[1000.0, 4.8])  # fmt: skip
+    # sliding down at 1 m/s: z's friction -0.1 × 1 - 0.05 = -0.15 N lightens gravity's 4.905 N
+    held = controller.holding_torque(np.zeros(2), np.array([0.0, -1.0]))
+    np.testing.assert_allclose(held, [0.0, 0.5 * 9.81 - 0.15], atol=1e-12)  # (within 4.8)

@@ -693,14 +693,7 @@ class TSMCController:
                 raise InvalidInputError(name, "contains NaN or inf")
         forces = None if self.known_forces is None else self._known_forces(q, dq)
         if self.fully_actuated:
-            actuation = self.actuation
-            u = actuation.rnea(q, dq, self._zeros)
-            if self._friction:
-                measured = 1.0 - self.viscous_reference  # (q̇_d = 0 where it takes q̇_d)
-                u = u + (
-                    (actuation.damping * measured * dq if actuation.viscous else 0.0)
-                    + (actuation.coulomb * np.sign(dq) if actuation.dry else 0.0)
-                )
+            u = self.actuation.rnea(q, dq, self._zeros) + self._holding_friction(q, dq)
             if forces is not None:
                 u = u - forces
         else:
@@ -708,6 +701,16 @@ class TSMCController:
         if self.saturate:
             u = np.clip(u, -self._effort_limit, self._effort_limit)
         return np.asarray(u, dtype=float)
+
+    def _holding_friction(self, q: np.ndarray, dq: np.ndarray) -> np.ndarray | float:
+        """The known friction in :meth:`holding_torque` (fully actuated): zero q̇_d's."""
+        if not self._friction:
+            return 0.0
+        actuation = self.actuation
+        measured = 1.0 - self.viscous_reference  # (q̇_d = 0 where it takes q̇_d)
+        return (actuation.damping * measured * dq if actuation.viscous else 0.0) + (
+            actuation.coulomb * np.sign(dq) if actuation.dry else 0.0
+        )
 
     def _first_command(self, q: np.ndarray, dq: np.ndarray) -> None:
         """Rate-limit the first command from the holding torque (a finite state only)."""
@@ -734,14 +737,15 @@ class TSMCController:
         if not self._tracks_applied:
             return
         actuation = self.actuation
-        if self.fully_actuated:  # M⁻¹Δu by Pinocchio's sparse Cholesky of M(q): a few µs
-            model, data = actuation.model, actuation.data
-            pin.crba(model, data, q)
-            pin.cholesky.decompose(model, data)
-            dv = pin.cholesky.solve(model, data, delta)
-        else:
-            dv = actuation._H(q) @ delta
+        dv = self._inertia_solve(q, delta) if self.fully_actuated else actuation._H(q) @ delta
         self._step.applied(dv)
+
+    def _inertia_solve(self, q: np.ndarray, delta: np.ndarray) -> np.ndarray:
+        """M(q)⁻¹ Δu on the nominal model, by Pinocchio's sparse Cholesky of M: a few µs."""
+        model, data = self.actuation.model, self.actuation.data
+        pin.crba(model, data, q)
+        pin.cholesky.decompose(model, data)
+        return pin.cholesky.solve(model, data, delta)
 
     def _known_forces(self, q: np.ndarray, dq: np.ndarray) -> np.ndarray:
         """``known_forces(q, dq)`` as a float vector (nv,), or an error naming it.

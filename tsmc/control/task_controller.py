@@ -253,56 +253,42 @@ class TaskSpaceController(TSMCController):
         if sigma < 0.0:  # J without full row rank: the SVD
             inverse = damped_inverse(J, self.singular_threshold, self.max_damping)
             sigma, damping = inverse.sigma_min, inverse.damping
-            qdd[:] = inverse.pinv @ wanted + inverse.null @ qdd0
-            shortfall[:] = J @ (inverse.pinv @ wanted) - wanted
+            task = inverse.pinv @ wanted
+            qdd[:] = task + inverse.null @ qdd0
+            shortfall[:] = J @ task - wanted
         self._sigma_min, self._damping = sigma, damping
         if damping > 0.0:
-            self._damped(shortfall)
+            self._withheld(shortfall)
         return qdd
 
     def _held_in_task(self, q: np.ndarray, J: np.ndarray) -> None:
-        r"""A torque held at a limit: the task acceleration it withholds goes back to the step.
+        r"""A torque held at a limit: the task acceleration it withholds, :math:`J M^{-1}\Delta u`.
 
-        :math:`\Delta a = J M^{-1}\Delta u` (Δu: applied − commanded, from the limits' block):
-        TDE and the commands remember what was applied, and every task coordinate counts as
-        held (the adaptation's conditional integration: no windup), as
-        :meth:`TSMCController._held` does for joints.
+        (Δu: applied − commanded, from the limits' block; :meth:`_withheld` tells the step.)
         """
-        self._step.hold_all()
-        if not self._tracks_applied:
-            return
-        delta = np.array(self._limits[limits.DELTA])
-        model, data = self.actuation.model, self.actuation.data
-        pin.crba(model, data, q)
-        pin.cholesky.decompose(model, data)
-        self._step.applied(J @ pin.cholesky.solve(model, data, delta))
+        if self._tracks_applied:
+            delta = np.array(self._limits[limits.DELTA])
+            self._withheld(J @ self._inertia_solve(q, delta))
+        else:
+            self._step.hold_all()
 
-    def holding_torque(self, q: Any, dq: Any) -> np.ndarray:
-        """The joint torque of a zero task acceleration and no posture: n_k + the joint friction.
+    def _withheld(self, da: np.ndarray) -> None:
+        r"""The task got :math:`a_x + \Delta a` only (a limit, or the damping near a singularity).
 
-        What the drives are taken to apply before the first command (its rate limit counts
-        from it), clipped at the effort limits with ``saturate=True``.
-        """
-        u = super().holding_torque(q, dq)
-        dq = np.asarray(dq, dtype=float)
-        if self._joint_friction:
-            J = self.task.jacobian(np.asarray(q, dtype=float))
-            u = u + self._friction_torque(dq, J, np.zeros(self._dim))
-        if self.saturate:
-            u = np.clip(u, -self._effort_limit, self._effort_limit)
-        return u
-
-    def _damped(self, dv: np.ndarray) -> None:
-        r"""Near a singularity the damped inverse realises :math:`a_x + \Delta a` only.
-
-        Like a command held at a limit (:meth:`TSMCController._held`): the step is told what
-        was applied (TDE's r and its estimate then do not wind up on an acceleration the arm
-        cannot make) and every task coordinate counts as held (the adaptation's conditional
-        integration stops: D̂ does not grow on an error the arm cannot reduce).
+        Like a command held at a limit in joint space (:meth:`TSMCController._held`): the step
+        is told what was applied (TDE's r and its estimate do not wind up on an acceleration
+        the arm does not make) and every task coordinate counts as held (the adaptation's
+        conditional integration stops: D̂ does not grow on an error the arm cannot reduce).
         """
         self._step.hold_all()
         if self._tracks_applied:
-            self._step.applied(dv)
+            self._step.applied(da)
+
+    def _holding_friction(self, q: np.ndarray, dq: np.ndarray) -> np.ndarray | float:
+        """The known joint friction in :meth:`holding_torque`: no task velocity asked."""
+        if not self._joint_friction:
+            return 0.0
+        return self._friction_torque(dq, self.task.jacobian(q), np.zeros(self._dim))
 
     def _friction_torque(self, dq: np.ndarray, J: np.ndarray, dxd: np.ndarray) -> np.ndarray:
         r"""The known joint friction: :math:`F_d\dot q + F_s\,\mathrm{sgn}(\cdot)`.
