@@ -146,9 +146,7 @@ def resolve(
     if not w[0] > 1e-18 * w[-1]:
         return -1.0, 0.0
     smallest = math.sqrt(w[0])
-    lam2 = 0.0
-    if threshold > 0.0 and smallest < threshold:
-        lam2 = (1.0 - (smallest / threshold) ** 2) * max_damping**2
+    lam2 = _damping2(smallest, threshold, max_damping)
     if lam2 == 0.0:
         out[:] = qdd0 + JT @ np.linalg.solve(A, wanted - J @ qdd0)
         shortfall[:] = 0.0
@@ -250,15 +248,8 @@ class FrameTask:
     def error(self, q: np.ndarray, target: np.ndarray | pin.SE3) -> np.ndarray:
         """:math:`e` at ``q`` against ``target`` (a position (3,), or a pose: ``pin.SE3``/4×4)."""
         target = as_position(target) if self.kind == "position" else as_pose(target)
-        return self.checked_error(q, target)
-
-    def checked_error(self, q: np.ndarray, target: np.ndarray | pin.SE3) -> np.ndarray:
-        """:meth:`error` of a target :func:`as_position` or :func:`as_pose` has checked."""
         X = self.placement(q)
-        if self.kind == "position":
-            return (X.translation - target)[self.rows]
-        rotation = pin.log3(X.rotation @ target.rotation.T)
-        return np.concatenate([X.translation - target.translation, rotation])
+        return self.error_at(X.rotation, X.translation, target)
 
     def kinematics(
         self, q: np.ndarray, dq: np.ndarray
@@ -325,7 +316,7 @@ class FrameTask:
     def drift(self, q: np.ndarray, dq: np.ndarray) -> np.ndarray:
         r""":math:`\dot J\dot q` (``dim``,): the classical frame acceleration at q̈ = 0."""
         model, data = self.robot.model, self._data
-        pin.forwardKinematics(model, data, q, dq, np.zeros(model.nv))
+        pin.forwardKinematics(model, data, q, dq, self._zero_v)
         pin.updateFramePlacements(model, data)
         a = pin.getFrameClassicalAcceleration(model, data, self.frame_id, _LWA)
         return a.vector[self.rows]

@@ -193,22 +193,17 @@ def _tool_paths(model: pin.Model, result: SimulationResult) -> dict[str, np.ndar
     target row: the position) as the reference.
     """
     data = model.createData()
-    if result.task:
-        frame = model.getFrameId(result.task["frame"])
-        actual = np.empty((len(result.q), 3))
-        for i, q in enumerate(result.q):
-            pin.framesForwardKinematics(model, data, q)
-            actual[i] = data.oMf[frame].translation
-        return {"actual": actual, "reference": np.array(result.qd[:, :3])}
-    frame = _tool_frame(model)
-    traces = {}
-    for name, q_all in (("actual", result.q), ("reference", result.qd)):
+    frame = model.getFrameId(result.task["frame"]) if result.task else _tool_frame(model)
+
+    def path(q_all: np.ndarray) -> np.ndarray:
         points = np.empty((len(q_all), 3))
         for i, q in enumerate(q_all):
             pin.framesForwardKinematics(model, data, q)
             points[i] = data.oMf[frame].translation
-        traces[name] = points
-    return traces
+        return points
+
+    reference = np.array(result.qd[:, :3]) if result.task else path(result.qd)
+    return {"actual": path(result.q), "reference": reference}
 
 
 def _joint_points(model: pin.Model, q_all: np.ndarray) -> np.ndarray:

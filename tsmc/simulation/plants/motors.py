@@ -94,7 +94,7 @@ def route(mujoco, model: mj.MjModel, dof: np.ndarray, joint_names: list[str]) ->
     driven: dict[int, int] = {}  # velocity index -> actuator
     switched_off = []
     for a in range(model.nu):
-        name = mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_ACTUATOR, a) or f"#{a}"
+        name = _name(mujoco, model, a)
         acts_on = [index_of[int(d)] for d in np.flatnonzero(moments[a]) if int(d) in index_of]
         if not acts_on:
             model.actuator_gainprm[a] = 0.0
@@ -120,7 +120,7 @@ def route(mujoco, model: mj.MjModel, dof: np.ndarray, joint_names: list[str]) ->
             )
         i = acts_on[0]
         if i in driven:
-            other = mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_ACTUATOR, driven[i])
+            other = _name(mujoco, model, driven[i])
             raise InvalidInputError(
                 "mjcf",
                 f"joint {joints} has two motors ({other!r} and {name!r}): tsmc routes its "
