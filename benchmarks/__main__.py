@@ -168,6 +168,14 @@ def main() -> None:
     for law in dict.fromkeys(law for law, _ in task):
         out.append(f"| `{law}` | {task[law, 'position'].cell()} | {task[law, 'pose'].cell()} |")
     out.append("")
+    out.append("Each piece of the pose task's call on its own, / one pin.rnea (`theorem2`):")
+    out.append("")
+    out.append("| piece | ratio |")
+    out.append("|---|---|")
+    pieces = latency.task_space_pieces(number=number, repeat=repeat, backend=backends[0])
+    for piece, r in pieces.items():
+        out.append(f"| {piece} | {r.cell()} |")
+    out.append("")
     ua = latency.underactuated(laws, number, repeat)
     out.append("### compute() / one pin.rnea, underactuated pendulum (PFL) (median [10–90 %])")
     out.append("")

@@ -224,6 +224,54 @@ def task_space(
     return table
 
 
+TASK_PIECES = {
+    "the target checked (`as_pose`)": "as_pose(xd)",
+    "forward kinematics, J and J̇q̇ (three Pinocchio calls)": "task.kinematics(q, dq)",
+    "the pose error (`log3`)": "task.error_at(R, p, target)",
+    "ė's J q̇": "J @ dq",
+    "the law's step (compiled)": "controller._step.run(e, Jdq, zero, dxd, ddxd, dt)",
+    "the posture's PD": "kp * (rest - q) - kd * dq",
+    "the damped inverse and the null space (compiled)": "controller._resolved(J, w, qdd0)",
+    "the inverse dynamics (`pin.rnea`)": "controller.actuation.rnea(q, dq, qdd0)",
+    "the known joint friction": "controller._friction_torque(dq, J, dxd)",
+    "the inputs checked (q, dq, ẋ_d, ẍ_d)": (
+        "vector('q', q, 7); vector('dq', dq, 7); controller._rate('dxd', dxd); "
+        "controller._rate('ddxd', ddxd)"
+    ),
+    "the limits' pass": "controller._step.finish(u, controller._limits, 0, dt)",
+    "the whole `compute()`": TASK_COMPUTE,
+}
+"""The pieces of one TaskSpaceController.compute() of a pose task, each timed on its own."""
+
+
+def task_space_pieces(number=2000, repeat=15, backend="numba") -> dict[str, Ratio]:
+    """``{piece: Ratio}``: each piece of a pose task's compute() over one rnea (the panda).
+
+    Why the whole call is not within 6x one rnea: what each piece costs from Python.
+    """
+    from tsmc.control.controller import _vector
+    from tsmc.control.task import as_pose
+
+    robot = tsmc.load_robot("panda", locked=["panda_finger_joint1", "panda_finger_joint2"])
+    task = tsmc.FrameTask(robot, kind="pose")
+    controller = tsmc.TaskSpaceController(
+        robot, task, "theorem2", discretization="implicit", estimator="tde", backend=backend
+    )
+    dq = np.full(robot.nv, 0.1)
+    x = (READY, dq, READY, np.zeros(robot.nv), np.zeros(robot.nv))
+    names = namespace(controller, robot, x)
+    target = task.placement(READY)
+    R, p, J, drift = task.kinematics(READY, dq)
+    names.update(
+        xd=target, dxd=np.full(6, 0.01), ddxd=np.zeros(6), task=task, as_pose=as_pose,
+        target=target, R=R, p=p, J=J, e=task.error_at(R, p, target), Jdq=J @ dq,
+        zero=np.zeros(6), w=-drift, qdd0=np.zeros(robot.nv), rest=READY.copy(), kp=25.0,
+        kd=10.0, vector=_vector, u=np.zeros(robot.nv),
+    )  # fmt: skip
+    controller.compute(READY, dq, target)  # (the posture taken, the kernels compiled)
+    return {piece: ratio(call, RNEA, number, repeat, names) for piece, call in TASK_PIECES.items()}
+
+
 POOL = 64
 """States a ``"new state every call"`` round cycles through."""
 

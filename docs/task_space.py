@@ -20,6 +20,7 @@ import pinocchio as pin
 from generating import g, run_all
 
 import tsmc
+from tsmc.simulation.scenarios import ENCODER_17_BIT
 from tsmc.simulation.trajectories import FrameCircle
 
 HERE = Path(__file__).resolve().parent
@@ -31,6 +32,16 @@ FORMS = {
     "implicit + TDE": {"discretization": "implicit", "estimator": "tde"},
 }
 RATES = (500.0, 1000.0)
+OBSERVERS = {
+    "TDE (the measured velocity)": {"estimator": "tde"},
+    **{f"ESO ω_o {w:g}": {"estimator": "eso", "eso_bandwidth": w} for w in (30, 60, 130, 250)},
+    **{
+        f"differentiator L {L:g}": {"estimator": None, "velocity_filter": "levant",
+                                    "levant_lipschitz": L}
+        for L in (20.0, 200.0)
+    },
+}  # fmt: skip
+"""On encoders alone: what gives the step its velocity (and disturbance)."""
 SHIFTS = (0.0, 0.1, 0.2, 0.25, 0.3)
 """How far out (+x, m) the circle of panda-cartesian is moved toward the workspace's edge."""
 _JOB: dict = {}
@@ -72,9 +83,17 @@ def shifted(shift: float) -> tsmc.Scenario:
 
 
 def scenario_of(case: str) -> tsmc.Scenario:
-    """``panda-cartesian``, ``shift:<m>``, or ``<robot>:<kind>`` (tsmc.frame_tracking)."""
+    """A case by name: ``panda-cartesian``, ``encoders``, ``shift:<m>`` or ``<robot>:<kind>``.
+
+    ``encoders``: panda-cartesian on 17-bit encoders, the velocity by difference;
+    ``<robot>:<kind>``: tsmc.frame_tracking.
+    """
     if case == "panda-cartesian":
         return tsmc.scenario(case)
+    if case == "encoders":
+        return tsmc.scenario("panda-cartesian").with_options(
+            encoder_resolution=ENCODER_17_BIT, velocity="difference"
+        )
     if case.startswith("shift:"):
         return shifted(float(case.split(":")[1]))
     robot, kind = case.split(":")
@@ -145,6 +164,13 @@ def jobs(quick: bool) -> dict[str, dict]:
             for lam in (0.5, 0.2)
             for shift in shifts
         },
+        "sensing": {
+            (case, law, name): (case, law, {"discretization": "implicit", **options}, 6.0, 1000.0)
+            for case in ("panda-cartesian", "encoders")
+            for law in ("theorem2", "barrier")
+            for name, options in OBSERVERS.items()
+            if not quick or name in ("TDE (the measured velocity)", "ESO ω_o 60")
+        },
         "arms": {
             (robot, kind, law): (f"{robot}:{kind}", law, tde, 6.0, 1000.0)
             for robot in ("ur5", "kinova")
@@ -160,7 +186,9 @@ def latency_table(quick: bool) -> dict:
 
     number, repeat = (200, 3) if quick else (2000, 15)
     backend = "numba" if tsmc.control.step.available() else "python"
-    return latency.task_space(number=number, repeat=repeat, backend=backend), backend
+    table = latency.task_space(number=number, repeat=repeat, backend=backend)
+    pieces = latency.task_space_pieces(number=number, repeat=repeat, backend=backend)
+    return {"table": table, "pieces": pieces}, backend
 
 
 def main() -> None:
@@ -233,7 +261,21 @@ def report(out: dict, latency: dict, backend: str) -> str:
             for kind in ("position", "pose")
         )
         md.append(f"| `{law}` | {cells} |\n")
-    md += ["\n## What it costs\n\n", cost_table(latency, backend), "\n## Not yet\n\n", LIMITS]
+    md += ["\n## On encoders alone: the joint observer\n\n", SENSING]
+    md.append(
+        "| velocity from | theorem2, ideal sensors | theorem2, 17-bit encoders | barrier, ideal "
+        "sensors | barrier, 17-bit encoders |\n|---|---|---|---|---|\n"
+    )
+    for name in dict.fromkeys(name for _, _, name in out["sensing"]):
+        cells = " | ".join(
+            cell(out["sensing"][case, law, name])
+            for law in ("theorem2", "barrier")
+            for case in ("panda-cartesian", "encoders")
+        )
+        md.append(f"| {name} | {cells} |\n")
+    md += [sensing_after(out["sensing"])]
+    md += ["\n## What it costs\n\n", cost_table(latency, backend)]
+    md += ["\n## Limits and what is not yet\n\n", LIMITS]
     return "".join(md)
 
 
@@ -261,10 +303,11 @@ def targets(out: dict, latency: dict) -> str:
         f"{g(max(r.get('damping', 0.0) for r in default), 3)} | "
         f"{'yes' if bounded else '**no**'} |\n"
     )
-    pose = [r.median for (_, kind), r in latency.items() if kind == "pose"]
+    pose = [r.median for (_, kind), r in latency["table"].items() if kind == "pose"]
     lines.append(
         "| `compute()` for a pose task on the panda ≤ 6× one `pin.rnea` (numba) | "
-        f"{min(pose):.0f}–{max(pose):.0f}× | **no** |\n"
+        f"{min(pose):.0f}×{'' if round(min(pose)) == round(max(pose)) else f'–{max(pose):.0f}×'}"
+        " | **no** |\n"
     )
     return "".join(lines) + TARGET_NOTES
 
@@ -277,10 +320,23 @@ def cost_table(latency: dict, backend: str) -> str:
         "(`benchmarks/latency.py`, `task_space`; `python -m benchmarks` runs it too).\n\n",
         "| law | position | pose |\n|---|---|---|\n",
     ]
-    for law in dict.fromkeys(law for law, _ in latency):
+    table = latency["table"]
+    for law in dict.fromkeys(law for law, _ in table):
         lines.append(
-            f"| `{law}` | {latency[law, 'position'].cell()} | {latency[law, 'pose'].cell()} |\n"
+            f"| `{law}` | {table[law, 'position'].cell()} | {table[law, 'pose'].cell()} |\n"
         )
+    lines.append(PIECES)
+    lines.append("| piece | / one rnea |\n|---|---|\n")
+    pieces = latency["pieces"]
+    for piece, r in pieces.items():
+        lines.append(f"| {piece} | {r.cell()} |\n")
+    parts = sum(r.median for piece, r in pieces.items() if piece != "the whole `compute()`")
+    whole = pieces["the whole `compute()`"]
+    lines.append(
+        f"\nThe whole call took {whole.a_us:.0f} µs here (one rnea {whole.b_us:.1f} µs). The "
+        f"pieces on their own add up to {parts:.0f}×, the call that runs them in sequence "
+        f"costs {whole.median:.0f}×: "
+    )
     return "".join(lines) + COST_NOTES
 
 
@@ -321,11 +377,8 @@ against the reference.
 """
 
 TARGET_NOTES = """
-`compute()` is not within 6× one rnea: the task path calls Pinocchio three times (forward
-kinematics with velocities, the frame's Jacobian) and NumPy for the error, the posture and the
-inverse from Python around the compiled step and the compiled resolution kernel; those calls
-alone cost 2.8× one rnea on the panda, the Python between them the rest. A task kernel compiled
-whole is the follow-up.
+`compute()` is not within 6× one rnea: its pieces and what each costs are in "What it costs"
+below (checking the target's rotation cost 6× alone until it was written out: now 2×).
 """
 
 GRID_NOTES = """\
@@ -363,17 +416,76 @@ J⁺ẋ_d), implicit + TDE at 1 kHz. max\\|p − p_d\\| [m] / max angle [rad] / 
 
 """
 
-COST_NOTES = """
-The joint controller on the same arm costs 3.2× one rnea (docs/benchmarks.md).
+SENSING = """\
+A drive without a tachometer reports positions on an encoder's grid. The step cannot observe
+the velocity on the task's coordinates (a redundant arm's joint velocity is not given by its
+tool's), so with `estimator="eso"` or `velocity_filter="levant"` the observer runs per joint,
+where the encoders are (`tsmc.control.estimators.JointObserver`): the ESO on q̈ = a + d_q, a
+the joint acceleration asked of the inverse dynamics (and what a limit withheld, M⁻¹Δu; with a
+delay the command in flight), or Levant's differentiator of q (L then bounds |q̈|). Its q̇̂ serves
+every term that needs the velocity (ė = J q̇̂ − ẋ_d, J̇q̇, the inverse dynamics, the posture's
+damping, the friction); the ESO's d̂_q is cancelled in the joint acceleration (q̈ ← q̈ − d̂_q), so
+the task sees J d̂_q fed forward (`state.disturbance`; `state.joint_disturbance` is d̂_q) and the
+posture the rest. The task error stays the forward kinematics of the encoders (tried at the
+ESO's filtered q̂ instead: path errors within about 20 % either way, HF lower for `theorem2` at
+ω_o 60, 0.25 against 0.40, the same for the barrier; not worth a second forward kinematics).
+
+panda-cartesian as above, implicit, 1 kHz; ideal sensors, then the encoders of 17 bits a turn
+(a count of 4.8e-5 rad) with the measured velocity their backward difference (0.048 rad/s a
+count), 6 s. max\\|p − p_d\\|
+[m] / max angle [rad] / HF, t ≥ 2 s.
+
+"""
+
+
+def sensing_after(runs: dict) -> str:
+    """What the encoders' column says, in the runs' own figures."""
+
+    def on(law: str, name: str) -> str:
+        return cell(runs["encoders", law, name])
+
+    tde = "TDE (the measured velocity)"
+    if ("encoders", "barrier", "ESO ω_o 130") not in runs:  # (--quick)
+        eso = on("barrier", "ESO ω_o 60")
+        return f"\nOn the encoders: TDE {on('barrier', tde)}, ESO ω_o 60 {eso}.\n"
+    return f"""
+On the encoders TDE differentiates s once more, and s holds the difference's noise: `theorem2`
+chatters ({on("theorem2", tde)}) and the barrier, whose gain grows with |s|, loses the tool
+({on("barrier", tde)}). The ESO tracks, within 1e-4 m from ω_o 60 up,
+its bandwidth trading accuracy against chattering as in joint space (docs/sensing.md): for
+the barrier ω_o 60 gives
+{on("barrier", "ESO ω_o 60")}, the default 130 {on("barrier", "ESO ω_o 130")}; `theorem2`, whose
+reaching term is a sign, chatters more at each bandwidth. Levant's differentiator, model-free,
+is not enough here: with L above the noise's ε/(1.1T²) ≈ 44 rad/s² its implicit form is the
+backward difference (TDE's chattering again), below it lags the 0.5 Hz circle (L 20: the
+barrier diverges).
+"""
+
+
+PIECES = """
+Where the time of a pose task's call goes: each piece timed on its own against one rnea, side
+by side (`benchmarks/latency.py`, `task_space_pieces`; `theorem2`):
+
+"""
+
+COST_NOTES = """\
+a dozen crossings from Python into Pinocchio and NumPy (each a few hundred ns of binding, and
+arrays allocated on the way) lose in sequence what a loop over one of them keeps warm. The
+three Pinocchio calls for the kinematics and the one for the dynamics alone cost about 5× one
+rnea: 6× leaves nothing for the error, the step, the inverse and the checks. Reaching it needs
+the whole task path (error, step, inverse, dynamics) in one compiled kernel with Pinocchio's
+kinematics called once, which is a project of its own. Until then the call is well inside a
+1 kHz loop (its time per call above). The joint controller on the same arm costs 3.2× one
+rnea (docs/benchmarks.md).
 """
 
 LIMITS = """\
 * Effort and rate limits are taken (`saturate=True`, `effort_limit=`, `rate_limit=`: on the
   joint torques, what they withhold, J M⁻¹Δu, back to the step;
   tests/test_task_simulation.py), and so is a computation delay (`delay=1` on panda-cartesian:
-  1.9e-6 m and 2.2e-5 rad told, 6.4e-4 m chattering untold). The extended-state observer and
-  the differentiator are not yet (each is an error naming it): they estimate the task's
-  velocity, and a redundant arm's joint velocity is not determined by it.
+  1.9e-6 m and 2.2e-5 rad told, 6.4e-4 m chattering untold), and the observers (above).
+  Not yet: `known_forces`, `viscous_from` other than measured, an underactuated map (each an
+  error naming it).
 * The light-wristed arms whose joint damping is faster than the period (z1, xarm7, talos_arm:
   docs/hardware.md) chatter in task space as they do in joint space.
 * `compute()`'s cost (above).

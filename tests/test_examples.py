@@ -155,3 +155,10 @@ def test_task_space_example_tracks_the_circle_within_the_bounds_it_promises():
     position = float(re.search(r"position error\| over t >= 2 s: (\S+) m", out).group(1))
     orientation = float(re.search(r"orientation error\| over t >= 2 s: (\S+) rad", out).group(1))
     assert position < 1e-5 and orientation < 1e-4  # measured 7.0e-6 m, 2.6e-6 rad
+
+
+def test_task_space_example_on_encoders_alone_tracks_within_its_looser_bounds():
+    out = run("task_space.py", "--seconds", "3", "--encoders")
+    position = float(re.search(r"position error\| over t >= 2 s: (\S+) m", out).group(1))
+    orientation = float(re.search(r"orientation error\| over t >= 2 s: (\S+) rad", out).group(1))
+    assert position < 1e-4 and orientation < 1e-3  # measured 2.3e-5 m, 8.1e-5 rad

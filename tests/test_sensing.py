@@ -458,3 +458,86 @@ def test_the_mujoco_plant_runs_on_positions_alone_with_the_eso():
     assert result.ok, result.message
     assert result.controller_options["estimator"] == "eso"
     assert result.max_error().max() < 1e-3  # measured 2.7e-4 over t >= 2 s
+
+
+# --- the joint observer (a task-space controller's sensor side) ------------------------------
+
+
+def _double_integrator(T: float, steps: int, d: float) -> tuple[np.ndarray, np.ndarray, list]:
+    """Exact samples of q̈ = a + d under a held a_k = sin(3 k T): q, q̇ and the a's."""
+    q, v, qs, vs, a_s = 0.3, -0.5, [], [], []
+    for k in range(steps):
+        a = math.sin(3.0 * k * T)
+        qs.append(q), vs.append(v), a_s.append(a)
+        q, v = q + T * v + T * T / 2 * (a + d), v + T * (a + d)
+    return np.array(qs), np.array(vs), a_s
+
+
+def test_the_joint_eso_observes_velocity_and_a_constant_disturbance_from_positions():
+    from tsmc.control.estimators import JointObserver
+
+    T, d = 1e-3, 0.7
+    qs, vs, a_s = _double_integrator(T, 800, d)
+    model = robot("unit").model
+    observer = JointObserver(model, "eso", np.array([100.0]), 4, euclidean=True)
+    applied = np.zeros(1)
+    for k in range(len(qs)):
+        velocity, disturbance = observer.update(qs[k : k + 1], None, applied, T)
+        observer.commit()
+        applied = np.array([a_s[k]])
+    # the estimation error decays as k³ e^{-ω T k}: 1e-13 of the start after 0.8 s
+    assert velocity[0] == pytest.approx(vs[-1], abs=1e-9)
+    assert disturbance[0] == pytest.approx(d, abs=1e-7)
+
+
+def test_the_joint_observer_is_the_steps_eso_on_q_itself():
+    """On a vector space, observing y = q − q̂ and moving q̂ is the kernel on q (shift invariance)."""
+    from tsmc.control.estimators import JointObserver
+
+    T, w = 1e-3, 80.0
+    qs, _, a_s = _double_integrator(T, 200, -0.2)
+    observer = JointObserver(robot("unit").model, "eso", np.array([w]), 4, euclidean=True)
+    state = (qs[0], 0.0, 0.0, 0.0)
+    applied = np.zeros(1)
+    for k in range(len(qs)):
+        velocity, disturbance = observer.update(qs[k : k + 1], np.zeros(1), applied, T)
+        observer.commit()
+        if k:
+            state = eso_update(4, T, w, qs[k], a_s[k - 1], *state)
+        applied = np.array([a_s[k]])
+        assert observer.q[0] == pytest.approx(state[0], abs=1e-12)
+        assert velocity[0] == pytest.approx(state[1], abs=1e-9)
+        assert disturbance[0] == pytest.approx(state[2], abs=1e-6)
+
+
+@pytest.mark.parametrize("kind", ["eso", "levant"])
+def test_the_joint_observer_turns_a_continuous_joint_through_pi_without_a_wrap(kind):
+    from tsmc.control.estimators import JointObserver
+
+    wheel = robot("wheel").model  # nq = 2 (cos, sin), nv = 1
+    T, speed = 1e-3, 3.0
+    observer = JointObserver(wheel, kind, np.array([100.0]), 4, np.array([1.0]))
+    estimates = []
+    for k in range(2500):  # 7.5 rad: through ±π twice
+        angle = 0.5 + speed * k * T
+        q = np.array([math.cos(angle), math.sin(angle)])
+        velocity, _ = observer.update(q, np.array([speed]), np.zeros(1), T)
+        observer.commit()
+        estimates.append(velocity[0])
+    np.testing.assert_allclose(estimates, speed, atol=1e-9)  # a jump of 2π/T if it wrapped
+
+
+def test_the_joint_differentiator_follows_a_smooth_joint_within_its_bound():
+    from tsmc.control.estimators import JointObserver
+
+    T = 1e-3
+    observer = JointObserver(robot("unit").model, "levant", lipschitz=np.array([2.0]),
+                             euclidean=True)  # fmt: skip
+    errors = []
+    for k in range(3000):
+        t = k * T
+        velocity, disturbance = observer.update(np.array([math.sin(t)]), None, np.zeros(1), T)
+        observer.commit()
+        errors.append(abs(velocity[0] - math.cos(t)))
+        assert disturbance[0] == 0.0  # (model-free: it estimates no disturbance)
+    assert max(errors[1000:]) < 1e-3  # |q̈| <= 1 < L: converged within 1 s (measured 5.0e-4)

@@ -219,8 +219,15 @@ def test_bad_input_is_an_error_that_names_it(panda, kind, args, message):
     ("options", "message"),
     [
         ({"viscous_from": "auto"}, r"^viscous_from: a task-space controller does not take it"),
-        ({"velocity_filter": "levant"}, r"^velocity_filter: a task-space controller does not"),
-        ({"estimator": "eso"}, r"^estimator: .*not yet 'eso'"),
+        ({"eso_bandwidth": 50.0}, r"^eso_bandwidth: sets the ESO's: give estimator='eso'"),
+        ({"eso_order": 3, "velocity_filter": "levant"}, r"^eso_order: sets the ESO's"),
+        ({"levant_lipschitz": 5.0, "estimator": "eso"}, r"^levant_lipschitz: sets the diff"),
+        ({"estimator": "eso", "velocity_filter": "levant"}, r"^velocity_filter: the ESO est"),
+        ({"velocity_filter": "kalman"}, r"^velocity_filter: expected one of"),
+        ({"estimator": "eso", "eso_bandwidth": [50.0] * 3},
+         r"^eso_bandwidth: expected .* one per joint \(7\), got shape \(3,\)"),
+        ({"velocity_filter": "levant", "levant_lipschitz": [5.0] * 6 + [0.0]},
+         r"^levant_lipschitz: .*, got 0.0 at joint 6"),
         ({"posture_kp": -1.0}, r"^posture_kp: expected a finite gain >= 0"),
         ({"task": FrameTask(load_robot("ur5"))}, r"^task: the task is on ur5"),
         ({"task": 3}, r"^task: expected a FrameTask or a frame name"),
@@ -240,3 +247,47 @@ def test_the_holding_torque_adds_the_joint_friction_before_the_effort_limit():
     # sliding down at 1 m/s: z's friction -0.1 × 1 - 0.05 = -0.15 N lightens gravity's 4.905 N
     held = controller.holding_torque(np.zeros(2), np.array([0.0, -1.0]))
     np.testing.assert_allclose(held, [0.0, 0.5 * 9.81 - 0.15], atol=1e-12)  # (within 4.8)
+
+
+# --- on encoders alone: the joint observer ---------------------------------------------------
+
+
+@pytest.mark.parametrize("options", [{"estimator": "eso"}, {"velocity_filter": "levant"}])
+def test_on_positions_alone_the_observer_uses_a_velocity_only_to_start_from(panda, options):
+    task = FrameTask(panda, kind="pose")
+    a = TaskSpaceController(panda, task, "theorem2", discretization="implicit", **options)
+    b = TaskSpaceController(panda, task, "theorem2", discretization="implicit", **options)
+    rng = np.random.default_rng(4)
+    target = task.placement(READY)
+    for k in range(40):
+        q = READY + rng.normal(0, 0.01, 7)
+        ua = a.compute(q, None, target)
+        ub = b.compute(q, np.zeros(7) if k == 0 else rng.normal(0, 5, 7), target)
+        np.testing.assert_array_equal(ua, ub)
+    np.testing.assert_array_equal(a.state.joint_velocity, b.state.joint_velocity)
+    assert np.abs(a.state.joint_velocity).max() > 0.1  # (it observed the jumps of q, not 0)
+
+
+def test_without_an_observer_the_velocity_is_required(panda):
+    controller = TaskSpaceController(panda, "panda_hand_tcp", "theorem2")
+    with pytest.raises(InvalidInputError, match=r"^dq: expected the measured velocity"):
+        controller.compute(READY, None, np.zeros(3))
+
+
+def test_the_eso_cancels_the_joint_disturbance_and_the_tool_tracks(panda):
+    """Payload and disturbance, measured velocity unused: the ESO's d̂_q does what TDE's d̂ does.
+
+    Without an estimator the same law holds 5.0e-4 m and 2.2e-2 rad.
+    """
+    task = FrameTask(panda, kind="pose")
+    controller = TaskSpaceController(panda, task, "theorem2", discretization="implicit",
+                                     estimator="eso")  # fmt: skip
+    errors, _, _, samples = panda_run(controller, 3.0, mismatch=True)
+    window = errors[2000:]  # t >= 2 s
+    assert np.abs(window[:, :3]).max() < 1e-5  # measured 2.4e-6 m
+    assert np.abs(window[:, 3:]).max() < 1e-4  # measured 2.2e-5 rad
+    state = controller.state
+    assert np.abs(state.joint_disturbance).max() > 1.0  # (the payload's share, in rad/s²)
+    J = task.jacobian(samples[-1][0])
+    np.testing.assert_allclose(state.disturbance, J @ state.joint_disturbance, atol=1e-12)
+    assert controller.e_estimated is None  # (the task error is measured: FK of the encoders)

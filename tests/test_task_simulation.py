@@ -172,3 +172,37 @@ def test_a_task_runs_replay_traces_the_target(cartesian, tmp_path):
     result = simulate(cartesian.with_options(duration=0.3), "theorem2")
     page = write_snapshot(result, tmp_path / "replay.html", geometry="skeleton")
     assert page.stat().st_size > 10_000
+
+
+# --- on encoders alone ------------------------------------------------------------------------
+
+
+@pytest.mark.filterwarnings("ignore:barrier. .s. reached eps")  # (TDE's, chattering)
+def test_on_17_bit_encoders_the_joint_eso_tracks_where_tde_chatters(cartesian):
+    """Positions on a 17-bit grid, the velocity by difference (0.048 rad/s a count at 1 kHz)."""
+    from tsmc.simulation.scenarios import ENCODER_17_BIT
+
+    sc = cartesian.with_options(encoder_resolution=ENCODER_17_BIT, velocity="difference")
+    eso = simulate(sc, "barrier", estimator="eso", eso_bandwidth=60.0)
+    tde = simulate(sc, "barrier", estimator="tde")
+    assert eso.ok and eso.path_error() < 1e-4  # measured 6.1e-5 m
+    assert eso.orientation_error() < 1e-3  # 3.7e-4 rad
+    assert eso.hf_fraction_worst() < 0.05  # 0.011
+    assert tde.path_error() > 10 * eso.path_error()  # 1.2e-3 m
+    assert tde.hf_fraction_worst() > 0.9  # (chattering: 1.0)
+
+
+@pytest.mark.parametrize(
+    ("changes", "options"),
+    [
+        ({"delay": 1}, {"delay": 1}),
+        ({"torque_limit": True}, {"saturate": True, "effort_limit": [87, 87, 30, 87, 12, 12, 12]}),
+        ({"torque_limit": True}, {"rate_limit": 1000.0}),
+    ],
+)  # fmt: skip
+def test_the_joint_eso_keeps_track_under_a_delay_and_the_limits(cartesian, changes, options):
+    result = simulate(cartesian.with_options(**changes), "theorem2", estimator="eso", **options)
+    assert result.ok and result.within_limits
+    assert result.path_error() < 1e-5  # measured 5.4e-6 m (delay), 3.3e-6 (limits)
+    assert result.orientation_error() < 1e-4  # 3.3e-5 rad, 2.2e-5
+    assert result.hf_fraction_worst() < 1e-3

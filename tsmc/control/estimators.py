@@ -13,6 +13,8 @@ The control step (:mod:`tsmc.control.step`) runs, per output coordinate, one of:
 
 These are scalar kernels on plain floats, in the subset of Python that numba compiles (see
 :mod:`tsmc.compiling`): the step calls them per coordinate, compiled or not.
+:class:`JointObserver` runs the same two kernels per joint on the measured configuration, for a
+controller whose step is not on the joints (:class:`tsmc.TaskSpaceController`).
 
 The ESO
 -------
@@ -58,10 +60,18 @@ from __future__ import annotations
 import math
 
 import numpy as np
+import pinocchio as pin
 
 from ..exceptions import InvalidInputError
 
-__all__ = ["LEVANT_LAMBDA0", "LEVANT_LAMBDA1", "eso_gains", "eso_update", "levant_update"]
+__all__ = [
+    "LEVANT_LAMBDA0",
+    "LEVANT_LAMBDA1",
+    "JointObserver",
+    "eso_gains",
+    "eso_update",
+    "levant_update",
+]
 
 LEVANT_LAMBDA0 = 1.1
 """λ₀ of the first-order differentiator (Levant's), on L sgn σ."""
@@ -145,14 +155,16 @@ DEFAULT_LEVANT_LIPSCHITZ = 200.0
 included (paper-3dof's 5-rad start needs about 80)."""
 
 
-def check_per_output(argument: str, value: object, size: int, unit: str) -> np.ndarray:
-    """A value > 0 and finite, one or one per output, as (size,) floats; or an error.
+def check_per_output(
+    argument: str, value: object, size: int, unit: str, per: str = "output"
+) -> np.ndarray:
+    """A value > 0 and finite, one or one per output (or ``per`` joint), as (size,) floats.
 
     Raises:
         InvalidInputError: naming ``argument``: not numbers, the wrong length, NaN, inf or
             <= 0.
     """
-    expected = f"expected a finite number > 0 in {unit}, or one per output ({size})"
+    expected = f"expected a finite number > 0 in {unit}, or one per {per} ({size})"
     if isinstance(value, bool | np.bool_ | str | bytes) or value is None:
         raise InvalidInputError(argument, f"{expected}, got {value!r}")
     try:
@@ -166,7 +178,7 @@ def check_per_output(argument: str, value: object, size: int, unit: str) -> np.n
     bad = np.flatnonzero(~((raw > 0) & np.isfinite(raw)))
     if bad.size:
         j = int(bad[0])
-        raise InvalidInputError(argument, f"{expected}, got {raw[j]} at output {j}")
+        raise InvalidInputError(argument, f"{expected}, got {raw[j]} at {per} {j}")
     return raw.copy()
 
 
@@ -175,6 +187,91 @@ def check_order(order: object) -> int:
     if isinstance(order, int | np.integer) and not isinstance(order, bool) and order in ESO_ORDERS:
         return int(order)
     raise InvalidInputError("eso_order", f"expected 3 (e, ė, d) or 4 (e, ė, d, ḋ), got {order!r}")
+
+
+class JointObserver:
+    r"""The joints' velocity, and with the ESO their disturbance, from the encoders alone.
+
+    Per joint, the ESO of :func:`eso_update` on the model :math:`\ddot q = a + d_q` (a the
+    joint acceleration the controller asked the inverse dynamics for, applied over the last
+    period; :math:`d_q` what the model misses, in rad/s²), or Levant's differentiator of
+    :func:`levant_update` (model-free, no :math:`\hat d_q`). It is a task-space controller's
+    sensor side: a redundant arm's joint velocity is not given by its tool's, so the law's
+    step, on the task coordinates, cannot estimate it; this observes it where it is measured.
+
+    The kernels run on the tangent space: each sample is measured from the last estimate,
+    :math:`y = q_k \ominus \hat q_{k-1}`, and the estimate moves by the observer's
+    :math:`\hat\xi`, :math:`\hat q_k = \hat q_{k-1} \oplus \hat\xi` (``pin.difference``
+    and ``pin.integrate``): on a vector space that is the kernels on q themselves (they are
+    invariant under a shift), on a continuous joint it never wraps.
+
+    Args:
+        model: the robot's Pinocchio model.
+        kind: ``"eso"`` or ``"levant"``.
+        bandwidth: the ESO's ω_o per joint (nv,) [rad/s].
+        order: the ESO's order (3 or 4).
+        lipschitz: the differentiator's L per joint (nv,), a bound on :math:`|\ddot q|`
+            [rad/s²].
+        euclidean: the configuration is a vector space (:attr:`tsmc.Robot.is_euclidean`):
+            q − q̂ in place of ``pin.difference``.
+    """
+
+    def __init__(
+        self,
+        model: pin.Model,
+        kind: str,
+        bandwidth: np.ndarray | None = None,
+        order: int = 4,
+        lipschitz: np.ndarray | None = None,
+        euclidean: bool = False,
+    ) -> None:
+        self.model, self.kind, self.order = model, kind, order
+        self.bandwidth, self.lipschitz = bandwidth, lipschitz
+        self._euclidean = euclidean
+        self.reset()
+
+    def reset(self) -> None:
+        """Back to no sample: the next :meth:`update` starts from its q (and dq, if given)."""
+        nv = self.model.nv
+        self.q: np.ndarray | None = None
+        self.velocity = np.zeros(nv)
+        self.disturbance = np.zeros(nv)
+        self._ramp = np.zeros(nv)
+        self._pending: tuple[np.ndarray, ...] | None = None
+
+    def update(
+        self, q: np.ndarray, dq: np.ndarray | None, applied: np.ndarray, T: float
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """The estimates ``(q̇̂, d̂_q)`` at the sample q, kept pending until :meth:`commit`.
+
+        ``applied`` is the joint acceleration applied over the period T since the last
+        sample; ``dq`` (or zero) starts the velocity at the first sample.
+        """
+        nv = self.model.nv
+        if self.q is None:
+            velocity = np.zeros(nv) if dq is None else np.array(dq, dtype=float)
+            self._pending = (q.copy(), velocity, np.zeros(nv), np.zeros(nv))
+            return velocity, self._pending[2]
+        y = q - self.q if self._euclidean else pin.difference(self.model, self.q, q)
+        xi, velocity = np.empty(nv), np.empty(nv)
+        disturbance, ramp = np.zeros(nv), np.zeros(nv)
+        v, d, dd = self.velocity, self.disturbance, self._ramp
+        for j in range(nv):
+            if self.kind == "eso":
+                xi[j], velocity[j], disturbance[j], ramp[j] = eso_update(
+                    self.order, T, self.bandwidth[j], y[j], applied[j], 0.0, v[j], d[j], dd[j]
+                )
+            else:
+                xi[j], velocity[j] = levant_update(T, self.lipschitz[j], y[j], 0.0, v[j])
+        moved = self.q + xi if self._euclidean else pin.integrate(self.model, self.q, xi)
+        self._pending = (moved, velocity, disturbance, ramp)
+        return velocity, disturbance
+
+    def commit(self) -> None:
+        """Keep the estimates of the last :meth:`update` (the step it served was accepted)."""
+        if self._pending is not None:
+            self.q, self.velocity, self.disturbance, self._ramp = self._pending
+            self._pending = None
 
 
 __all__ += [

@@ -404,11 +404,13 @@ def as_pose(target) -> pin.SE3:
     a, b, c, d, e, f, g, h, i = values = R.ravel().tolist()
     if not math.isfinite(sum(values) + sum(p.tolist())):
         raise InvalidInputError("xd", "the pose has a non-finite entry")
-    columns = ((a, d, g), (b, e, h), (c, f, i))
-    deviation = max(
-        abs(sum(x * y for x, y in zip(columns[m], columns[n], strict=True)) - (m == n))
-        for m in range(3)
-        for n in range(m, 3)
+    deviation = max(  # |RᵀR − I|, its six distinct entries written out (2 µs, not 8)
+        abs(a * a + d * d + g * g - 1.0),
+        abs(b * b + e * e + h * h - 1.0),
+        abs(c * c + f * f + i * i - 1.0),
+        abs(a * b + d * e + g * h),
+        abs(a * c + d * f + g * i),
+        abs(b * c + e * f + h * i),
     )
     det = a * (e * i - f * h) - b * (d * i - f * g) + c * (d * h - e * g)
     if deviation > 1e-6 or det < 0:

@@ -16,10 +16,18 @@ r"""The laws of the paper on a frame task: the tool follows a path (issue 27, pa
 Effort and rate limits (``saturate``, ``effort_limit``, ``rate_limit``) act on the joint
 torques as in the joint controller, and what a limit withholds, :math:`J M^{-1}\Delta u`, goes
 back to the step (no windup); a computation ``delay`` is predicted over the task accelerations
-in flight, as the joint controller predicts over its commands. What the joint controller has
-and this one does not yet: the ESO and the differentiator (a redundant arm's joint velocity is
-not the task's), an underactuated map, ``known_forces``, ``viscous_from`` other than measured:
-each is an error naming it.
+in flight, as the joint controller predicts over its commands.
+
+On encoders alone (``estimator="eso"`` or ``velocity_filter="levant"``) the velocity is
+observed where it is measured, per joint (:class:`tsmc.control.estimators.JointObserver`): a
+redundant arm's joint velocity is not given by its tool's, so the step on the task
+coordinates could not estimate it. The observer's :math:`\hat{\dot q}` serves every term that
+needs the velocity (:math:`\dot e = J\hat{\dot q} - \dot x_d`, the drift, the inverse
+dynamics, the posture's damping, the friction), and the ESO's joint disturbance
+:math:`\hat d_q` is cancelled in the joint acceleration, :math:`\ddot q \leftarrow \ddot q -
+\hat d_q`: the task sees :math:`J\hat d_q` fed forward (``state.disturbance``), the posture
+the rest. What the joint controller has and this one does not yet: an underactuated map,
+``known_forces``, ``viscous_from`` other than measured: each is an error naming it.
 """
 
 from __future__ import annotations
@@ -33,9 +41,16 @@ import pinocchio as pin
 
 from ..exceptions import InvalidInputError
 from ..robots.robot import Robot, load_robot
-from . import limits, step
+from . import estimators, limits, step
 from .actuation import FullyActuated
-from .controller import ControllerState, TSMCController, _check_dt, _vector
+from .controller import (
+    VELOCITY_FILTERS,
+    ControllerState,
+    TSMCController,
+    _check_dt,
+    _vector,
+    choice,
+)
 from .task import FrameTask, as_pose, as_position, compiled_resolve, damped_inverse, resolve
 
 __all__ = ["TaskSpaceController", "TaskState"]
@@ -43,11 +58,50 @@ __all__ = ["TaskSpaceController", "TaskState"]
 _UNSUPPORTED = {
     "actuated": None,
     "outputs": None,
-    "velocity_filter": None,
     "known_forces": None,
     "viscous_from": "measured",
 }
 """Joint-controller options a task controller does not take yet, with their only value."""
+
+
+def _observer_options(options: dict[str, Any]) -> dict[str, Any]:
+    """Take the joint observer's options out of ``options`` (the step does not see them).
+
+    Raises:
+        InvalidInputError: an observer option without its observer, or both observers.
+    """
+    estimator = options.get("estimator")
+    kind = "eso" if estimator == "eso" else None
+    if estimator == "eso":
+        del options["estimator"]
+    velocity_filter = choice(
+        "velocity_filter", options.pop("velocity_filter", None), VELOCITY_FILTERS
+    )
+    if velocity_filter is not None:
+        if kind == "eso":
+            raise InvalidInputError(
+                "velocity_filter",
+                "the ESO estimates the velocity itself: give one of estimator='eso' and "
+                "velocity_filter='levant'",
+            )
+        kind = "levant"
+    bandwidth = options.pop("eso_bandwidth", None)
+    order = options.pop("eso_order", estimators.DEFAULT_ESO_ORDER)
+    lipschitz = options.pop("levant_lipschitz", None)
+    if bandwidth is not None and kind != "eso":
+        raise InvalidInputError("eso_bandwidth", "sets the ESO's: give estimator='eso' too")
+    if order != estimators.DEFAULT_ESO_ORDER and kind != "eso":
+        raise InvalidInputError("eso_order", "sets the ESO's: give estimator='eso' too")
+    if lipschitz is not None and kind != "levant":
+        raise InvalidInputError(
+            "levant_lipschitz", "sets the differentiator's: give velocity_filter='levant' too"
+        )
+    return {
+        "kind": kind,
+        "order": order,
+        "bandwidth": estimators.DEFAULT_ESO_BANDWIDTH if bandwidth is None else bandwidth,
+        "lipschitz": estimators.DEFAULT_LEVANT_LIPSCHITZ if lipschitz is None else lipschitz,
+    }
 
 
 @dataclass(frozen=True)
@@ -61,11 +115,17 @@ class TaskState(ControllerState):
         sigma_min: the smallest singular value of J at the last step.
         damping: the damped least-squares λ of the last step (0 away from a singularity).
         posture_error: :math:`q_{rest} \ominus q` at the last step (nv,) [rad].
+        joint_velocity: the joint velocity the last step used (nv,): the measured q̇, or the
+            observer's :math:`\hat{\dot q}` [rad/s].
+        joint_disturbance: the ESO's :math:`\hat d_q` (nv,) the last step cancelled, or None
+            [rad/s²].
     """
 
     sigma_min: float = math.nan
     damping: float = 0.0
     posture_error: np.ndarray | None = None
+    joint_velocity: np.ndarray | None = None
+    joint_disturbance: np.ndarray | None = None
 
 
 class _TaskActuation(FullyActuated):
@@ -105,8 +165,12 @@ class TaskSpaceController(TSMCController):
             docs/task_space.md). Damping withholds what the tool lags by: at 0.2 m out,
             1.4e-3 m with λ_max 0.5, 1.5e-4 with 0.2.
         **options: the joint controller's ``known``, ``dt``, ``discretization``,
-            ``estimator`` (``"tde"``), ``tde_tau``, ``backend``, ``printed_lambda``, and the
-            law's gains.
+            ``estimator`` (``"tde"`` on the task coordinates, or ``"eso"``: the joint observer),
+            ``tde_tau``, ``velocity_filter="levant"`` (the joint observer, model-free),
+            ``eso_bandwidth`` and ``levant_lipschitz`` (one, or one per joint: nv; L bounds
+            :math:`|\ddot q|` here, not :math:`|\ddot e|`), ``eso_order``, ``saturate``,
+            ``effort_limit``, ``rate_limit``, ``delay``, ``coulomb_from``, ``backend``,
+            ``printed_lambda``, and the law's gains.
 
     Raises:
         InvalidInputError: a task of another robot, bad posture gains, or an option the task
@@ -139,10 +203,7 @@ class TaskSpaceController(TSMCController):
                 raise InvalidInputError(
                     name, "a task-space controller does not take it yet (issue 27's next part)"
                 )
-        if options.get("estimator") == "eso":
-            raise InvalidInputError(
-                "estimator", "a task-space controller takes estimator='tde' or None (not yet 'eso')"
-            )
+        observer = _observer_options(options)
         for name, value in (("posture_kp", posture_kp), ("posture_kd", posture_kd)):
             if not (isinstance(value, int | float) and math.isfinite(value) and value >= 0):
                 raise InvalidInputError(name, f"expected a finite gain >= 0, got {value!r}")
@@ -160,6 +221,42 @@ class TaskSpaceController(TSMCController):
         actuation = self.actuation
         self._joint_friction = actuation.joint_viscous or actuation.joint_dry
         self._resolve = resolve if self.backend != "numba" else compiled_resolve()
+        self._observe(observer)
+
+    def _observe(self, options: dict[str, Any]) -> None:
+        """The joint observer of ``estimator="eso"`` / ``velocity_filter="levant"``, or none."""
+        kind = options["kind"]
+        nv = self._nv
+        self.velocity_filter = "levant" if kind == "levant" else None
+        self.eso_order = estimators.check_order(options["order"]) if kind == "eso" else None
+        self.eso_bandwidth = self.levant_lipschitz = None
+        if kind == "eso":
+            self.estimator = "eso"
+            self.eso_bandwidth = estimators.check_per_output(
+                "eso_bandwidth", options["bandwidth"], nv, "rad/s", per="joint"
+            )
+        elif kind == "levant":
+            self.levant_lipschitz = estimators.check_per_output(
+                "levant_lipschitz", options["lipschitz"], nv, "rad/s²", per="joint"
+            )
+        self.estimates_velocity = kind is not None
+        self._observer = None
+        if kind is not None:
+            self._observer = estimators.JointObserver(
+                self._model, kind, self.eso_bandwidth, self.eso_order or 4,
+                self.levant_lipschitz, self._euclidean,
+            )  # fmt: skip
+        self._reset_observer()
+
+    def _reset_observer(self) -> None:
+        self._joint_velocity = np.zeros(self._nv)
+        self._joint_disturbance = np.zeros(self._nv)
+        self._task_disturbance = np.zeros(self._dim)
+        # the joint accelerations in flight (a delay), and the one applied over the last period
+        self._flight = [np.zeros(self._nv) for _ in range(self.delay)]
+        self._applied_acceleration = np.zeros(self._nv)
+        if self._observer is not None:
+            self._observer.reset()
 
     def _actuation(self, actuated, outputs, tol) -> FullyActuated:  # (refused: see __init__)
         return _TaskActuation(self.robot, self.known, self.task.dim)
@@ -194,19 +291,25 @@ class TaskSpaceController(TSMCController):
             InvalidInputError: a wrong shape, a NaN/inf, a pose where a position is expected
                 (or the reverse), a rotation that is not orthonormal: naming the argument.
         """
-        task = self.task
+        task, observer = self.task, self._observer
         q = _vector("q", q, self._nq)
-        dq = _vector("dq", dq, self._nv)
+        if dq is not None or observer is None:
+            dq = self._no_velocity() if dq is None else _vector("dq", dq, self._nv)
         dxd = self._zeros_task if dxd is None else self._rate("dxd", dxd)
         ddxd = self._zeros_task if ddxd is None else self._rate("ddxd", ddxd)
         dt = self.dt if dt is None else _check_dt(dt)
         target = as_position(xd) if task.kind == "position" else as_pose(xd)
-        R, p, J, drift = task.kinematics(q, dq)
+        disturbance = None
+        if observer is None:
+            speed = dq
+        else:  # the joint velocity (and disturbance) observed from q
+            speed, disturbance = observer.update(q, dq, self._applied_acceleration, dt)
+        R, p, J, drift = task.kinematics(q, speed)
         e = task.error_at(R, p, target)
         law_step = self._step
         if self._fresh and self._rate_limited_any:
-            self._first_command(q, dq)
-        status, a_x = law_step.run(e, J @ dq, self._zeros_task, dxd, ddxd, dt)
+            self._first_command(q, speed)
+        status, a_x = law_step.run(e, J @ speed, self._zeros_task, dxd, ddxd, dt)
         held = 0
         if not status & step.NON_FINITE:
             if self.posture is None:
@@ -215,14 +318,17 @@ class TaskSpaceController(TSMCController):
                 self._posture_error = self.posture - q
             else:
                 self._posture_error = pin.difference(self._model, q, self.posture)
-            qdd0 = self.posture_kp * self._posture_error - self.posture_kd * dq
-            u = self.actuation.rnea(q, dq, self._resolved(J, np.subtract(a_x, drift), qdd0))
+            qdd0 = self.posture_kp * self._posture_error - self.posture_kd * speed
+            qdd = self._resolved(J, np.subtract(a_x, drift), qdd0)
+            if disturbance is not None and self.estimator == "eso":
+                qdd = qdd - disturbance  # the ESO's d̂_q cancelled where it acts
+            u = self.actuation.rnea(q, speed, qdd)
             if self._joint_friction:
-                u += self._friction_torque(dq, J, dxd)
+                u += self._friction_torque(speed, J, dxd)
             # the limits alone (no PER_OUTPUT: inputs are joints, outputs task coordinates)
             held = law_step.finish(u, self._limits, self._finish_mode & limits.LIMITED, dt)
         if status & step.NON_FINITE or held < 0:
-            names = {"q": q, "dq": dq, "dxd": dxd, "ddxd": ddxd}
+            names = {"q": q, "dq": speed, "dxd": dxd, "ddxd": ddxd}
             bad = [name for name, value in names.items() if not np.all(np.isfinite(value))]
             raise InvalidInputError(
                 bad[0] if bad else "xd",
@@ -230,11 +336,34 @@ class TaskSpaceController(TSMCController):
             )
         if held:
             self._held_in_task(q, J)
+        if observer is not None:
+            self._observed(q, J, speed, disturbance, qdd, held)
+        else:
+            self._joint_velocity = speed.copy()
         law_step.commit(status, dt, self._t)
         self._fresh = False
         self._t += dt
         self._steps += 1
         return u
+
+    def _observed(
+        self, q: np.ndarray, J: np.ndarray, speed: np.ndarray, disturbance: np.ndarray,
+        qdd: np.ndarray, held: int,
+    ) -> None:  # fmt: skip
+        r"""Keep the observer's estimates, and the joint acceleration this command applies.
+
+        What a limit withheld, :math:`M^{-1}\Delta u`, is part of it; with a ``delay`` the
+        observer's next period applies the command of ``delay`` steps ago (the holding
+        torque's zero acceleration before the first).
+        """
+        self._observer.commit()
+        self._joint_velocity, self._joint_disturbance = speed, disturbance
+        self._task_disturbance = J @ disturbance
+        applied = qdd.copy()
+        if held:
+            applied += self._inertia_solve(q, np.array(self._limits[limits.DELTA]))
+        self._flight.append(applied)
+        self._applied_acceleration = self._flight.pop(0)
 
     def _rate(self, name: str, value: Any) -> np.ndarray:
         """A target velocity or acceleration: (dim,), or (3,) of a task on chosen axes."""
@@ -318,7 +447,16 @@ class TaskSpaceController(TSMCController):
             sigma_min=self._sigma_min,
             damping=self._damping,
             posture_error=self._posture_error.copy(),
+            joint_velocity=self._joint_velocity.copy(),
+            joint_disturbance=(self._joint_disturbance.copy() if self.estimator == "eso" else None),
         )
+
+    @property
+    def disturbance(self) -> np.ndarray | None:
+        r"""The estimate fed forward, per task coordinate: TDE's, or the ESO's :math:`J\hat d_q`."""
+        if self.estimator == "eso":
+            return self._task_disturbance.copy()
+        return super().disturbance
 
     def reset(self) -> None:
         """Back to a fresh controller (same gains; the posture taken again if not given)."""
@@ -326,6 +464,7 @@ class TaskSpaceController(TSMCController):
         if not self._posture_given:
             self.posture = None
         self._sigma_min, self._damping = math.nan, 0.0
+        self._reset_observer()
 
     def __repr__(self) -> str:
         return (
