@@ -254,29 +254,27 @@ def report(out: dict, latency: dict, backend: str) -> str:
     md += [EDGE_AFTER, "\n## Two more arms: ur5 and kinova (`tsmc.frame_tracking`)\n\n", ARMS]
     md.append("| law | ur5 position | ur5 pose | kinova position | kinova pose |\n")
     md.append("|---|---|---|---|---|\n")
-    for law in dict.fromkeys(law for _, _, law in out["arms"]):
-        cells = " | ".join(
-            cell(out["arms"][robot, kind, law])
-            for robot in ("ur5", "kinova")
-            for kind in ("position", "pose")
-        )
-        md.append(f"| `{law}` | {cells} |\n")
+    md += rows(out["arms"], ("ur5", "kinova"), ("position", "pose"), lambda a, b, law: (a, b, law))
     md += ["\n## On encoders alone: the joint observer\n\n", SENSING]
     md.append(
         "| velocity from | theorem2, ideal sensors | theorem2, 17-bit encoders | barrier, ideal "
         "sensors | barrier, 17-bit encoders |\n|---|---|---|---|---|\n"
     )
-    for name in dict.fromkeys(name for _, _, name in out["sensing"]):
-        cells = " | ".join(
-            cell(out["sensing"][case, law, name])
-            for law in ("theorem2", "barrier")
-            for case in ("panda-cartesian", "encoders")
-        )
-        md.append(f"| {name} | {cells} |\n")
+    cases = ("panda-cartesian", "encoders")
+    md += rows(out["sensing"], ("theorem2", "barrier"), cases, lambda a, b, n: (b, a, n), "{}")
     md += [sensing_after(out["sensing"])]
     md += ["\n## What it costs\n\n", cost_table(latency, backend)]
     md += ["\n## Limits and what is not yet\n\n", LIMITS]
     return "".join(md)
+
+
+def rows(group: dict, outer: tuple, inner: tuple, key, label: str = "`{}`") -> list[str]:
+    """A table's rows: one per run's last key, a cell per (outer, inner) pair, outer first."""
+    lines = []
+    for name in dict.fromkeys(k[-1] for k in group):
+        cells = " | ".join(cell(group[key(a, b, name)]) for a in outer for b in inner)
+        lines.append(f"| {label.format(name)} | {cells} |\n")
+    return lines
 
 
 def targets(out: dict, latency: dict) -> str:
