@@ -23,8 +23,8 @@ ROOT = Path(__file__).resolve().parents[1]
 # Imported only by the function that needs them: yourdfpy (and trimesh, scipy, networkx, lxml
 # behind it) by the reference URDF generators, matplotlib by tsmc.plots, meshcat by the
 # snapshot, numba by the compiled backend, tqdm by the CLI's progress bar, example-robot-data
-# by load_robot of one of its robots, pandas, pyarrow and dask (cloudpickle) by tsmc.sweep;
-# sympy and hypothesis are test-only.
+# by load_robot of one of its robots, pandas, pyarrow and dask (cloudpickle) by tsmc.sweep,
+# optuna (sqlalchemy, alembic behind it) by tsmc.tune; sympy and hypothesis are test-only.
 HEAVY = [
     "yourdfpy",
     "trimesh",
@@ -45,6 +45,9 @@ HEAVY = [
     "dask",
     "distributed",
     "cloudpickle",
+    "optuna",
+    "sqlalchemy",
+    "alembic",
 ]
 
 
@@ -177,7 +180,8 @@ def test_every_error_and_gains_dataclass_imports_from_tsmc_though_not_in_all():
         assert getattr(tsmc, name) is getattr(laws, name)
     assert {"TsmcError", "TsmcWarning", "InvalidInputError"} <= set(tsmc.__all__)
     assert "URDFError" not in tsmc.__all__ and "URDFError" in dir(tsmc)
-    assert len(tsmc.__all__) < 44  # what a user reaches for (63 names before; task space: 2)
+    assert len(tsmc.__all__) < 46  # what a user reaches for (63 names before; task space: 2;
+    # tuning: 2)
 
 
 def test_the_mujoco_module_keeps_its_old_path():

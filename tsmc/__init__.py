@@ -35,6 +35,7 @@ from .simulation.scenarios import SCENARIOS, robot_tracking, scenario
 from .simulation.task_scenarios import frame_tracking
 from .simulation.trajectories import JointSinusoid
 from .studies import Study, load_spec, sweep  # (pandas, pyarrow, dask: imported when called)
+from .studies.tune import Tuning, tune  # (optuna: imported when called)
 
 __version__ = "0.1.0.dev0"
 
@@ -99,6 +100,7 @@ __all__ = [
     "TaskSpaceController",
     "TsmcError",
     "TsmcWarning",
+    "Tuning",
     "__version__",
     "available_robots",
     "compare_models",
@@ -109,4 +111,5 @@ __all__ = [
     "scenario",
     "simulate",
     "sweep",
+    "tune",
 ]

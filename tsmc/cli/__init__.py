@@ -20,6 +20,8 @@ command resumes).
 from __future__ import annotations
 
 import argparse
+import contextlib
+import os
 import sys
 import warnings
 from collections.abc import Sequence
@@ -35,6 +37,7 @@ from .snapshot import snapshot_command
 from .stopping import Stop, Terminated, stopped
 from .sweep import study_table as _study_table  # noqa: F401  (its name before the package)
 from .sweep import sweep_command
+from .tune import tune_command
 
 __all__ = ["Terminated", "get_argument_parser", "main"]
 
@@ -63,6 +66,10 @@ def main(argv: Sequence[str] | None = None) -> int:
     except KeyboardInterrupt as exc:
         signum = exc.signum if isinstance(exc, Terminated) else stop.received
         return stopped(signum)
+    except BrokenPipeError:  # the reader went away (tsmc tune ... | head): not an error of tsmc
+        with contextlib.suppress(OSError):
+            os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return 141  # (128 + SIGPIPE, as a shell reports a command a closed pipe stopped)
     except Exception as exc:
         if stop.received is not None:  # what failed as the command stopped: the signal's doing
             # (a signal to the process group ends the workers too, maybe before tsmc sees it)
@@ -90,4 +97,6 @@ def _command(args: argparse.Namespace, parser: argparse.ArgumentParser) -> int:
         return snapshot_command(args, parser)
     if args.command == "sweep":
         return sweep_command(args, parser)
+    if args.command == "tune":
+        return tune_command(args, parser)
     return 2  # pragma: no cover - argparse only lets known commands through

@@ -68,6 +68,7 @@ def get_argument_parser() -> argparse.ArgumentParser:
     commands.add_parser("scenarios", help="list the scenarios", description="List the scenarios.")
     commands.add_parser("laws", help="list the control laws", description="List the laws.")
     _add_sweep(commands)
+    _add_tune(commands)
     _add_snapshot(commands)
     return parser
 
@@ -292,6 +293,50 @@ def _add_controller_options(run: argparse.ArgumentParser) -> None:
         "(theorem2.lam=8,8,4: one value per joint); repeatable; checked by the laws (see: "
         "tsmc laws, docs/gains.md)",
     )
+
+
+def _add_tune(commands: argparse._SubParsersAction) -> None:
+    """``tsmc tune``: gains found by Optuna from a TOML spec (extra: pin-tsmc[tune])."""
+    tune = commands.add_parser(
+        "tune",
+        help="find robust gains of a law with Optuna from a TOML spec (extra: pin-tsmc[tune])",
+        description=(
+            "Tune a law's gains (TOML: scenario or robot, law, [space], objective, "
+            "[constraints], samples, trials, seed, duration, [perturb], [options]; an example "
+            "in examples/studies/) with Optuna, every trial a small study of the same paired "
+            "draws, on local cores or a Dask cluster; print the best trials, write figures/ "
+            "and print the best gains as TOML and as Python. Run the same command again to "
+            "resume: finished trials are kept. Exit status: 0, 1 when no trial met the "
+            "constraints, 130/143 on SIGINT/SIGTERM (the finished trials are kept)."
+        ),
+    )
+    tune.add_argument("spec", type=Path, metavar="SPEC.toml", help="the tuning's spec")
+    tune.add_argument(
+        "--out",
+        type=Path,
+        metavar="DIR",
+        help="the tuning's directory (default: tuning-<spec name>); the same spec there is resumed",
+    )
+    tune.add_argument(
+        "--trials", type=arguments.positive_int, metavar="N", help="trials (default: the spec's)"
+    )
+    tune.add_argument(
+        "--workers",
+        type=arguments.positive_int,
+        metavar="N",
+        help="local worker processes (default: one per core); not with --scheduler",
+    )
+    where = tune.add_mutually_exclusive_group()
+    where.add_argument(
+        "--scheduler", metavar="ADDRESS", help="a running Dask scheduler (tcp://host:8786)"
+    )
+    where.add_argument(
+        "--executor",
+        choices=("serial", "processes", "dask"),
+        help="serial, processes (the default) or dask (a local Dask cluster)",
+    )
+    tune.add_argument("--no-figures", action="store_true", help="do not write figures/")
+    tune.add_argument("-q", "--quiet", action="store_true", help="no progress bar, no table")
 
 
 def _add_sweep(commands: argparse._SubParsersAction) -> None:

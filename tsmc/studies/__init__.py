@@ -6,7 +6,8 @@ canonical spec), :mod:`~tsmc.studies.specfile` (a TOML study file), :mod:`~tsmc.
 (a run's row and the table's columns), :mod:`~tsmc.studies.executors` (serial, forked processes,
 dask), :mod:`~tsmc.studies.store` (the ``out=`` directory), :mod:`~tsmc.studies.fingerprints`
 (a scenario's digest), :mod:`~tsmc.studies.study` (the :class:`Study` and its summaries),
-:mod:`~tsmc.studies.pipeline` (:func:`sweep`) and :mod:`~tsmc.studies.pool` (the fork pool).
+:mod:`~tsmc.studies.pipeline` (:func:`sweep`), :mod:`~tsmc.studies.pool` (the fork pool) and
+:mod:`~tsmc.studies.tune` (:func:`tune`: gains found by Optuna, every trial a small study).
 """
 
 from .fingerprints import fingerprint
@@ -16,15 +17,18 @@ from .spec import EXECUTORS
 from .specfile import load_spec
 from .study import Study
 from .table import METRICS
+from .tune import Tuning, tune
 
 __all__ = [
     "DISTRIBUTIONS",
     "EXECUTORS",
     "METRICS",
     "Study",
+    "Tuning",
     "draws",
     "fingerprint",
     "load_spec",
     "sample_seed",
     "sweep",
+    "tune",
 ]

@@ -14,7 +14,7 @@ from .spec import _check_count, _grid, _laws, _perturb
 if TYPE_CHECKING:
     from ..simulation.loop import Scenario
 
-__all__ = ["load_spec"]
+__all__ = ["load_spec", "load_tuning_spec"]
 
 _TOML_KEYS = {
     "scenario": str,
@@ -184,3 +184,94 @@ def _checked_spec(data: dict[str, Any], path: Path) -> dict[str, Any]:
     spec["grid"] = {k: list(v) for k, v in grid.items()}
     spec["perturb"] = {k: tuple(d.to_json()) for k, d in perturb.items()}
     return spec
+
+
+_TUNING_KEYS = {
+    "scenario": str,
+    "robot": str,
+    "law": str,
+    "samples": int,
+    "trials": int,
+    "seed": int,
+    "duration": (int, float),
+    "objective": (str, list),
+    "space": dict,
+    "constraints": dict,
+    "perturb": dict,
+    "options": dict,
+}
+
+
+def load_tuning_spec(path: str | Path) -> dict[str, Any]:
+    """The keyword arguments of :func:`tsmc.tune` that a TOML tuning file gives.
+
+    .. code-block:: toml
+
+        scenario = "paper-3dof"
+        law = "theorem2"
+        samples = 8
+        trials = 200
+        duration = 4.0
+        objective = "max_error:p95"        # or ["max_error", "hf_fraction"]: a front
+
+        [space]                            # a range, on a log scale, or a list of values
+        lam = ["uniform", 2.0, 20.0]
+        eta = ["log", 1e-3, 1e-1]
+        m = [5, 7, 9]
+
+        [constraints]                      # upper bounds; within the limits; no failed draw
+        hf_fraction = 0.05
+        failures = 0
+
+        [perturb]                          # the draws, as a study's
+        mass_scale = ["uniform", 0.8, 1.2]
+
+        [options]                          # the same for every trial
+        discretization = "implicit"
+
+    Returns:
+        ``{"scenario": ..., "law": ..., "space": ..., ...}``: pass it as ``tune(**spec)``
+        (a range as a tuple, a list of values as a list).
+
+    Raises:
+        StudySpecError: an unreadable file, an unknown key, a value of the wrong type, a key
+            missing; the message names the field and the file.
+    """
+    path = Path(path)
+    data = _read(path)
+    for key, value in data.items():
+        if key not in _TUNING_KEYS:
+            raise StudySpecError(
+                key, f"unknown key; the keys of a tuning: {', '.join(_TUNING_KEYS)}", source=path
+            )
+        if isinstance(value, bool) or not isinstance(value, _TUNING_KEYS[key]):
+            raise StudySpecError(key, f"wrong type: {type(value).__name__}", source=path)
+    if "scenario" in data and "robot" in data:
+        raise StudySpecError(
+            "robot", "give a scenario or a robot (its default tracking task), not both", source=path
+        )
+    for key in ("law", "space"):
+        if key not in data:
+            raise StudySpecError(key, "missing: a tuning needs a law and a space", source=path)
+    if not ("scenario" in data or "robot" in data):
+        raise StudySpecError("scenario", "missing: a tuning needs a scenario (or a robot)",
+                             source=path)  # fmt: skip
+    if "robot" in data:
+        data["scenario"] = _robot_task(data.pop("robot"), path)
+    space = {}
+    for name, value in data["space"].items():
+        ranged = isinstance(value, list) and len(value) == 3 and isinstance(value[0], str)
+        if ranged and value[0] == "uniform":
+            space[name] = (value[1], value[2])
+        elif ranged:
+            space[name] = tuple(value)
+        else:
+            space[name] = value
+    data["space"] = space
+    for key in ("perturb", "constraints"):
+        if key in data:
+            data[key] = _flatten(data[key], key, path)
+    options = data.pop("options", {})
+    if options.get("estimator") == "none":
+        options["estimator"] = None
+    return {**data, **options}

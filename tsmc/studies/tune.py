@@ -6,11 +6,12 @@ mismatch), scores it by a statistic of the study's table, and keeps Optuna's jou
 trial's study under ``out/`` so that the same call resumes after Ctrl-C or a crash without
 making a finished trial again.
 
-* **The space** (:func:`parse_space`): per gain a range ``(low, high)`` or ``("log", low,
-  high)``, or a list of values. The law's own constraints hold by construction: the lists (the
-  paper's odd exponents m, n, b …) are offered as one choice among their combinations that the
-  law accepts (m > n, b + 1 − m/n > 0), and a range is checked at both ends against the law's
-  validation (its valid sets are intervals). No trial has an invalid gain.
+* **The space** (:func:`parse_space`): per gain a range ``(low, high)`` (or ``("uniform", low,
+  high)``) or ``("log", low, high)``, or a list of values. The law's own constraints hold by
+  construction: the lists (the paper's odd exponents m, n, b …) are offered as one choice among
+  their combinations that the law accepts (m > n, b + 1 − m/n > 0), and a range is checked at
+  both ends against the law's validation (its valid sets are intervals). No trial has an
+  invalid gain.
 * **The objective**: ``"metric"`` or ``"metric:statistic"`` of the study's table (default
   ``max_error:p95``, the 95th percentile over the draws of the worst joint's max|e|), or several
   for a Pareto front; a failed draw scores inf.
@@ -28,6 +29,7 @@ import contextlib
 import itertools
 import json
 import math
+import warnings
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -121,10 +123,11 @@ def _dimension(law: str, name: str, value: Any, where: str) -> Dimension:
     expected = "expected (low, high), ('log', low, high) or a list of values"
     if not isinstance(value, tuple | list) or len(value) not in (2, 3):
         raise StudySpecError(where, f"{expected}, got {value!r}")
-    log = len(value) == 3
-    if log and value[0] != "log":
+    scale = value[0] if len(value) == 3 else "uniform"
+    if scale not in ("uniform", "log"):
         raise StudySpecError(where, f"{expected}, got {value!r}")
-    low, high = value[1:] if log else value
+    log = scale == "log"
+    low, high = value[1:] if len(value) == 3 else value
     if not all(isinstance(v, int | float) and math.isfinite(v) for v in (low, high)):
         raise StudySpecError(where, f"expected finite numbers, got {value!r}")
     if not low < high:
@@ -251,13 +254,17 @@ class Tuning:
     Attributes:
         law: the tuned law's name.
         best: the best feasible trial's gains, ready to pass
-            (``TSMCController(robot, law, **tuning.best)``); for several objectives, the
-            front's trial best on the first; None if no trial was feasible.
+            (``TSMCController(robot, law, **tuning.best)``; with the fixed options of the
+            call, :attr:`options`); for several objectives, the front's trial best on the
+            first; None if no trial was feasible.
         trials: one row per finished trial: ``trial``, the gains, the objectives' values
-            (named as given, e.g. ``max_error:p95``), ``feasible``, ``state``.
-        pareto: the trials on the feasible Pareto front (for one objective: the best).
+            (named ``metric:statistic``), ``feasible``.
+        pareto: the feasible trials no other feasible trial dominates (for one objective:
+            the best), sorted by the first objective.
         objectives: the objectives, as ``metric:statistic``.
+        options: the call's fixed gains and controller options.
         out: the directory, or None.
+        study: the Optuna study (its journal under ``out``).
     """
 
     law: str
@@ -265,19 +272,67 @@ class Tuning:
     trials: pd.DataFrame
     pareto: pd.DataFrame
     objectives: list[str]
+    options: dict[str, Any] = field(default_factory=dict)
     out: Path | None = None
-    studies: dict[int, Any] = field(default_factory=dict, repr=False)
+    study: Any = field(default=None, repr=False)
+    _runs: dict[int, pd.DataFrame] = field(default_factory=dict, repr=False)
 
     @classmethod
     def load(cls, out: str | Path) -> Tuning:
-        """The tuning kept in ``out`` (its journal and spec), without running anything."""
+        """The tuning kept in ``out`` (its journal and spec), without running anything.
+
+        Raises:
+            StudySpecError: ``out`` holds no tuning (``field="out"``).
+        """
         out = Path(out)
         spec_file = out / "tuning.json"
         if not spec_file.is_file():
             raise StudySpecError("out", f"{out} holds no tuning (no tuning.json)")
         spec = json.loads(spec_file.read_text())
-        study = _open_study(_optuna(), out, spec["objectives"], None)
-        return _result(study, spec["law"], spec["objectives"], out)
+        optuna = _optuna()
+        study = _open_study(optuna, out, spec["objectives"], None)
+        tuning = _result(study, spec["law"], spec["objectives"], out)
+        tuning.options, tuning.study = spec.get("options", {}), study
+        return tuning
+
+    @property
+    def runs(self) -> pd.DataFrame:
+        """Every trial's study rows, a ``trial`` column first (the sweeps' table)."""
+        import pandas as pd
+
+        if self.out is not None:
+            from .study import Study
+
+            tables = {}
+            for directory in sorted((self.out / "trials").glob("[0-9]*")):
+                if (directory / "runs.parquet").is_file():
+                    tables[int(directory.name)] = Study.load(directory).runs
+        else:
+            tables = self._runs
+        if not tables:
+            return pd.DataFrame()
+        return pd.concat(
+            [t.assign(trial=k)[["trial", *t.columns]] for k, t in sorted(tables.items())],
+            ignore_index=True,
+        )
+
+    def plot(self, kind: str = "history") -> Any:
+        """A matplotlib figure: ``"history"``, ``"pareto"`` (two objectives) or ``"importance"``.
+
+        Raises:
+            StudySpecError: an unknown kind, or a Pareto front of one objective.
+        """
+        from ..views.tuning_plots import PLOTS
+
+        if kind not in PLOTS:
+            raise StudySpecError("kind", f"expected one of {', '.join(PLOTS)}, got {kind!r}")
+        return PLOTS[kind](self)
+
+    def figures(self, directory: str | Path) -> list[Path]:
+        """Every figure that applies, as ``<kind>.png`` in ``directory``."""
+        from ..views.tuning_plots import write_figures
+
+        return write_figures(self, Path(directory))
 
 
 def _result(study: Any, law: str, objectives: list[str], out: Path | None) -> Tuning:
@@ -299,7 +354,7 @@ def _result(study: Any, law: str, objectives: list[str], out: Path | None) -> Tu
         first = pareto.sort_values(objectives[0], kind="stable").iloc[0]
         names = [c for c in trials.columns if c not in ("trial", "feasible", *objectives)]
         best = {name: _plain(first[name]) for name in names}
-    return Tuning(law, best, trials, pareto, list(objectives), out)
+    return Tuning(law, best, trials, pareto, list(objectives), out=out)
 
 
 def _front(trials: pd.DataFrame, objectives: list[str]) -> pd.DataFrame:
@@ -325,18 +380,33 @@ def _plain(value: Any) -> Any:
 # --- the loop ---------------------------------------------------------------------------------
 
 
-def _open_study(optuna: Any, out: Path | None, objectives: list[str], sampler: Any) -> Any:
-    directions = ["minimize"] * len(objectives)
-    if out is None:
-        return optuna.create_study(directions=directions, sampler=sampler)
-    from optuna.storages import JournalStorage
-    from optuna.storages.journal import JournalFileBackend
+@contextlib.contextmanager
+def _quiet(optuna: Any) -> Any:
+    """Optuna's log at WARNING while tsmc works (its progress says what Optuna's INFO would)."""
+    verbosity = optuna.logging.get_verbosity()
+    optuna.logging.set_verbosity(optuna.logging.WARNING)
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", optuna.exceptions.ExperimentalWarning)
+            yield
+    finally:
+        optuna.logging.set_verbosity(verbosity)
 
-    storage = JournalStorage(JournalFileBackend(str(out / JOURNAL)))
-    return optuna.create_study(
-        study_name="tsmc", storage=storage, directions=directions, sampler=sampler,
-        load_if_exists=True,
-    )  # fmt: skip
+
+def _open_study(optuna: Any, out: Path | None, objectives: list[str], sampler: Any) -> Any:
+    """The tuning's Optuna study: in memory, or ``out``'s journal (made, or loaded)."""
+    directions = ["minimize"] * len(objectives)
+    with _quiet(optuna):
+        if out is None:
+            return optuna.create_study(directions=directions, sampler=sampler)
+        from optuna.storages import JournalStorage
+        from optuna.storages.journal import JournalFileBackend
+
+        storage = JournalStorage(JournalFileBackend(str(out / JOURNAL)))
+        return optuna.create_study(
+            study_name="tsmc", storage=storage, directions=directions, sampler=sampler,
+            load_if_exists=True,
+        )  # fmt: skip
 
 
 def _sampler(optuna: Any, seed: int, index: int, scoring: _Scoring) -> Any:
@@ -379,6 +449,7 @@ def tune(
     seed: int = 0,
     duration: float | None = None,
     progress: Callable[[int, int, float], None] | None = None,
+    **options: Any,
 ) -> Tuning:
     """Find gains of ``law`` that do best on ``scenario`` over ``samples`` paired draws.
 
@@ -393,17 +464,26 @@ def tune(
         samples: draws per trial (the same draws for every trial: the study's seed).
         perturb: the draws' distributions, as :func:`tsmc.sweep` takes them.
         trials: the trials to have finished (a resumed tuning makes the rest).
-        executor: as :func:`tsmc.sweep` (each trial's draws run on it).
+        executor: as :func:`tsmc.sweep`: each trial's draws run on it (a dask cluster is
+            started or reached once, for every trial).
         workers: as :func:`tsmc.sweep`.
         out: a directory for Optuna's journal, the spec and every trial's study
             (``trials/<k>/``, a sweep's layout); the same call resumes. None: in memory.
         seed: the draws' seed and the sampler's.
         duration: each run's simulated time [s]; None: the scenario's.
-        progress: called as ``progress(done, trials, best)`` after each trial.
+        progress: called as ``progress(done, trials, best)`` after each trial (``done``
+            counts the trials resumed from ``out``; ``best`` the best feasible first
+            objective so far, inf if none).
+        **options: the same for every trial: gains not in ``space`` and controller options
+            (``discretization="implicit"``, ``estimator="tde"``, ...), as a sweep's grid
+            takes them.
+
+    Returns:
+        The :class:`Tuning`.
 
     Raises:
-        StudySpecError: a bad space, objective, constraint or count (named), or ``out``
-            holding another tuning.
+        StudySpecError: a bad space, objective, constraint, option or count (named), or
+            ``out`` holding another tuning.
         MissingExtraError: optuna (``pin-tsmc[tune]``) or the study extra is missing.
     """
     optuna = _optuna()
@@ -412,43 +492,79 @@ def tune(
     names = [f"{c}:{s}" for c, s in scoring.objectives]
     if isinstance(trials, bool) or not isinstance(trials, int) or trials < 1:
         raise StudySpecError("trials", f"expected a count >= 1, got {trials!r}")
-    spec = {
-        "law": law, "space": {k: list(v) if isinstance(v, tuple) else v for k, v in space.items()},
-        "objectives": names, "constraints": dict(constraints or {}), "samples": samples,
-        "perturb": {k: list(v) if isinstance(v, tuple) else v for k, v in (perturb or {}).items()},
-        "seed": seed, "duration": duration,
-        "scenario": scenario if isinstance(scenario, str) else getattr(scenario, "name", None),
-    }  # fmt: skip
+    for name in options:
+        if name in space:
+            raise StudySpecError(name, "given in space and as a fixed option: give one")
+    fixed = {name: [value] for name, value in options.items()}
+    spec = _tuning_spec(scenario, law, space, names, constraints, samples, perturb, seed,
+                        duration, options, out is not None)  # fmt: skip
     out_path = None if out is None else Path(out)
     if out_path is not None:
         _claim(out_path, spec)
-    optuna.logging.set_verbosity(optuna.logging.WARNING)
     study = _open_study(optuna, out_path, names, None)
     _fail_interrupted(optuna, study)
-    done = len(study.get_trials(deepcopy=False, states=(optuna.trial.TrialState.COMPLETE,)))
-    for index in range(done, trials):
-        study.sampler = _sampler(optuna, seed, index, scoring)
-        trial = study.ask()
-        try:
-            gains = _suggest(trial, parsed)
-            trial.set_user_attr("gains", gains)
-            trial.set_user_attr("index", index)
-            result = sweep(
-                scenario, law, grid={k: [v] for k, v in gains.items()}, samples=samples,
-                perturb=perturb, seed=seed, executor=executor, workers=workers,
-                out=None if out_path is None else out_path / "trials" / f"{index:05d}",
-                duration=duration,
-            )  # fmt: skip
-            values, constraint_values = scoring.score(result.runs)
-            trial.set_user_attr("constraints", constraint_values)
-        except BaseException:
-            with contextlib.suppress(Exception):
-                study.tell(trial, state=optuna.trial.TrialState.FAIL)
-            raise
-        study.tell(trial, values)
+    kept: dict[int, Any] = {}
+    with contextlib.ExitStack() as stack:
+        stack.enter_context(_quiet(optuna))
+        if executor not in ("serial", "processes"):  # a dask cluster, reached once
+            from .executors import _connect
+
+            cluster = _connect(executor, workers)
+            stack.callback(cluster.close)
+            executor = cluster.client
+        done = len(study.get_trials(deepcopy=False, states=(optuna.trial.TrialState.COMPLETE,)))
         if progress is not None:
-            progress(index + 1, trials, _best_value(study, optuna))
-    return _result(study, law, names, out_path)
+            progress(done, trials, _best_value(study, optuna))
+        for index in range(done, trials):
+            study.sampler = _sampler(optuna, seed, index, scoring)
+            trial = study.ask()
+            try:
+                gains = _suggest(trial, parsed)
+                trial.set_user_attr("gains", gains)
+                trial.set_user_attr("index", index)
+                result = sweep(
+                    scenario, law, grid={**fixed, **{k: [v] for k, v in gains.items()}},
+                    samples=samples, perturb=perturb, seed=seed, executor=executor,
+                    workers=workers, duration=duration,
+                    out=None if out_path is None else out_path / "trials" / f"{index:05d}",
+                )  # fmt: skip
+                values, constraint_values = scoring.score(result.runs)
+                trial.set_user_attr("constraints", constraint_values)
+            except BaseException:
+                with contextlib.suppress(Exception):
+                    study.tell(trial, state=optuna.trial.TrialState.FAIL)
+                raise
+            study.tell(trial, values)
+            if out_path is None:
+                kept[index] = result.runs
+            if progress is not None:
+                progress(index + 1, trials, _best_value(study, optuna))
+    tuning = _result(study, law, names, out_path)
+    tuning.options, tuning.study, tuning._runs = dict(options), study, kept
+    return tuning
+
+
+def _tuning_spec(
+    scenario: Any, law: str, space: Mapping[str, Any], names: list[str],
+    constraints: Mapping[str, Any] | None, samples: int, perturb: Mapping[str, Any] | None,
+    seed: int, duration: float | None, options: Mapping[str, Any], fingerprinted: bool,
+) -> dict[str, Any]:  # fmt: skip
+    """What ``tuning.json`` holds: a resume must be the same call."""
+
+    def plain(table: Mapping[str, Any] | None) -> dict[str, Any]:
+        return {k: list(v) if isinstance(v, tuple) else v for k, v in (table or {}).items()}
+
+    if isinstance(scenario, str) or not fingerprinted:
+        name = scenario if isinstance(scenario, str) else getattr(scenario, "name", "")
+    else:  # (a resume must be of the same scenario: its digest, as a sweep's spec keeps it)
+        from .fingerprints import fingerprint
+
+        name = f"{getattr(scenario, 'name', '')}:{fingerprint(scenario)}"
+    return {
+        "law": law, "space": plain(space), "objectives": names, "constraints": plain(constraints),
+        "samples": samples, "perturb": plain(perturb), "seed": seed, "duration": duration,
+        "options": plain(options), "scenario": name,
+    }  # fmt: skip
 
 
 def _best_value(study: Any, optuna: Any) -> float:
