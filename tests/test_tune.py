@@ -27,8 +27,8 @@ from processes import default_sigint, wait_until
 from robots import robot
 from tsmc import MissingExtraError, StudySpecError
 from tsmc.cli import main
-from tsmc.studies import tune as tune_module
-from tsmc.studies.tune import Tuning, parse_space, tune
+from tsmc.studies import tuning as tune_module
+from tsmc.studies.tuning import Tuning, parse_space, tune
 
 needs_tune = pytest.mark.skipif(
     any(importlib.util.find_spec(m) is None for m in ("optuna", "pandas", "pyarrow")),
@@ -121,7 +121,7 @@ def test_tune_finds_a_known_constrained_optimum(executor):
     assert best["max_error:max"] == pytest.approx(PUSH / kp, rel=1e-3)  # the known function
     runs = tuning.runs
     assert runs[runs["kp"] == kp]["peak_abs_u"].max() <= U_MAX  # the best meets its constraint
-    assert tuning.options == {"kd": 9.0}
+    assert tuning.best == {"kd": 9.0, "kp": kp} and tuning.options == {}  # (every gain)
     above = tuning.trials[tuning.trials["kp"] > U_MAX / START]
     assert len(above) and not above["feasible"].any()  # (better, but breaking the bound)
 
@@ -210,7 +210,9 @@ def test_a_resumed_tuning_makes_the_trials_an_uninterrupted_one_makes(tmp_path):
 def test_the_best_trial_meets_the_constraints(tmp_path):
     tuning = run(tmp_path / "c", 5)
     best = tuning.trials[tuning.trials["feasible"]].sort_values("max_error:p95").iloc[0]
-    assert tuning.best == {name: best[name] for name in ("eta", "lam", "m", "n")}
+    tuned = {name: best[name] for name in ("eta", "lam", "m", "n")}
+    paper = tsmc.scenario("paper-3dof").gains_for("theorem2")  # the rest: the scenario's
+    assert tuning.best == {**paper, **tuned}
     assert not tuning.trials["feasible"].all()  # (a trial broke hf <= 0.05: not the best)
 
 
@@ -251,7 +253,8 @@ def test_tsmc_tune_prints_the_best_gains_as_toml_and_python(tmp_path, capsys):
     assert code == 0, stdout
     tuning = Tuning.load(out)
     assert 'discretization = "implicit"' in stdout and f"lam = {tuning.best['lam']!r}" in stdout
-    assert "tsmc.TSMCController(robot, 'theorem2', discretization='implicit'," in stdout
+    assert "tsmc.TSMCController(robot, 'theorem2', discretization='implicit', lam=" in stdout
+    assert tuning.options == {"discretization": "implicit"} and tuning.best["b"] == 1
     assert "3 trials (0 resumed)" in stdout
     assert (out / "figures" / "history.png").is_file()
     code, stdout, _ = cli(["tune", str(spec), "--out", str(out), "--trials", "4", "-q",

@@ -35,7 +35,7 @@ from .simulation.scenarios import SCENARIOS, robot_tracking, scenario
 from .simulation.task_scenarios import frame_tracking
 from .simulation.trajectories import JointSinusoid
 from .studies import Study, load_spec, sweep  # (pandas, pyarrow, dask: imported when called)
-from .studies.tune import Tuning, tune  # (optuna: imported when called)
+from .studies.tuning import Tuning, tune  # (optuna: imported when called)
 
 __version__ = "0.1.0.dev0"
 

@@ -22,7 +22,7 @@ from ..exceptions import StudySpecError
 if TYPE_CHECKING:
     from tqdm import tqdm
 
-    from ..studies.tune import Tuning
+    from ..studies.tuning import Tuning
 
 _SHOWN = 10
 """Trials in the printed table (Tuning.trials and the directory have every one)."""
@@ -59,7 +59,8 @@ def tune_command(args: argparse.Namespace, parser: argparse.ArgumentParser) -> i
 
     0: done; 1: no trial met the constraints (the trials are written all the same).
     """
-    from ..studies import specfile, tune
+    from ..studies import specfile
+    from ..studies import tuning as studies_tuning  # (looked up at each call)
 
     if args.scheduler is not None and args.workers is not None:
         parser.error(
@@ -75,7 +76,7 @@ def tune_command(args: argparse.Namespace, parser: argparse.ArgumentParser) -> i
     try:
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")  # each run's warnings are in its study's rows
-            tuning = tune.tune(
+            tuning = studies_tuning.tune(
                 **spec, executor=executor, workers=args.workers, out=out, progress=progress
             )
     except StudySpecError as exc:
@@ -125,7 +126,7 @@ def best_block(tuning: Tuning) -> str:
     """The best gains as a TOML block and as Python keyword arguments."""
     best = {**tuning.options, **(tuning.best or {})}
     toml = "\n".join(f"{k} = {_toml(v)}" for k, v in best.items())
-    python = ", ".join(f"{k}={v!r}" for k, v in best.items())
+    python = ", ".join(f"{k}={v!r}" for k, v in best.items())  # (options first, then gains)
     return (
         f"best gains of {tuning.law} ({', '.join(tuning.objectives)}):\n\n"
         f"# TOML (a study's [grid] takes them in lists)\n{toml}\n\n"

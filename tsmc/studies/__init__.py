@@ -7,7 +7,7 @@ canonical spec), :mod:`~tsmc.studies.specfile` (a TOML study file), :mod:`~tsmc.
 dask), :mod:`~tsmc.studies.store` (the ``out=`` directory), :mod:`~tsmc.studies.fingerprints`
 (a scenario's digest), :mod:`~tsmc.studies.study` (the :class:`Study` and its summaries),
 :mod:`~tsmc.studies.pipeline` (:func:`sweep`), :mod:`~tsmc.studies.pool` (the fork pool) and
-:mod:`~tsmc.studies.tune` (:func:`tune`: gains found by Optuna, every trial a small study).
+:mod:`~tsmc.studies.tuning` (:func:`tune`: gains found by Optuna, every trial a small study).
 """
 
 from .fingerprints import fingerprint
@@ -17,7 +17,7 @@ from .spec import EXECUTORS
 from .specfile import load_spec
 from .study import Study
 from .table import METRICS
-from .tune import Tuning, tune
+from .tuning import Tuning, tune
 
 __all__ = [
     "DISTRIBUTIONS",

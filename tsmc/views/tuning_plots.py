@@ -22,7 +22,7 @@ from ..exceptions import StudySpecError
 if TYPE_CHECKING:
     from matplotlib.figure import Figure
 
-    from ..studies.tune import Tuning
+    from ..studies.tuning import Tuning
 
 __all__ = ["PLOTS", "plot_history", "plot_importance", "plot_pareto", "write_figures"]
 

@@ -253,16 +253,17 @@ class Tuning:
 
     Attributes:
         law: the tuned law's name.
-        best: the best feasible trial's gains, ready to pass
-            (``TSMCController(robot, law, **tuning.best)``; with the fixed options of the
-            call, :attr:`options`); for several objectives, the front's trial best on the
-            first; None if no trial was feasible.
+        best: every gain of the best feasible trial (the tuned ones, the fixed ones and the
+            scenario's for the law), ready to pass:
+            ``TSMCController(robot, law, **tuning.options, **tuning.best)``; for several
+            objectives, the front's trial best on the first; None if no trial was feasible.
         trials: one row per finished trial: ``trial``, the gains, the objectives' values
             (named ``metric:statistic``), ``feasible``.
         pareto: the feasible trials no other feasible trial dominates (for one objective:
             the best), sorted by the first objective.
         objectives: the objectives, as ``metric:statistic``.
-        options: the call's fixed gains and controller options.
+        options: the controller options every trial ran with (the scenario's, then the
+            call's: ``discretization``, ``estimator``, ...).
         out: the directory, or None.
         study: the Optuna study (its journal under ``out``).
     """
@@ -289,10 +290,9 @@ class Tuning:
         if not spec_file.is_file():
             raise StudySpecError("out", f"{out} holds no tuning (no tuning.json)")
         spec = json.loads(spec_file.read_text())
-        optuna = _optuna()
-        study = _open_study(optuna, out, spec["objectives"], None)
-        tuning = _result(study, spec["law"], spec["objectives"], out)
-        tuning.options, tuning.study = spec.get("options", {}), study
+        study = _open_study(_optuna(), out, spec["objectives"], None)
+        tuning = _result(study, spec, out)
+        tuning.study = study
         return tuning
 
     @property
@@ -335,9 +335,11 @@ class Tuning:
         return write_figures(self, Path(directory))
 
 
-def _result(study: Any, law: str, objectives: list[str], out: Path | None) -> Tuning:
+def _result(study: Any, spec: dict[str, Any], out: Path | None) -> Tuning:
+    """The tuning's trials, front and best, from its study and spec."""
     import pandas as pd
 
+    law, objectives = spec["law"], spec["objectives"]
     optuna = _optuna()
     rows = []
     for trial in study.get_trials(deepcopy=False, states=(optuna.trial.TrialState.COMPLETE,)):
@@ -353,8 +355,8 @@ def _result(study: Any, law: str, objectives: list[str], out: Path | None) -> Tu
     if len(pareto):
         first = pareto.sort_values(objectives[0], kind="stable").iloc[0]
         names = [c for c in trials.columns if c not in ("trial", "feasible", *objectives)]
-        best = {name: _plain(first[name]) for name in names}
-    return Tuning(law, best, trials, pareto, list(objectives), out=out)
+        best = {**spec.get("gains", {}), **{name: _plain(first[name]) for name in names}}
+    return Tuning(law, best, trials, pareto, list(objectives), spec.get("controller", {}), out)
 
 
 def _front(trials: pd.DataFrame, objectives: list[str]) -> pd.DataFrame:
@@ -498,6 +500,7 @@ def tune(
     fixed = {name: [value] for name, value in options.items()}
     spec = _tuning_spec(scenario, law, space, names, constraints, samples, perturb, seed,
                         duration, options, out is not None)  # fmt: skip
+    spec.update(_what_trials_run(scenario, law, options))
     out_path = None if out is None else Path(out)
     if out_path is not None:
         _claim(out_path, spec)
@@ -539,9 +542,31 @@ def tune(
                 kept[index] = result.runs
             if progress is not None:
                 progress(index + 1, trials, _best_value(study, optuna))
-    tuning = _result(study, law, names, out_path)
-    tuning.options, tuning.study, tuning._runs = dict(options), study, kept
+    tuning = _result(study, spec, out_path)
+    tuning.study, tuning._runs = study, kept
     return tuning
+
+
+def _what_trials_run(scenario: Any, law: str, options: Mapping[str, Any]) -> dict[str, Any]:
+    """Every trial's gains besides the tuned ones, and its controller options.
+
+    ``{"gains": the scenario's for the law and the fixed ones, "controller": the scenario's
+    controller options and the fixed ones}``: with the tuned gains, the whole controller.
+    """
+    from .spec import _scenario
+
+    sc = _scenario(scenario)
+    names = gain_names(law)
+    gains = {**sc.gains_for(law), **{k: v for k, v in options.items() if k in names}}
+    controller = {
+        **dict(sc.controller_options),
+        **{k: v for k, v in options.items() if k not in names},
+    }
+    return {"gains": _jsonable(gains), "controller": _jsonable(controller)}
+
+
+def _jsonable(table: Mapping[str, Any]) -> dict[str, Any]:
+    return {k: np.asarray(v).tolist() if isinstance(v, np.ndarray) else v for k, v in table.items()}
 
 
 def _tuning_spec(
