@@ -226,6 +226,21 @@ def main() -> None:
             runs,
             lengths[-1],
         )
+        if studies.tuning_available():
+            trials, samples, length = (3, 2, 1.0) if args.quick else (6, 8, 4.0)
+            ratios = studies.tuning_overhead(trials=trials, samples=samples, duration=length,
+                                             repeat=1 if args.quick else 3)  # fmt: skip
+            out += [
+                f"### Tuning: `tsmc.tune` over the same {trials} × {samples} runs made as "
+                f"sweeps (paper-3dof, {length:g} s each, 2 workers, on disk; issue 28's target: "
+                "at most 1.1× over one sweep per trial)",
+                "",
+                "| against | ratio | tune [s] | sweeps [s] |",
+                "|---|---|---|---|",
+            ]
+            for name, r in ratios.items():
+                out.append(f"| {name} | {r.cell()} | {r.a_us / 1e6:.1f} | {r.b_us / 1e6:.1f} |")
+            out.append("")
     sizes = (2, 8, 16) if args.quick else (2, 4, 6, 8, 12, 16, 20, 25, 30)
     laws2 = ("theorem2", "barrier")
     rows = scaling.grow(sizes, laws2, 200 if args.quick else 2000, backends)

@@ -9,7 +9,10 @@ Measured side by side in one run (interleaved rounds, this machine being shared)
   two, on ``"processes"`` and on a local Dask cluster (a ``dask.distributed.Client`` made
   beforehand, so the cluster's start is not counted; target: at least 1.7× on 2 cores);
 * **memory**: the Python memory a finished study keeps per run (``tracemalloc``, a serial
-  study of 8 and of 32 runs): its rows, not its time series.
+  study of 8 and of 32 runs): its rows, not its time series;
+* **tuning overhead**: ``tsmc.tune`` over the same runs made as sweeps, one per trial (the
+  tuning layer's own cost; issue 28's target: at most 1.1×) and as one sweep of every trial's
+  gains (what making the trials one at a time costs besides; needs the ``tune`` extra).
 
 Run by ``python -m benchmarks`` when the ``sweep`` extra is installed.
 """
@@ -81,6 +84,63 @@ def overhead(runs: int = 16, duration: float = 0.5, repeat: int = 3) -> Ratio:
         loop.append(b)
         ratios.append(a / b)
     return Ratio.of(ratios, study, loop)
+
+
+def tuning_available() -> bool:
+    """Whether the ``tune`` extra (optuna) is installed too."""
+    try:
+        import optuna  # noqa: F401
+    except ImportError:
+        return False
+    return available()
+
+
+def tuning_overhead(
+    trials: int = 6, samples: int = 8, duration: float = 4.0, repeat: int = 3, workers: int = 2
+) -> dict[str, Ratio]:
+    """A tuning's wall time over the same runs made as sweeps, side by side.
+
+    A tuning of ``theorem2``'s λ on paper-3dof (``trials`` trials of ``samples`` draws of
+    ``duration`` seconds, ``workers`` forked processes, its journal and studies on disk)
+    against, in each round, the same runs made (a) as one sweep per trial, one after the
+    other, with the same λ values and draws: what the tuning layer itself adds (the sampler,
+    the journal, the scoring; issue 28's target: at most 1.1×); and (b) as one sweep of every
+    λ value: what making the trials one at a time costs besides (a pool forked per trial,
+    and its workers idle while the trial's last runs finish).
+    """
+    import tempfile
+    from pathlib import Path
+
+    from tsmc.studies.tuning import tune
+
+    perturb = {"mass_scale": ("uniform", 0.8, 1.2)}
+    common = {"samples": samples, "perturb": perturb, "duration": duration, "seed": 0}
+    sweep = {"executor": "processes", "workers": workers, **common}
+    costs: dict[str, list[float]] = {"tune": [], "per trial": [], "one sweep": []}
+    with warnings.catch_warnings(), tempfile.TemporaryDirectory() as scratch:
+        warnings.simplefilter("ignore")
+        tsmc.sweep("paper-3dof", "theorem2", executor="serial", **{**common, "samples": 1})
+        for k in range(repeat):
+            where = Path(scratch) / str(k)
+            start = time.perf_counter()
+            tuning = tune("paper-3dof", "theorem2", {"lam": (2.0, 20.0)}, trials=trials,
+                          out=where / "tune", **sweep)  # fmt: skip
+            costs["tune"].append(time.perf_counter() - start)
+            values = tuning.trials["lam"].tolist()
+            start = time.perf_counter()
+            for i, lam in enumerate(values):
+                tsmc.sweep("paper-3dof", "theorem2", grid={"lam": [lam]},
+                           out=where / "trials" / str(i), **sweep)  # fmt: skip
+            costs["per trial"].append(time.perf_counter() - start)
+            start = time.perf_counter()
+            tsmc.sweep("paper-3dof", "theorem2", grid={"lam": values}, out=where / "one",
+                       **sweep)  # fmt: skip
+            costs["one sweep"].append(time.perf_counter() - start)
+    tuned = costs["tune"]
+    return {
+        name: Ratio.of([a / b for a, b in zip(tuned, costs[name], strict=True)], tuned, costs[name])
+        for name in ("per trial", "one sweep")
+    }
 
 
 @contextlib.contextmanager

@@ -202,6 +202,22 @@ def test_task_space_table_has_a_ratio_per_law_and_kind():
     assert all(isinstance(r, timing.Ratio) and r.median > 0 for r in table.values())
 
 
+def test_task_space_pieces_have_a_ratio_each_and_the_whole_call():
+    pieces = latency.task_space_pieces(number=20, repeat=3, backend="python")
+    assert set(pieces) == set(latency.TASK_PIECES) and "the whole `compute()`" in pieces
+    assert all(isinstance(r, timing.Ratio) and r.median > 0 for r in pieces.values())
+
+
+def test_tuning_overhead_has_both_ratios():
+    pytest.importorskip("optuna")
+    pytest.importorskip("pyarrow")
+    from benchmarks import studies
+
+    ratios = studies.tuning_overhead(trials=2, samples=2, duration=0.2, repeat=1)
+    assert set(ratios) == {"per trial", "one sweep"}
+    assert all(isinstance(r, timing.Ratio) and r.median > 0 for r in ratios.values())
+
+
 def test_discretization_table_has_a_ratio_per_law_discretization_and_backend():
     table = latency.discretized("mobayen2021_3dof", ("theorem2",), 20, 2, tuple(BACKENDS))
     assert set(table) == {("theorem2", d, b) for d in latency.DISCRETIZATIONS for b in BACKENDS}

@@ -157,3 +157,14 @@ def test_every_erratum_and_guarantee_names_its_test_or_says_why_it_has_none():
     assert len(paragraphs) >= 9
     for paragraph in paragraphs:
         assert REFERENCE.search(paragraph), paragraph[:80]
+
+
+def test_tuning_script_writes_the_report(tmp_path):
+    pytest.importorskip("optuna")
+    pytest.importorskip("pyarrow")
+    generate("tuning.py", tmp_path)
+    report = (tmp_path / "tuning.md").read_text()
+    assert "## Example 1: what tuning finds for `theorem2`" in report
+    assert "| `theorem2` | " in report and "held out: tuned" in report
+    assert "200 trials × 8 draws of 4 s of paper-3dof on 2 workers < 20 min" in report
+    assert (tmp_path / "figures" / "tuning_paper-explicit.png").stat().st_size > 10_000

@@ -27,7 +27,7 @@ def run(script: str, *args: str) -> str:
 def test_every_example_is_covered_by_a_test():
     tested = {"quickstart.py", "paper_example1.py", "paper_example2.py", "realtime_loop.py"}
     tested |= {"reference_robots.py", "custom_law.py", "mujoco_plant.py", "encoders_only.py"}
-    tested |= {"task_space.py"}
+    tested |= {"task_space.py", "tune_gains.py"}
     assert {p.name for p in EXAMPLES.glob("*.py")} == tested
 
 
@@ -162,3 +162,15 @@ def test_task_space_example_on_encoders_alone_tracks_within_its_looser_bounds():
     position = float(re.search(r"position error\| over t >= 2 s: (\S+) m", out).group(1))
     orientation = float(re.search(r"orientation error\| over t >= 2 s: (\S+) rad", out).group(1))
     assert position < 1e-4 and orientation < 1e-3  # measured 2.3e-5 m, 8.1e-5 rad
+
+
+def test_tune_gains_example_beats_the_chattering_defaults_on_held_out_draws():
+    pytest.importorskip("optuna")
+    pytest.importorskip("pyarrow")
+    out = run("tune_gains.py", "--trials", "20", "--duration", "3")
+    before = re.search(r"defaults: p95 max\|e\| (\S+) rad, p95 HF (\S+)", out)
+    after = re.search(r"tuned: +p95 max\|e\| (\S+) rad, p95 HF (\S+)", out)
+    assert float(before.group(2)) > 0.5  # the defaults chatter (measured 0.995)
+    assert float(after.group(2)) < 0.1  # tuned under HF <= 0.05 (0.019 on the fresh draws)
+    assert float(after.group(1)) < float(before.group(1))  # 8.9e-2 against 0.17 rad
+    assert "tsmc.TSMCController(robot, 'theorem2', lam=" in out

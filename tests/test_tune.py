@@ -73,6 +73,11 @@ def run(out, trials):
         return tune("paper-3dof", "theorem2", SPACE, trials=trials, out=out, **RUN)
 
 
+def same(a, b) -> bool:
+    """The same trials: every column but their wall times."""
+    return a.drop(columns="seconds").equals(b.drop(columns="seconds"))
+
+
 def cli(argv, capsys):
     try:
         code = main(argv)
@@ -135,7 +140,7 @@ def test_serial_and_processes_tune_the_same():
             bests.append(tune(synthetic(), "computed_torque", {"kp": ("log", 1.0, 100.0)},
                               objective="max_error:max", samples=2, trials=6,
                               executor=executor, workers=2, kd=10.0).trials)  # fmt: skip
-    assert bests[0].equals(bests[1])
+    assert same(bests[0], bests[1])
 
 
 # --- the space, the objective, bad input ------------------------------------------------------
@@ -198,7 +203,7 @@ def test_a_resumed_tuning_makes_the_trials_an_uninterrupted_one_makes(tmp_path):
     assert len(first.trials) == 3
     resumed = run(tmp_path / "a", 5)  # the three kept, two more made
     whole = run(tmp_path / "b", 5)
-    assert resumed.trials.equals(whole.trials)
+    assert same(resumed.trials, whole.trials)
     assert resumed.best == whole.best == Tuning.load(tmp_path / "a").best
     assert sorted(p.name for p in (tmp_path / "a" / "trials").iterdir()) == [
         f"{k:05d}" for k in range(5)
@@ -323,7 +328,7 @@ def test_sigint_to_tsmc_tune_keeps_the_trials_and_the_rerun_ends_as_an_uninterru
     code, _, _ = cli(["tune", str(spec), "--out", str(whole), "--workers", "2", "-q",
                       "--no-figures"], capsys)  # fmt: skip
     assert code == 0
-    assert Tuning.load(out).trials.equals(Tuning.load(whole).trials)
+    assert same(Tuning.load(out).trials, Tuning.load(whole).trials)
     assert Tuning.load(out).best == Tuning.load(whole).best
 
 
@@ -335,3 +340,45 @@ def test_the_default_objective_is_the_95th_percentile_of_the_worst_max_error():
     assert tune_module._reduce(runs, "max_error", "p95") == pytest.approx(18.05)
     runs.loc[3, "status"] = "diverged"
     assert tune_module._reduce(runs, "max_error", "p95") == np.inf  # a failed draw: inf
+
+
+@needs_tune
+def test_tsmc_tune_with_no_feasible_trial_exits_1_and_keeps_the_trials(tmp_path, capsys):
+    spec = tmp_path / "t.toml"
+    spec.write_text(SPEC.format(trials=2, duration=1.0).replace("hf_fraction = 0.05",
+                                                                "hf_fraction = -1.0"))  # fmt: skip
+    out = tmp_path / "tuned"
+    code, _, err = cli(["tune", str(spec), "--out", str(out), "--executor", "serial", "-q"],
+                       capsys)  # fmt: skip
+    assert code == 1 and "tsmc: error: no trial met the constraints" in err
+    tuning = Tuning.load(out)
+    assert tuning.best is None and len(tuning.trials) == 2 and not tuning.trials["feasible"].any()
+
+
+@needs_tune
+def test_law_constraints_never_make_an_invalid_gain_trial():
+    """Exponents listed with every odd value: only the combinations the law accepts are tried."""
+    from tsmc.control.laws import make_gains
+
+    space = {"lam": (2.0, 20.0), "m": [3, 5, 7, 9], "n": [3, 5, 7, 9], "b": [1, 3]}
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        tuning = tune("paper-3dof", "theorem2", space, trials=12, **RUN)
+    assert len(tuning.trials) == 12  # every trial finished (none failed on a gain)
+    for _, row in tuning.trials.iterrows():
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")  # (b = 3: valid, asymptotic reaching, a warning)
+            make_gains("theorem2", lam=row["lam"], m=row["m"], n=row["n"], b=row["b"])
+        assert row["m"] > row["n"] and row["b"] + 1 - row["m"] / row["n"] > 0
+
+
+@needs_tune
+@pytest.mark.slow
+def test_a_tuning_on_a_local_dask_cluster_makes_the_trials_serial_makes():
+    runs = []
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        for executor in ("serial", "dask"):
+            runs.append(tune("paper-3dof", "theorem2", {"lam": (2.0, 20.0)}, trials=3,
+                             samples=2, duration=0.5, executor=executor, workers=1))  # fmt: skip
+    assert same(runs[0].trials, runs[1].trials)

@@ -53,6 +53,8 @@ STATISTICS = ("p95", "p5", "median", "mean", "max", "min")
 DEFAULT_OBJECTIVE = "max_error:p95"
 JOURNAL = "optuna.journal"
 """Optuna's journal under ``out/``: every trial as it is asked and told."""
+_NOT_GAINS = ("trial", "feasible", "seconds")
+"""The columns of :attr:`Tuning.trials` that are not gains (nor objectives)."""
 _CHOICE = "choice"
 """The name of the one categorical parameter that holds the lists' valid combinations."""
 
@@ -136,7 +138,9 @@ def _dimension(law: str, name: str, value: Any, where: str) -> Dimension:
         raise StudySpecError(where, f"a log range needs low > 0, got {low}")
     for end in (low, high):
         try:
-            make_gains(law, **{name: float(end)})
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore")
+                make_gains(law, **{name: float(end)})
         except InvalidGainError as error:
             raise StudySpecError(
                 where, f"the range [{low}, {high}] leaves {law!r}'s valid values: {error}"
@@ -152,7 +156,9 @@ def _combinations(law: str, lists: dict[str, list[Any]]) -> tuple[dict[str, Any]
     for values in itertools.product(*lists.values()):
         combination = dict(zip(lists, values, strict=True))
         try:
-            make_gains(law, **combination)
+            with warnings.catch_warnings():  # (a valid but slow choice warns: the trials say it)
+                warnings.simplefilter("ignore")
+                make_gains(law, **combination)
         except InvalidGainError:
             continue
         valid.append(combination)
@@ -258,7 +264,7 @@ class Tuning:
             ``TSMCController(robot, law, **tuning.options, **tuning.best)``; for several
             objectives, the front's trial best on the first; None if no trial was feasible.
         trials: one row per finished trial: ``trial``, the gains, the objectives' values
-            (named ``metric:statistic``), ``feasible``.
+            (named ``metric:statistic``), ``feasible``, ``seconds`` (its wall time).
         pareto: the feasible trials no other feasible trial dominates (for one objective:
             the best), sorted by the first objective.
         objectives: the objectives, as ``metric:statistic``.
@@ -347,6 +353,7 @@ def _result(study: Any, spec: dict[str, Any], out: Path | None) -> Tuning:
         row = {"trial": trial.user_attrs.get("index", trial.number), **gains}
         row.update(dict(zip(objectives, trial.values, strict=True)))
         row["feasible"] = all(c <= 0 for c in trial.user_attrs.get("constraints", []))
+        row["seconds"] = (trial.datetime_complete - trial.datetime_start).total_seconds()
         rows.append(row)
     trials = pd.DataFrame(rows)
     feasible = trials[trials["feasible"]] if len(trials) else trials
@@ -354,7 +361,7 @@ def _result(study: Any, spec: dict[str, Any], out: Path | None) -> Tuning:
     best = None
     if len(pareto):
         first = pareto.sort_values(objectives[0], kind="stable").iloc[0]
-        names = [c for c in trials.columns if c not in ("trial", "feasible", *objectives)]
+        names = [c for c in trials.columns if c not in (*_NOT_GAINS, *objectives)]
         best = {**spec.get("gains", {}), **{name: _plain(first[name]) for name in names}}
     return Tuning(law, best, trials, pareto, list(objectives), spec.get("controller", {}), out)
 

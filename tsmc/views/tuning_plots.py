@@ -115,7 +115,7 @@ def _finite(value: float) -> float:
 
 def _listed(tuning: Tuning) -> list[str]:
     """The gains the lists gave (those held in the one choice parameter)."""
-    gains = [c for c in tuning.trials.columns if c not in ("trial", "feasible")]
+    gains = [c for c in tuning.trials.columns if c not in ("trial", "feasible", "seconds")]
     ranged = {d for t in tuning.study.get_trials(deepcopy=False) for d in t.params}
     return [g for g in gains if g not in ranged and g not in tuning.objectives]
 
