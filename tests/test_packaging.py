@@ -58,6 +58,7 @@ EXTRA_MODULES = {
     "fast": {"numba"},
     "mujoco": {"mujoco"},
     "sweep": {"dask", "distributed", "pandas", "pyarrow"},
+    "tune": {"optuna", "dask", "distributed", "pandas", "pyarrow"},
 }
 TEST_TOOLS = {"pytest", "pytest-xdist", "hypothesis", "sympy", "ruff"}
 

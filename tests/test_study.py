@@ -1193,7 +1193,8 @@ def test_a_grid_over_the_plant_runs_the_same_draws_on_both_engines():
 
 
 EXAMPLES = Path(__file__).resolve().parents[1] / "examples" / "studies"
-EXAMPLE_SPECS = sorted(EXAMPLES.glob("*.toml"))
+EXAMPLE_SPECS = sorted(p for p in EXAMPLES.glob("*.toml") if not p.name.startswith("tune_"))
+"""The study specs (``tune_*.toml`` are tunings': tests/test_tune.py runs them)."""
 
 
 @pytest.mark.parametrize("path", EXAMPLE_SPECS, ids=lambda p: p.name)

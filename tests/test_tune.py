@@ -18,6 +18,7 @@ import signal
 import subprocess
 import sys
 import warnings
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -29,6 +30,8 @@ from tsmc import MissingExtraError, StudySpecError
 from tsmc.cli import main
 from tsmc.studies import tuning as tune_module
 from tsmc.studies.tuning import Tuning, parse_space, tune
+
+EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
 
 needs_tune = pytest.mark.skipif(
     any(importlib.util.find_spec(m) is None for m in ("optuna", "pandas", "pyarrow")),
@@ -382,3 +385,37 @@ def test_a_tuning_on_a_local_dask_cluster_makes_the_trials_serial_makes():
             runs.append(tune("paper-3dof", "theorem2", {"lam": (2.0, 20.0)}, trials=3,
                              samples=2, duration=0.5, executor=executor, workers=1))  # fmt: skip
     assert same(runs[0].trials, runs[1].trials)
+
+
+@needs_tune
+@pytest.mark.parametrize(
+    "path", sorted((EXAMPLES / "studies").glob("tune_*.toml")), ids=lambda p: p.name
+)
+def test_every_example_tuning_spec_loads_and_runs_a_trial(path, tmp_path):
+    from tsmc.studies.specfile import load_tuning_spec
+
+    spec = load_tuning_spec(path)
+    spec.update(samples=1, trials=1, duration=0.05)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        tuning = tune(**spec, executor="serial", out=tmp_path / "t")
+    assert len(tuning.trials) == 1 and set(tuning.runs["status"]) == {"ok"}
+
+
+@needs_tune
+@pytest.mark.parametrize(
+    ("options", "message"),
+    [
+        ({"samples": 0}, r"samples"),
+        ({"perturb": {"mass_scale": ("uniformm", 0.8, 1.2)}}, r"perturb\.mass_scale"),
+        ({"discretization": "implict"}, r"discretization"),
+        ({"executor": "thread"}, r"executor: expected one of"),
+    ],
+)  # fmt: skip
+def test_what_a_trial_would_refuse_is_named_before_anything_is_written(tmp_path, options,
+                                                                       message):  # fmt: skip
+    out = tmp_path / "t"
+    with pytest.raises(StudySpecError, match=message):
+        tune("paper-3dof", "theorem2", {"lam": (2.0, 20.0)}, **{"executor": "serial", **options},
+             trials=1, out=out)  # fmt: skip
+    assert not out.exists()

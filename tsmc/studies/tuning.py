@@ -505,6 +505,7 @@ def tune(
         if name in space:
             raise StudySpecError(name, "given in space and as a fixed option: give one")
     fixed = {name: [value] for name, value in options.items()}
+    _probe(scenario, law, parsed, fixed, samples, perturb, seed, executor, workers, duration)
     spec = _tuning_spec(scenario, law, space, names, constraints, samples, perturb, seed,
                         duration, options, out is not None)  # fmt: skip
     spec.update(_what_trials_run(scenario, law, options))
@@ -513,7 +514,6 @@ def tune(
         _claim(out_path, spec)
     study = _open_study(optuna, out_path, names, None)
     _fail_interrupted(optuna, study)
-    kept: dict[int, Any] = {}
     with contextlib.ExitStack() as stack:
         stack.enter_context(_quiet(optuna))
         if executor not in ("serial", "processes"):  # a dask cluster, reached once
@@ -522,36 +522,76 @@ def tune(
             cluster = _connect(executor, workers)
             stack.callback(cluster.close)
             executor = cluster.client
-        done = len(study.get_trials(deepcopy=False, states=(optuna.trial.TrialState.COMPLETE,)))
-        if progress is not None:
-            progress(done, trials, _best_value(study, optuna))
-        for index in range(done, trials):
-            study.sampler = _sampler(optuna, seed, index, scoring)
-            trial = study.ask()
-            try:
-                gains = _suggest(trial, parsed)
-                trial.set_user_attr("gains", gains)
-                trial.set_user_attr("index", index)
-                result = sweep(
-                    scenario, law, grid={**fixed, **{k: [v] for k, v in gains.items()}},
-                    samples=samples, perturb=perturb, seed=seed, executor=executor,
-                    workers=workers, duration=duration,
-                    out=None if out_path is None else out_path / "trials" / f"{index:05d}",
-                )  # fmt: skip
-                values, constraint_values = scoring.score(result.runs)
-                trial.set_user_attr("constraints", constraint_values)
-            except BaseException:
-                with contextlib.suppress(Exception):
-                    study.tell(trial, state=optuna.trial.TrialState.FAIL)
-                raise
-            study.tell(trial, values)
-            if out_path is None:
-                kept[index] = result.runs
-            if progress is not None:
-                progress(index + 1, trials, _best_value(study, optuna))
+
+        def study_of(index: int, gains: dict[str, Any]) -> Any:
+            """Trial ``index``'s draws with ``gains``: a sweep of one grid point."""
+            return sweep(
+                scenario, law, grid={**fixed, **{k: [v] for k, v in gains.items()}},
+                samples=samples, perturb=perturb, seed=seed, executor=executor,
+                workers=workers, duration=duration,
+                out=None if out_path is None else out_path / "trials" / f"{index:05d}",
+            )  # fmt: skip
+
+        kept = _trials(optuna, study, parsed, scoring, trials, seed, study_of, progress)
     tuning = _result(study, spec, out_path)
-    tuning.study, tuning._runs = study, kept
+    tuning.study = study
+    tuning._runs = {} if out_path is not None else kept
     return tuning
+
+
+def _trials(
+    optuna: Any, study: Any, space: Space, scoring: _Scoring, trials: int, seed: int,
+    study_of: Callable[[int, dict[str, Any]], Any],
+    progress: Callable[[int, int, float], None] | None,
+) -> dict[int, Any]:  # fmt: skip
+    """Ask, run and tell the trials not yet finished; their study rows by trial.
+
+    A trial interrupted (Ctrl-C, an error) is told failed before the exception goes on: the
+    journal never holds a trial left running by this process.
+    """
+    kept: dict[int, Any] = {}
+    done = len(study.get_trials(deepcopy=False, states=(optuna.trial.TrialState.COMPLETE,)))
+    if progress is not None:
+        progress(done, trials, _best_value(study, optuna))
+    for index in range(done, trials):
+        study.sampler = _sampler(optuna, seed, index, scoring)
+        trial = study.ask()
+        try:
+            gains = _suggest(trial, space)
+            trial.set_user_attr("gains", gains)
+            trial.set_user_attr("index", index)
+            runs = study_of(index, gains).runs
+            values, constraint_values = scoring.score(runs)
+            trial.set_user_attr("constraints", constraint_values)
+        except BaseException:
+            with contextlib.suppress(Exception):
+                study.tell(trial, state=optuna.trial.TrialState.FAIL)
+            raise
+        study.tell(trial, values)
+        kept[index] = runs
+        if progress is not None:
+            progress(index + 1, trials, _best_value(study, optuna))
+    return kept
+
+
+def _probe(
+    scenario: Any, law: str, space: Space, fixed: dict[str, list[Any]], samples: int,
+    perturb: Mapping[str, Any] | None, seed: int, executor: Any, workers: int | None,
+    duration: float | None,
+) -> None:  # fmt: skip
+    """Everything a trial's sweep checks, checked before ``out`` is written (named as it names).
+
+    The scenario, the fixed options, ``samples``, ``perturb``, ``seed``, ``executor``,
+    ``workers`` and ``duration``, on a grid point of the space (its ranges' lows, its first
+    combination).
+    """
+    from .spec import _checked
+
+    point = {d.name: [d.low] for d in space.ranges}
+    if space.combinations:
+        point.update({k: [v] for k, v in space.combinations[0].items()})
+    _checked(scenario, law, {**fixed, **point}, samples, perturb, seed, executor, workers,
+             None, duration, None)  # fmt: skip
 
 
 def _what_trials_run(scenario: Any, law: str, options: Mapping[str, Any]) -> dict[str, Any]:
