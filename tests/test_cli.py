@@ -19,6 +19,7 @@ import tsmc
 import tsmc.cli
 import tsmc.cli.outputs
 import tsmc.cli.simulating
+from commands import cli
 from processes import alive, children, default_sigint, running, started, takes_sigint, wait_until
 from tsmc import LAWS, SCENARIOS, SimulationResult
 from tsmc.cli import DEFAULT_SCENARIO, get_argument_parser, main
@@ -36,16 +37,6 @@ LAW_KEYS = {
     "settle_time",
 }
 QUICK = ["--law", "smc", "--duration", "0.01", "--no-figures", "--no-snapshot"]
-
-
-def cli(argv, capsys):
-    """Run ``tsmc argv`` in-process: (exit status, stdout, stderr)."""
-    try:
-        code = main(argv)
-    except SystemExit as exc:  # argparse errors, --help and --version exit
-        code = exc.code
-    captured = capsys.readouterr()
-    return code, captured.out, captured.err
 
 
 def assert_one_line_error(err: str) -> str:

@@ -13,6 +13,7 @@ from pathlib import Path
 
 import pytest
 
+from commands import cli
 from processes import (
     alive,
     children,
@@ -23,7 +24,6 @@ from processes import (
     started,
     wait_until,
 )
-from tsmc.cli import main
 
 try:
     import pandas as pd
@@ -54,15 +54,6 @@ SPEC = textwrap.dedent(
     mass_scale = ["uniform", 0.8, 1.2]
     """
 )
-
-
-def cli(argv, capsys):
-    try:
-        code = main(argv)
-    except SystemExit as exc:
-        code = exc.code
-    captured = capsys.readouterr()
-    return code, captured.out, captured.err
 
 
 @pytest.fixture

@@ -24,10 +24,10 @@ import numpy as np
 import pytest
 
 import tsmc
+from commands import cli
 from processes import default_sigint, wait_until
 from robots import robot
 from tsmc import MissingExtraError, StudySpecError
-from tsmc.cli import main
 from tsmc.studies import tuning as tune_module
 from tsmc.studies.tuning import Tuning, parse_space, tune
 
@@ -79,15 +79,6 @@ def run(out, trials):
 def same(a, b) -> bool:
     """The same trials: every column but their wall times."""
     return a.drop(columns="seconds").equals(b.drop(columns="seconds"))
-
-
-def cli(argv, capsys):
-    try:
-        code = main(argv)
-    except SystemExit as exc:
-        code = exc.code
-    captured = capsys.readouterr()
-    return code, captured.out, captured.err
 
 
 # --- a known optimum --------------------------------------------------------------------------

@@ -320,23 +320,7 @@ def _add_tune(commands: argparse._SubParsersAction) -> None:
     tune.add_argument(
         "--trials", type=arguments.positive_int, metavar="N", help="trials (default: the spec's)"
     )
-    tune.add_argument(
-        "--workers",
-        type=arguments.positive_int,
-        metavar="N",
-        help="local worker processes (default: one per core); not with --scheduler",
-    )
-    where = tune.add_mutually_exclusive_group()
-    where.add_argument(
-        "--scheduler", metavar="ADDRESS", help="a running Dask scheduler (tcp://host:8786)"
-    )
-    where.add_argument(
-        "--executor",
-        choices=("serial", "processes", "dask"),
-        help="serial, processes (the default) or dask (a local Dask cluster)",
-    )
-    tune.add_argument("--no-figures", action="store_true", help="do not write figures/")
-    tune.add_argument("-q", "--quiet", action="store_true", help="no progress bar, no table")
+    _add_where_and_output(tune, "the trials")
 
 
 def _add_sweep(commands: argparse._SubParsersAction) -> None:
@@ -363,18 +347,23 @@ def _add_sweep(commands: argparse._SubParsersAction) -> None:
         help="the study's directory (default: study-<spec name>); an existing study of the "
         "same spec there is resumed",
     )
-    study.add_argument(
+    _add_where_and_output(study, "the study")
+
+
+def _add_where_and_output(command: argparse.ArgumentParser, what: str) -> None:
+    """Where the runs go and what is shown: the options ``tsmc sweep`` and ``tsmc tune`` share."""
+    command.add_argument(
         "--workers",
         type=arguments.positive_int,
         metavar="N",
         help="local worker processes, of the fork pool or of the local Dask cluster "
         "(default: one per core); not with --scheduler",
     )
-    where = study.add_mutually_exclusive_group()
+    where = command.add_mutually_exclusive_group()
     where.add_argument(
         "--scheduler",
         metavar="ADDRESS",
-        help="a running Dask scheduler (tcp://host:8786) whose workers run the study",
+        help=f"a running Dask scheduler (tcp://host:8786) whose workers run {what}",
     )
     where.add_argument(
         "--executor",
@@ -382,8 +371,8 @@ def _add_sweep(commands: argparse._SubParsersAction) -> None:
         help="serial (this process), processes (forked local processes, the default) or dask "
         "(a local Dask cluster)",
     )
-    study.add_argument("--no-figures", action="store_true", help="do not write figures/")
-    study.add_argument("-q", "--quiet", action="store_true", help="no progress bar, no table")
+    command.add_argument("--no-figures", action="store_true", help="do not write figures/")
+    command.add_argument("-q", "--quiet", action="store_true", help="no progress bar, no table")
 
 
 def _add_snapshot(commands: argparse._SubParsersAction) -> None:
