@@ -240,7 +240,18 @@ def paper_table(results: dict) -> str:
             f"{_held(e, 'tuned')} | {_vector(e['dhat']['default'])} | "
             f"{_vector(e['dhat']['tuned'])} |\n"
         )
+    lines.append(_histories(results, "paper "))
     return "".join(lines)
+
+
+def _histories(results: dict, prefix: str) -> str:
+    """Links to the history figures of the tunings whose key starts with ``prefix``."""
+    links = ", ".join(
+        f"[{key.removeprefix(prefix)}](figures/tuning_{_slug(key)}.png)"
+        for key in results
+        if key.startswith(prefix)
+    )
+    return f"\nThe trials one by one: {links}.\n"
 
 
 def _vector(values) -> str:
@@ -290,6 +301,7 @@ def panda_table(results: dict) -> str:
             f"| `{e['job']['law']}` | {_best_value(e)} | {_held(e, 'default')} | "
             f"{_held(e, 'tuned')} | {g(ratio, 3)}× |\n"
         )
+    lines.append(_histories(results, "panda "))
     lines.append(
         "\nA default that breaks the HF bound (marked) is no point of comparison for gains held "
         "to it: its accuracy is bought with chattering. Where the defaults chatter the tuned "
