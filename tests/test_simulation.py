@@ -1293,8 +1293,19 @@ def test_a_joint_whose_damping_is_faster_than_the_period_warns_and_armature_sile
     """docs/guarantees.md, the plant: I/c = 1e-4 s is shorter than the 1 ms period."""
     stiff = one_joint(1e-3, damping=10.0)
     with pytest.warns(tsmc.TsmcWarning, match=r"j1 \(100 µs\).*armature"):
-        simulate(Scenario("stiff", stiff, duration=0.01), "computed_torque")
+        simulate(Scenario("stiff", stiff, duration=0.01, window_start=0.0), "computed_torque")
     fixed = tsmc.load_robot(stiff.urdf, armature=[0.1])  # I/c = 0.01 s
     with warnings.catch_warnings():
         warnings.simplefilter("error", tsmc.TsmcWarning)
-        simulate(Scenario("fixed", fixed, duration=0.01), "computed_torque")
+        simulate(Scenario("fixed", fixed, duration=0.01, window_start=0.0), "computed_torque")
+
+
+def test_an_empty_metric_window_is_said_before_the_run_not_found_as_nan_after():
+    sc = tsmc.scenario("paper-3dof")  # window_start 2 s
+    with pytest.warns(tsmc.TsmcWarning, match=r"window_start = 2 s is not before the run's end "
+                                              r"\(1 s\): the metric window is empty"):  # fmt: skip
+        short = simulate(sc, "smc", duration=1.0)
+    assert np.isnan(short.max_error()).all()  # (what the warning says: no sample)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", tsmc.TsmcWarning)
+        simulate(sc.with_options(window_start=0.5), "smc", duration=1.0)  # a window: silent

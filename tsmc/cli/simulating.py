@@ -44,8 +44,9 @@ def preflight(sc: Scenario, laws: Iterable[str], rate: float, options: dict) -> 
     printed now rather than when a worker finishes its law, and a bad option or gain fails
     before any long work starts.
     """
+    one_period = sc.with_options(window_start=0.0)  # (its own window: not the run's to warn of)
     for law in laws:
-        simulate(sc, law, duration=1.0 / rate, control_rate=rate, **options)
+        simulate(one_period, law, duration=1.0 / rate, control_rate=rate, **options)
 
 
 def _progress_bar(total: int, quiet: bool) -> tqdm | None:

@@ -32,6 +32,7 @@ plant built by its engine (:mod:`.plants`), the sensors (:mod:`.sensors`), the l
 from __future__ import annotations
 
 import math
+import warnings
 from collections.abc import Callable
 from dataclasses import dataclass, replace
 from typing import TYPE_CHECKING, Any
@@ -39,7 +40,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 import pinocchio as pin
 
-from ..exceptions import InvalidInputError, TsmcError
+from ..exceptions import InvalidInputError, TsmcError, TsmcWarning
 from . import model_check
 from .dofs import dof_name
 from .drives import Drives
@@ -119,6 +120,7 @@ def simulate(
             ``allow_singular=True``): it has no forward dynamics.
     """
     timing = _timing(scenario, duration, control_rate, substeps, plant)
+    _warn_empty_window(scenario.window_start, timing.duration)
     controller = run_controller(scenario, law, controller, timing.dt, options)
     drives = Drives.of(
         scenario, timing.dt, controller.actuated, _input_gain(scenario, controller.n_inputs)
@@ -132,6 +134,19 @@ def simulate(
     result = replace(loop.result(status, message), model_check=checked)
     warn_guard_events(controller, result, timing.dt)
     return result
+
+
+def _warn_empty_window(window_start: float, duration: float) -> None:
+    """A metric window that holds no sample: said before the run, not found as NaN after it."""
+    if window_start >= duration:
+        warnings.warn(
+            f"window_start = {window_start:g} s is not before the run's end ({duration:g} s): "
+            "the metric window is empty, so max_error, rms_error, hf_fraction and the verdict "
+            "have no sample (NaN); give window_start < duration (tsmc run and a study measure "
+            "a short run over its second half)",
+            TsmcWarning,
+            stacklevel=3,
+        )
 
 
 @dataclass(frozen=True)
