@@ -395,41 +395,9 @@ class TSMCController:
 
     def _estimator_options(self, bandwidth: object, order: object, lipschitz: object) -> None:
         """Check and keep the ESO's and the differentiator's options (errors name them)."""
-        n, eso = self.n_outputs, self.estimator == "eso"
-        if bandwidth is not None and not eso:
-            raise InvalidInputError("eso_bandwidth", "sets the ESO's: give estimator='eso' too")
-        if order != estimators.DEFAULT_ESO_ORDER and not eso:
-            raise InvalidInputError("eso_order", "sets the ESO's: give estimator='eso' too")
-        if lipschitz is not None and self.velocity_filter is None:
-            raise InvalidInputError(
-                "levant_lipschitz", "sets the differentiator's: give velocity_filter='levant' too"
-            )
-        if eso and self.velocity_filter is not None:
-            raise InvalidInputError(
-                "velocity_filter",
-                "the ESO estimates the velocity itself: give one of estimator='eso' and "
-                "velocity_filter='levant'",
-            )
-        self.eso_order = estimators.check_order(order) if eso else None
-        self.eso_bandwidth = (
-            estimators.check_per_output(
-                "eso_bandwidth",
-                estimators.DEFAULT_ESO_BANDWIDTH if bandwidth is None else bandwidth,
-                n,
-                "rad/s",
-            )
-            if eso
-            else None
-        )
-        self.levant_lipschitz = (
-            estimators.check_per_output(
-                "levant_lipschitz",
-                estimators.DEFAULT_LEVANT_LIPSCHITZ if lipschitz is None else lipschitz,
-                n,
-                "rad/s²",
-            )
-            if self.velocity_filter is not None
-            else None
+        eso = self.estimator == "eso"
+        self.eso_order, self.eso_bandwidth, self.levant_lipschitz = estimators.check_observers(
+            eso, self.velocity_filter, bandwidth, order, lipschitz, self.n_outputs
         )
         self.estimates_velocity = eso or self.velocity_filter is not None
         """Whether the velocity the law uses is an estimate (dq may be None)."""

@@ -182,6 +182,46 @@ def check_per_output(
     return raw.copy()
 
 
+def check_observers(
+    eso: bool, velocity_filter: str | None, bandwidth: object, order: object, lipschitz: object,
+    size: int, per: str = "output",
+) -> tuple[int | None, np.ndarray | None, np.ndarray | None]:  # fmt: skip
+    """The ESO's order and bandwidth and the differentiator's L, checked; None where unused.
+
+    ``bandwidth`` and ``lipschitz`` None take their defaults; ``size`` values each (one per
+    output, or ``per`` joint).
+
+    Raises:
+        InvalidInputError: an option of an observer not chosen, both observers, or a bad
+            value (named).
+    """
+    if bandwidth is not None and not eso:
+        raise InvalidInputError("eso_bandwidth", "sets the ESO's: give estimator='eso' too")
+    if order != DEFAULT_ESO_ORDER and not eso:
+        raise InvalidInputError("eso_order", "sets the ESO's: give estimator='eso' too")
+    if lipschitz is not None and velocity_filter is None:
+        raise InvalidInputError(
+            "levant_lipschitz", "sets the differentiator's: give velocity_filter='levant' too"
+        )
+    if eso and velocity_filter is not None:
+        raise InvalidInputError(
+            "velocity_filter",
+            "the ESO estimates the velocity itself: give one of estimator='eso' and "
+            "velocity_filter='levant'",
+        )
+    if eso:
+        bandwidth = DEFAULT_ESO_BANDWIDTH if bandwidth is None else bandwidth
+        checked = (
+            check_order(order),
+            check_per_output("eso_bandwidth", bandwidth, size, "rad/s", per),
+        )
+        return (*checked, None)
+    if velocity_filter is not None:
+        lipschitz = DEFAULT_LEVANT_LIPSCHITZ if lipschitz is None else lipschitz
+        return None, None, check_per_output("levant_lipschitz", lipschitz, size, "rad/s²", per)
+    return None, None, None
+
+
 def check_order(order: object) -> int:
     """``eso_order`` as 3 or 4, or an error naming it."""
     if isinstance(order, int | np.integer) and not isinstance(order, bool) and order in ESO_ORDERS:
@@ -209,7 +249,7 @@ class JointObserver:
         model: the robot's Pinocchio model.
         kind: ``"eso"`` or ``"levant"``.
         bandwidth: the ESO's ω_o per joint (nv,) [rad/s].
-        order: the ESO's order (3 or 4).
+        order: the ESO's order (3 or 4; None for the differentiator).
         lipschitz: the differentiator's L per joint (nv,), a bound on :math:`|\ddot q|`
             [rad/s²].
         euclidean: the configuration is a vector space (:attr:`tsmc.Robot.is_euclidean`):
@@ -221,7 +261,7 @@ class JointObserver:
         model: pin.Model,
         kind: str,
         bandwidth: np.ndarray | None = None,
-        order: int = 4,
+        order: int | None = DEFAULT_ESO_ORDER,
         lipschitz: np.ndarray | None = None,
         euclidean: bool = False,
     ) -> None:
@@ -279,6 +319,7 @@ __all__ += [
     "DEFAULT_ESO_ORDER",
     "DEFAULT_LEVANT_LIPSCHITZ",
     "ESO_ORDERS",
+    "check_observers",
     "check_order",
     "check_per_output",
 ]

@@ -64,44 +64,30 @@ _UNSUPPORTED = {
 """Joint-controller options a task controller does not take yet, with their only value."""
 
 
-def _observer_options(options: dict[str, Any]) -> dict[str, Any]:
+def _observer_options(options: dict[str, Any], nv: int) -> dict[str, Any]:
     """Take the joint observer's options out of ``options`` (the step does not see them).
 
+    Returns:
+        ``{"kind": "eso" | "levant" | None, "order", "bandwidth", "lipschitz"}``, checked
+        (one value per joint; None where unused).
+
     Raises:
-        InvalidInputError: an observer option without its observer, or both observers.
+        InvalidInputError: an observer option without its observer, both observers, or a
+            bad value (named).
     """
-    estimator = options.get("estimator")
-    kind = "eso" if estimator == "eso" else None
-    if estimator == "eso":
+    eso = options.get("estimator") == "eso"
+    if eso:
         del options["estimator"]
     velocity_filter = choice(
         "velocity_filter", options.pop("velocity_filter", None), VELOCITY_FILTERS
     )
-    if velocity_filter is not None:
-        if kind == "eso":
-            raise InvalidInputError(
-                "velocity_filter",
-                "the ESO estimates the velocity itself: give one of estimator='eso' and "
-                "velocity_filter='levant'",
-            )
-        kind = "levant"
-    bandwidth = options.pop("eso_bandwidth", None)
-    order = options.pop("eso_order", estimators.DEFAULT_ESO_ORDER)
-    lipschitz = options.pop("levant_lipschitz", None)
-    if bandwidth is not None and kind != "eso":
-        raise InvalidInputError("eso_bandwidth", "sets the ESO's: give estimator='eso' too")
-    if order != estimators.DEFAULT_ESO_ORDER and kind != "eso":
-        raise InvalidInputError("eso_order", "sets the ESO's: give estimator='eso' too")
-    if lipschitz is not None and kind != "levant":
-        raise InvalidInputError(
-            "levant_lipschitz", "sets the differentiator's: give velocity_filter='levant' too"
-        )
-    return {
-        "kind": kind,
-        "order": order,
-        "bandwidth": estimators.DEFAULT_ESO_BANDWIDTH if bandwidth is None else bandwidth,
-        "lipschitz": estimators.DEFAULT_LEVANT_LIPSCHITZ if lipschitz is None else lipschitz,
-    }
+    order, bandwidth, lipschitz = estimators.check_observers(
+        eso, velocity_filter, options.pop("eso_bandwidth", None),
+        options.pop("eso_order", estimators.DEFAULT_ESO_ORDER),
+        options.pop("levant_lipschitz", None), nv, per="joint",
+    )  # fmt: skip
+    kind = "eso" if eso else ("levant" if velocity_filter is not None else None)
+    return {"kind": kind, "order": order, "bandwidth": bandwidth, "lipschitz": lipschitz}
 
 
 @dataclass(frozen=True)
@@ -203,7 +189,7 @@ class TaskSpaceController(TSMCController):
                 raise InvalidInputError(
                     name, "a task-space controller does not take it yet (issue 27's next part)"
                 )
-        observer = _observer_options(options)
+        observer = _observer_options(options, robot.model.nv)
         for name, value in (("posture_kp", posture_kp), ("posture_kd", posture_kd)):
             if not (isinstance(value, int | float) and math.isfinite(value) and value >= 0):
                 raise InvalidInputError(name, f"expected a finite gain >= 0, got {value!r}")
@@ -226,32 +212,24 @@ class TaskSpaceController(TSMCController):
     def _observe(self, options: dict[str, Any]) -> None:
         """The joint observer of ``estimator="eso"`` / ``velocity_filter="levant"``, or none."""
         kind = options["kind"]
-        nv = self._nv
-        self.velocity_filter = "levant" if kind == "levant" else None
-        self.eso_order = estimators.check_order(options["order"]) if kind == "eso" else None
-        self.eso_bandwidth = self.levant_lipschitz = None
         if kind == "eso":
             self.estimator = "eso"
-            self.eso_bandwidth = estimators.check_per_output(
-                "eso_bandwidth", options["bandwidth"], nv, "rad/s", per="joint"
-            )
-        elif kind == "levant":
-            self.levant_lipschitz = estimators.check_per_output(
-                "levant_lipschitz", options["lipschitz"], nv, "rad/s²", per="joint"
-            )
+        self.velocity_filter = "levant" if kind == "levant" else None
+        self.eso_order, self.eso_bandwidth = options["order"], options["bandwidth"]
+        self.levant_lipschitz = options["lipschitz"]
         self.estimates_velocity = kind is not None
         self._observer = None
         if kind is not None:
             self._observer = estimators.JointObserver(
-                self._model, kind, self.eso_bandwidth, self.eso_order or 4,
-                self.levant_lipschitz, self._euclidean,
+                self._model, kind, self.eso_bandwidth, self.eso_order, self.levant_lipschitz,
+                self._euclidean,
             )  # fmt: skip
         self._reset_observer()
 
     def _reset_observer(self) -> None:
         self._joint_velocity = np.zeros(self._nv)
         self._joint_disturbance = np.zeros(self._nv)
-        self._task_disturbance = np.zeros(self._dim)
+        self._observed_jacobian = np.zeros((self._dim, self._nv))  # (J of the last d̂_q)
         # the joint accelerations in flight (a delay), and the one applied over the last period
         self._flight = [np.zeros(self._nv) for _ in range(self.delay)]
         self._applied_acceleration = np.zeros(self._nv)
@@ -358,7 +336,7 @@ class TaskSpaceController(TSMCController):
         """
         self._observer.commit()
         self._joint_velocity, self._joint_disturbance = speed, disturbance
-        self._task_disturbance = J @ disturbance
+        self._observed_jacobian = J
         applied = qdd.copy()
         if held:
             applied += self._inertia_solve(q, np.array(self._limits[limits.DELTA]))
@@ -455,7 +433,7 @@ class TaskSpaceController(TSMCController):
     def disturbance(self) -> np.ndarray | None:
         r"""The estimate fed forward, per task coordinate: TDE's, or the ESO's :math:`J\hat d_q`."""
         if self.estimator == "eso":
-            return self._task_disturbance.copy()
+            return self._observed_jacobian @ self._joint_disturbance
         return super().disturbance
 
     def reset(self) -> None:
