@@ -26,6 +26,8 @@ if TYPE_CHECKING:
 
     from ..studies import Study
 
+from .table import aligned
+
 _FAILED = ("error", "crashed")
 """The statuses of runs tsmc could not make (exit status 1); ``diverged`` is a result."""
 
@@ -188,11 +190,7 @@ def study_table(study: Study) -> str:
         if e["not_applied"]:
             cells[0] += f" (not applied: {e['not_applied']})"
         rows.append(cells)
-    widths = [max(len(r[i]) for r in [header, *rows]) for i in range(len(header))]
-    lines = ["  ".join(c.ljust(w) for c, w in zip(header, widths, strict=True))]
-    lines.append("  ".join("-" * w for w in widths))
-    lines += ["  ".join(c.ljust(w) for c, w in zip(r, widths, strict=True)) for r in rows]
-    return "\n".join(lines)
+    return "\n".join(aligned(header, rows))
 
 
 def _cell_text(value: object) -> str:

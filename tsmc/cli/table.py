@@ -1,4 +1,8 @@
-"""The table ``tsmc run`` prints: one line per law, its verdict and measures, then why not."""
+"""The tables the command prints.
+
+``tsmc run``'s: one line per law, its verdict and measures, then why not; and
+:func:`aligned`, the text layout of ``tsmc sweep``'s and ``tsmc tune``'s.
+"""
 
 from __future__ import annotations
 
@@ -130,3 +134,17 @@ def print_table(
             print(f"{law}: {r.message}")
         elif r.verdict_label() != "tracking":
             print(f"{law}: {r.verdict_text()}")
+
+
+def aligned(header: list[str], rows: list[list[str]], right: bool = False) -> list[str]:
+    """A text table's lines: the header, a dash under each column, the rows, padded to fit.
+
+    Cells left-aligned, or right-aligned (``right``: columns of numbers).
+    """
+    widths = [max(len(r[i]) for r in [header, *rows]) for i in range(len(header))]
+
+    def line(cells: list[str]) -> str:
+        padded = (c.rjust(w) if right else c.ljust(w) for c, w in zip(cells, widths, strict=True))
+        return "  ".join(padded)
+
+    return [line(header), "  ".join("-" * w for w in widths), *(line(r) for r in rows)]

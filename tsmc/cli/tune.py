@@ -18,6 +18,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 from ..exceptions import StudySpecError
+from .table import aligned
 
 if TYPE_CHECKING:
     from tqdm import tqdm
@@ -111,11 +112,8 @@ def trials_table(tuning: Tuning) -> str:
     shown = trials.sort_values(["feasible", first], ascending=[False, True], kind="stable")
     shown = shown.head(_SHOWN)
     columns = [c for c in shown.columns if c != "feasible"] + ["feasible"]
-    widths = {c: max(len(c), *(len(_cell(v)) for v in shown[c])) for c in columns}
-    lines = ["  ".join(c.rjust(widths[c]) for c in columns)]
-    lines.append("-" * len(lines[0]))
-    for _, row in shown.iterrows():
-        lines.append("  ".join(_cell(row[c]).rjust(widths[c]) for c in columns))
+    rows = [[_cell(row[c]) for c in columns] for _, row in shown.iterrows()]
+    lines = aligned(columns, rows, right=True)
     more = len(trials) - len(shown)
     if more > 0:
         lines.append(f"({more} more trials in Tuning.load(out).trials)")

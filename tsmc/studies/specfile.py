@@ -92,22 +92,31 @@ def _check_keys(data: dict[str, Any], path: Path) -> None:
     Raises:
         StudySpecError: an unknown key, a value of the wrong type, or a key missing.
     """
-    for key, value in data.items():
-        if key not in _TOML_KEYS:
-            raise StudySpecError(
-                key, f"unknown key; the keys of a study: {', '.join(_TOML_KEYS)}", source=path
-            )
-        expected = _TOML_KEYS[key]
-        if isinstance(value, bool) or not isinstance(value, expected):
-            raise StudySpecError(key, f"wrong type: {type(value).__name__}", source=path)
-    if "scenario" in data and "robot" in data:
-        raise StudySpecError(
-            "robot", "give a scenario or a robot (its default tracking task), not both", source=path
-        )
+    _known_keys(data, _TOML_KEYS, "a study", path)
     if "laws" not in data or not ("scenario" in data or "robot" in data):
         missing = "laws" if "laws" not in data else "scenario"
         raise StudySpecError(
             missing, "missing: a study needs a scenario (or a robot) and laws", source=path
+        )
+
+
+def _known_keys(data: dict[str, Any], keys: dict[str, Any], what: str, path: Path) -> None:
+    """Every key one of ``keys``, of its type; a scenario or a robot, not both.
+
+    Raises:
+        StudySpecError: an unknown key (the keys of ``what`` listed), a value of the wrong
+            type, or both a scenario and a robot.
+    """
+    for key, value in data.items():
+        if key not in keys:
+            raise StudySpecError(
+                key, f"unknown key; the keys of {what}: {', '.join(keys)}", source=path
+            )
+        if isinstance(value, bool) or not isinstance(value, keys[key]):
+            raise StudySpecError(key, f"wrong type: {type(value).__name__}", source=path)
+    if "scenario" in data and "robot" in data:
+        raise StudySpecError(
+            "robot", "give a scenario or a robot (its default tracking task), not both", source=path
         )
 
 
@@ -239,17 +248,7 @@ def load_tuning_spec(path: str | Path) -> dict[str, Any]:
     """
     path = Path(path)
     data = _read(path)
-    for key, value in data.items():
-        if key not in _TUNING_KEYS:
-            raise StudySpecError(
-                key, f"unknown key; the keys of a tuning: {', '.join(_TUNING_KEYS)}", source=path
-            )
-        if isinstance(value, bool) or not isinstance(value, _TUNING_KEYS[key]):
-            raise StudySpecError(key, f"wrong type: {type(value).__name__}", source=path)
-    if "scenario" in data and "robot" in data:
-        raise StudySpecError(
-            "robot", "give a scenario or a robot (its default tracking task), not both", source=path
-        )
+    _known_keys(data, _TUNING_KEYS, "a tuning", path)
     for key in ("law", "space"):
         if key not in data:
             raise StudySpecError(key, "missing: a tuning needs a law and a space", source=path)

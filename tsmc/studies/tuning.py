@@ -40,10 +40,13 @@ import numpy as np
 from ..control.laws import LAWS, gain_names, make_gains
 from ..exceptions import InvalidGainError, MissingExtraError, StudySpecError, UnknownLawError
 from .pipeline import sweep
+from .spec import _jsonable
 from .table import METRICS
 
 if TYPE_CHECKING:
     import pandas as pd
+
+    from ..simulation.scenario import Scenario
 
 __all__ = ["STATISTICS", "Dimension", "Tuning", "parse_space", "tune"]
 
@@ -86,11 +89,6 @@ class Space:
 
     ranges: tuple[Dimension, ...]
     combinations: tuple[dict[str, Any], ...] = ()
-
-    @property
-    def names(self) -> tuple[str, ...]:
-        listed = tuple(self.combinations[0]) if self.combinations else ()
-        return tuple(d.name for d in self.ranges) + listed
 
 
 def parse_space(law: str, space: Mapping[str, Any]) -> Space:
@@ -352,17 +350,16 @@ def _result(study: Any, spec: dict[str, Any], out: Path | None) -> Tuning:
         gains = trial.user_attrs.get("gains", {})
         row = {"trial": trial.user_attrs.get("index", trial.number), **gains}
         row.update(dict(zip(objectives, trial.values, strict=True)))
-        row["feasible"] = all(c <= 0 for c in trial.user_attrs.get("constraints", []))
+        row["feasible"] = _feasible(trial)
         row["seconds"] = (trial.datetime_complete - trial.datetime_start).total_seconds()
         rows.append(row)
     trials = pd.DataFrame(rows)
     feasible = trials[trials["feasible"]] if len(trials) else trials
     pareto = _front(feasible, objectives)
     best = None
-    if len(pareto):
-        first = pareto.sort_values(objectives[0], kind="stable").iloc[0]
+    if len(pareto):  # (sorted by the first objective)
         names = [c for c in trials.columns if c not in (*_NOT_GAINS, *objectives)]
-        best = {**spec.get("gains", {}), **{name: _plain(first[name]) for name in names}}
+        best = {**spec.get("gains", {}), **_jsonable(pareto.iloc[0][names].to_dict())}
     return Tuning(law, best, trials, pareto, list(objectives), spec.get("controller", {}), out)
 
 
@@ -378,12 +375,9 @@ def _front(trials: pd.DataFrame, objectives: list[str]) -> pd.DataFrame:
     return trials[np.array(keep)].sort_values(objectives[0], kind="stable")
 
 
-def _plain(value: Any) -> Any:
-    if isinstance(value, np.integer):
-        return int(value)
-    if isinstance(value, np.floating):
-        return float(value)
-    return value
+def _feasible(trial: Any) -> bool:
+    """Whether a finished trial met every constraint (its values, ≤ 0 where met)."""
+    return all(c <= 0 for c in trial.user_attrs.get("constraints", []))
 
 
 # --- the loop ---------------------------------------------------------------------------------
@@ -505,10 +499,10 @@ def tune(
         if name in space:
             raise StudySpecError(name, "given in space and as a fixed option: give one")
     fixed = {name: [value] for name, value in options.items()}
-    _probe(scenario, law, parsed, fixed, samples, perturb, seed, executor, workers, duration)
+    sc = _probe(scenario, law, parsed, fixed, samples, perturb, seed, executor, workers, duration)
     spec = _tuning_spec(scenario, law, space, names, constraints, samples, perturb, seed,
                         duration, options, out is not None)  # fmt: skip
-    spec.update(_what_trials_run(scenario, law, options))
+    spec.update(_what_trials_run(sc, law, options))
     out_path = None if out is None else Path(out)
     if out_path is not None:
         _claim(out_path, spec)
@@ -578,10 +572,11 @@ def _probe(
     scenario: Any, law: str, space: Space, fixed: dict[str, list[Any]], samples: int,
     perturb: Mapping[str, Any] | None, seed: int, executor: Any, workers: int | None,
     duration: float | None,
-) -> None:  # fmt: skip
+) -> Scenario:  # fmt: skip
     """Everything a trial's sweep checks, checked before ``out`` is written (named as it names).
 
-    The scenario, the fixed options, ``samples``, ``perturb``, ``seed``, ``executor``,
+    Returns the scenario itself (a registered one's, by its name). The scenario, the fixed
+    options, ``samples``, ``perturb``, ``seed``, ``executor``,
     ``workers`` and ``duration``, on a grid point of the space (its ranges' lows, its first
     combination).
     """
@@ -590,19 +585,16 @@ def _probe(
     point = {d.name: [d.low] for d in space.ranges}
     if space.combinations:
         point.update({k: [v] for k, v in space.combinations[0].items()})
-    _checked(scenario, law, {**fixed, **point}, samples, perturb, seed, executor, workers,
-             None, duration, None)  # fmt: skip
+    return _checked(scenario, law, {**fixed, **point}, samples, perturb, seed, executor,
+                    workers, None, duration, None).scenario  # fmt: skip
 
 
-def _what_trials_run(scenario: Any, law: str, options: Mapping[str, Any]) -> dict[str, Any]:
+def _what_trials_run(sc: Scenario, law: str, options: Mapping[str, Any]) -> dict[str, Any]:
     """Every trial's gains besides the tuned ones, and its controller options.
 
     ``{"gains": the scenario's for the law and the fixed ones, "controller": the scenario's
     controller options and the fixed ones}``: with the tuned gains, the whole controller.
     """
-    from .spec import _scenario
-
-    sc = _scenario(scenario)
     names = gain_names(law)
     gains = {**sc.gains_for(law), **{k: v for k, v in options.items() if k in names}}
     controller = {
@@ -612,20 +604,13 @@ def _what_trials_run(scenario: Any, law: str, options: Mapping[str, Any]) -> dic
     return {"gains": _jsonable(gains), "controller": _jsonable(controller)}
 
 
-def _jsonable(table: Mapping[str, Any]) -> dict[str, Any]:
-    return {k: np.asarray(v).tolist() if isinstance(v, np.ndarray) else v for k, v in table.items()}
-
-
 def _tuning_spec(
     scenario: Any, law: str, space: Mapping[str, Any], names: list[str],
     constraints: Mapping[str, Any] | None, samples: int, perturb: Mapping[str, Any] | None,
     seed: int, duration: float | None, options: Mapping[str, Any], fingerprinted: bool,
 ) -> dict[str, Any]:  # fmt: skip
     """What ``tuning.json`` holds: a resume must be the same call."""
-
-    def plain(table: Mapping[str, Any] | None) -> dict[str, Any]:
-        return {k: list(v) if isinstance(v, tuple) else v for k, v in (table or {}).items()}
-
+    plain = _jsonable  # (tuples as lists, numpy as numbers: as tuning.json reads back)
     if isinstance(scenario, str) or not fingerprinted:
         name = scenario if isinstance(scenario, str) else getattr(scenario, "name", "")
     else:  # (a resume must be of the same scenario: its digest, as a sweep's spec keeps it)
@@ -633,18 +618,16 @@ def _tuning_spec(
 
         name = f"{getattr(scenario, 'name', '')}:{fingerprint(scenario)}"
     return {
-        "law": law, "space": plain(space), "objectives": names, "constraints": plain(constraints),
-        "samples": samples, "perturb": plain(perturb), "seed": seed, "duration": duration,
+        "law": law, "space": plain(space), "objectives": names,
+        "constraints": plain(constraints or {}), "samples": samples,
+        "perturb": plain(perturb or {}), "seed": seed, "duration": duration,
         "options": plain(options), "scenario": name,
     }  # fmt: skip
 
 
 def _best_value(study: Any, optuna: Any) -> float:
-    values = [
-        t.values[0]
-        for t in study.get_trials(deepcopy=False, states=(optuna.trial.TrialState.COMPLETE,))
-        if all(c <= 0 for c in t.user_attrs.get("constraints", []))
-    ]
+    finished = study.get_trials(deepcopy=False, states=(optuna.trial.TrialState.COMPLETE,))
+    values = [t.values[0] for t in finished if _feasible(t)]
     return min(values) if values else math.inf
 
 
